@@ -1,0 +1,121 @@
+//! Per-sample flags of a real-time compensator.
+
+use core::fmt;
+use core::ops::{BitOr, BitOrAssign};
+
+/// What a compensator noticed about one sample. Empty means the output is trustworthy.
+///
+/// ```
+/// use sins_model::CompensationFlags as F;
+/// let mut f = F::empty();
+/// f |= F::TEMPERATURE_OUT_OF_RANGE;
+/// assert!(f.contains(F::TEMPERATURE_OUT_OF_RANGE) && !f.contains(F::NON_FINITE_INPUT));
+/// assert_eq!(format!("{f:?}"), "CompensationFlags(TEMPERATURE_OUT_OF_RANGE)");
+/// ```
+#[derive(Clone, Copy, Default, PartialEq, Eq, Hash)]
+pub struct CompensationFlags(u8);
+
+impl CompensationFlags {
+    /// The temperature lies outside the calibrated node range (the value is extrapolated or
+    /// clamped according to the compensator's policy).
+    pub const TEMPERATURE_OUT_OF_RANGE: Self = Self(1);
+    /// The temperature lies beyond the extrapolation limit: the parameters are held at the limit.
+    pub const EXTRAPOLATION_LIMIT_REACHED: Self = Self(1 << 1);
+    /// A gyro or accelerometer value of the raw sample is NaN or infinite; the output is not
+    /// finite either.
+    pub const NON_FINITE_INPUT: Self = Self(1 << 2);
+    /// The temperature reading is NaN or infinite; the output is set to NaN.
+    pub const NON_FINITE_TEMPERATURE: Self = Self(1 << 3);
+    /// The sample carries no temperature but the compensator needs one; the output is set to NaN.
+    pub const MISSING_TEMPERATURE: Self = Self(1 << 4);
+    /// The sample interval is zero, negative or far from the nominal one.
+    pub const BAD_INTERVAL: Self = Self(1 << 5);
+
+    const NAMES: [(Self, &'static str); 6] = [
+        (Self::TEMPERATURE_OUT_OF_RANGE, "TEMPERATURE_OUT_OF_RANGE"),
+        (
+            Self::EXTRAPOLATION_LIMIT_REACHED,
+            "EXTRAPOLATION_LIMIT_REACHED",
+        ),
+        (Self::NON_FINITE_INPUT, "NON_FINITE_INPUT"),
+        (Self::NON_FINITE_TEMPERATURE, "NON_FINITE_TEMPERATURE"),
+        (Self::MISSING_TEMPERATURE, "MISSING_TEMPERATURE"),
+        (Self::BAD_INTERVAL, "BAD_INTERVAL"),
+    ];
+
+    /// No flag set.
+    #[inline]
+    pub const fn empty() -> Self {
+        Self(0)
+    }
+    /// True when no flag is set.
+    #[inline]
+    pub const fn is_empty(self) -> bool {
+        self.0 == 0
+    }
+    /// True when every flag of `other` is set in `self`.
+    #[inline]
+    pub const fn contains(self, other: Self) -> bool {
+        self.0 & other.0 == other.0
+    }
+    /// True when `self` and `other` share a flag.
+    #[inline]
+    pub const fn intersects(self, other: Self) -> bool {
+        self.0 & other.0 != 0
+    }
+    /// Sets the flags of `other`.
+    #[inline]
+    pub fn insert(&mut self, other: Self) {
+        self.0 |= other.0;
+    }
+    /// Sets the flags of `other` when `condition` holds (branch-free).
+    #[inline]
+    pub fn set_if(&mut self, other: Self, condition: bool) {
+        self.0 |= other.0 * condition as u8;
+    }
+    /// The raw bits.
+    #[inline]
+    pub const fn bits(self) -> u8 {
+        self.0
+    }
+    /// True when a flag says the output is not a usable number (non-finite input or
+    /// temperature, or no temperature).
+    #[inline]
+    pub const fn output_invalid(self) -> bool {
+        self.intersects(Self(
+            Self::NON_FINITE_INPUT.0 | Self::NON_FINITE_TEMPERATURE.0 | Self::MISSING_TEMPERATURE.0,
+        ))
+    }
+}
+
+impl BitOr for CompensationFlags {
+    type Output = Self;
+    #[inline]
+    fn bitor(self, rhs: Self) -> Self {
+        Self(self.0 | rhs.0)
+    }
+}
+
+impl BitOrAssign for CompensationFlags {
+    #[inline]
+    fn bitor_assign(&mut self, rhs: Self) {
+        self.0 |= rhs.0;
+    }
+}
+
+impl fmt::Debug for CompensationFlags {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "CompensationFlags(")?;
+        let mut first = true;
+        for (flag, name) in Self::NAMES {
+            if self.contains(flag) {
+                if !first {
+                    write!(f, " | ")?;
+                }
+                write!(f, "{name}")?;
+                first = false;
+            }
+        }
+        write!(f, ")")
+    }
+}

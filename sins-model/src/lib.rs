@@ -1,0 +1,130 @@
+//! # sins-model
+//!
+//! The vocabulary every `sins` crate speaks: conventions, units, IMU samples, rotations, the
+//! scale-factor / misalignment / bias error model of a sensor triad, and the two traits through
+//! which calibration, temperature compensation and navigation are composed.
+//!
+//! ## Conventions
+//!
+//! **Local-level frames.** Two conventions are supported everywhere at the API; internally the
+//! workspace works in ENU/RFU (SPEC §4.1):
+//!
+//! | convention | navigation axes `n` | body axes `b` | gravity `g^n` |
+//! |---|---|---|---|
+//! | [`EnuRfu`] (default) | x East, y North, z Up | x Right, y Forward, z Up | `[0, 0, -γ]` |
+//! | [`NedFrd`] | x North, y East, z Down | x Forward, y Right, z Down | `[0, 0, +γ]` |
+//!
+//! They convert with the involutory `P = [[0,1,0],[1,0,0],[0,0,-1]]`: `v^NED = P v^ENU`,
+//! `v^FRD = P v^RFU`, `C_FRD^NED = P C_RFU^ENU P` (module [`convention`]; exact in floating
+//! point).
+//!
+//! **Direction cosines.** `C_a^b` maps coordinates in frame `a` to frame `b`: `v^b = C_a^b v^a`.
+//! The attitude is `C_b^n`. `[v×]` is the skew matrix with `[v×] u = v × u`.
+//!
+//! **Euler angles** (module [`euler`]): heading ψ clockwise from North, pitch ϑ nose-up, roll γ
+//! right-side-down; the same three numbers in both conventions:
+//! * ENU/RFU: `C_b^n = R_z(-ψ) R_x(ϑ) R_y(γ)`;
+//! * NED/FRD: `C_b^n = R_z(ψ) R_y(ϑ) R_x(γ)`;
+//!
+//! with `R_x`, `R_y`, `R_z` the right-handed elementary rotations. PSINS' yaw is `-ψ`.
+//!
+//! **Quaternions** are Hamilton, scalar first, `q = q_b^n = [w, x, y, z]` with
+//! `v^n = q ⊗ v^b ⊗ q*`; `q(φ) = [cos(|φ|/2), sin(|φ|/2) φ/|φ|]` for a rotation vector φ, with
+//! the Taylor series at small angles (module [`rotation`]). They are stored in nalgebra's
+//! [`UnitQuaternion`](nalgebra::UnitQuaternion), whose `new(w, i, j, k)` is scalar first.
+//!
+//! **Units.** SI inside: rad, rad/s, m/s, m/s², s, m. Customary units appear only at the API edge
+//! and in reports, with the unit in the name (`bias_deg_per_h`, `lat_deg`); see [`units`]
+//! (1 deg/h = π/180/3600 rad/s, 1 µg = 9.80665e-6 m/s² with standard gravity, 1 ppm = 1e-6,
+//! 1″ = π/648000 rad, 1 nmi = 1852 m).
+//!
+//! **Time** is integer nanoseconds (`i64`): a sample's `time_ns` is the end of its interval and
+//! `interval_ns` its length, so `dt` comes from a difference of integers, never from a running
+//! `f64` sum. **Temperatures** are [`Celsius`] (absolute) and [`TemperatureDelta`] (differences).
+//!
+//! **Earth.** WGS-84 constants and normal gravity (Somigliana with height terms by default, or
+//! the GRS80 series) are in [`earth`].
+//!
+//! ## The error model (SPEC §1)
+//!
+//! Each triad is `y = S (I + E) x + b = K x + b` ([`TriadModel`]); an [`ImuModel`] is a gyro
+//! triad plus an accelerometer triad, 24 parameters. For increments the bias integrates,
+//! `ΔN = K Δθ + b Δt`, and compensation is `Δθ̂ = K⁻¹ (ΔN - b Δt)`.
+//!
+//! ```
+//! use nalgebra::Vector3;
+//! use sins_model::{ImuModel, IncrementSample, SensorModel, SensorTemperature, TriadModel};
+//! use sins_model::units::{DEG_PER_H, MICRO_G};
+//! let gyro = TriadModel::ideal().with_bias(Vector3::new(0.01, -0.008, 0.012) * DEG_PER_H)?;
+//! let accel = TriadModel::ideal().with_bias(Vector3::new(50.0, -40.0, 60.0) * MICRO_G)?;
+//! let imu = ImuModel::new(gyro, accel);
+//! let truth = IncrementSample::new(
+//!     10_000_000, 10_000_000,                 // ends at 10 ms, lasts 10 ms
+//!     Vector3::new(0.0, 7.3e-7, 4.7e-7),      // Δθ \[rad\]
+//!     Vector3::new(0.0, 0.0, 0.098),          // Δv [m/s]
+//!     SensorTemperature::Unknown,
+//! );
+//! let raw = imu.forward(&truth);
+//! let back = imu.inverse(&raw);
+//! assert!((back.accel - truth.accel).norm() < 1e-17);
+//! # Ok::<(), sins_model::Error>(())
+//! ```
+//!
+//! ## Traits
+//!
+//! * [`SensorModel`]: forward (truth -> measured) and inverse (measured -> truth).
+//! * [`Compensator`]: the real-time step, raw sample + temperature -> compensated sample +
+//!   [`CompensationFlags`]; no allocation, no panic, no `dyn`.
+//!
+//! ## Features
+//!
+//! | feature | default | what it adds |
+//! |---|---|---|
+//! | `std` | yes | log readers ([`io`]), JSON helpers, `std::error::Error` |
+//! | `sim` | no | seeded noise ([`noise`]: ARW, VRW, Gauss-Markov, random walks) |
+//! | `proptest-support` | no | strategies bounded to physical magnitudes and conformance suites |
+//!
+//! Without default features the crate is `no_std` (math through `libm`).
+
+#![cfg_attr(not(feature = "std"), no_std)]
+
+pub mod convention;
+pub mod display;
+pub mod earth;
+mod error;
+pub mod euler;
+mod flags;
+pub mod frames;
+mod imu_model;
+#[cfg(feature = "std")]
+pub mod io;
+pub mod math;
+#[cfg(feature = "sim")]
+pub mod noise;
+#[cfg(feature = "proptest-support")]
+pub mod proptest_support;
+mod quantizer;
+pub mod rotation;
+mod sample;
+mod temperature;
+mod traits;
+mod triad;
+pub mod units;
+
+pub use convention::{EnuRfu, LocalLevel, NedFrd};
+pub use error::{Error, Result};
+pub use euler::EulerAngles;
+pub use flags::CompensationFlags;
+pub use imu_model::{ImuModel, TriadRepr};
+pub use quantizer::PulseQuantizer;
+pub use sample::{
+    ImuSample, IncrementSample, Increments, RateSample, Rates, SampleKind, SensorTemperature,
+};
+pub use temperature::{Celsius, TemperatureDelta};
+pub use traits::{Compensated, Compensator, SensorModel};
+pub use triad::{OFF_DIAGONAL, TRIAD_PARAM_NAMES, TriadModel};
+
+/// The workspace README's Rust examples, compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../../README.md")]
+pub struct ReadmeDoctests;
