@@ -1,4 +1,90 @@
 //! # sins-calib
 //!
-//! Four-direction rotation calibration of a strapdown IMU on a single-axis turntable (SPEC §2),
-//! with the classic baselines (SPEC §5). This crate is being built; see the workspace README.
+//! Calibration of the 24 coefficients of a strapdown IMU (scale factors, misalignments and
+//! biases of the gyro and accelerometer triads, SPEC §1) on a single-axis turntable: the paper's
+//! **four-direction rotation method** (SPEC §2), generalised to a weighted least squares over any
+//! list of runs (§2.8), with the classic baselines (§5) and a node table per temperature point
+//! for `sins-tempcomp` (§3.1).
+//!
+//! ## Conventions
+//!
+//! * **Frames** (SPEC §2.1): `n` local level **ENU**; `p` the table base (level unless tilted);
+//!   `t` the rotor; `b` the fixture (cube) frame, whose axes are the IMU body axes. `C_a^b` maps
+//!   coordinates from `a` to `b`.
+//! * **Table angle** θ is right-handed about the spin axis `Z_t` = Up (counter-clockwise seen
+//!   from above), from East to `X_t`: `X_t^n = [cos θ, sin θ, 0]`. A positive rate Ω turns
+//!   counter-clockwise. The heading of `Y_t` is −θ.
+//! * **Directions**: the fixture orientation `C_b^t` has the body axes as columns in table
+//!   coordinates; the paper's four are +x, +y, +z, −z up ([`UpAxis`], SPEC §2.2).
+//! * **Error model** (SPEC §1): `y = S(I+E)x + b` per triad, `E` zero-diagonal with row `i` =
+//!   sensor `i`, bias in output units (rad/s and m/s² after the nominal pulse weight).
+//! * **Units**: SI inside (rad, rad/s, m/s², s, m); quaternions are Hamilton, scalar first.
+//! * **Earth**: WGS-84 Earth rate ω_ie = 7.2921151467e-5 rad/s; gravity is the site's measured
+//!   value or WGS-84 normal gravity (Somigliana) at its latitude and height.
+//!
+//! ## How the pieces fit
+//!
+//! 1. A [`Run`] (orientation, signed rate, start angle, window) gives its exact mean inputs
+//!    ([`Run::mean_inputs`], SPEC §2.4, §2.9.3); static positions are runs with zero rate.
+//! 2. Data give its mean outputs ([`means_from_increments`], §2.9.2), cut to whole revolutions.
+//! 3. An [`Observation`] pairs the two; [`calibrate`] solves the weighted least squares with
+//!    faer's SVD, rank check, condition numbers, residuals and covariance ([`solver`]).
+//! 4. A [`Plan`] bundles runs and a method (four-direction, six-direction, static six-position,
+//!    24-point hybrid) and states its time budget; [`calibrate_session`] turns the points of a
+//!    temperature session into a [`NodeTable`].
+//! 5. With feature `sim`, `sim::simulate_run` produces exact increments through any error
+//!    model, with tilt, placement error, lever arms, noise and quantization.
+//!
+//! ```
+//! use sins_calib::{Knowledge, Plan, RunMeans, Site, SolveOptions};
+//! use sins_model::units::DEG;
+//! use sins_model::ImuModel;
+//!
+//! let site = Site::from_degrees(40.0, 0.0)?;
+//! let plan = Plan::four_direction(10.0 * DEG, 25.0)?;
+//! // Means from a perfect IMU (in practice: from data, `means_from_increments`).
+//! let truth = ImuModel::ideal();
+//! let means: Vec<RunMeans> = plan
+//!     .runs
+//!     .iter()
+//!     .map(|p| {
+//!         let x = p.run.mean_inputs(&site, &Default::default(), &Default::default(), Default::default());
+//!         RunMeans::new(truth.gyro.measure_rate(&x.angular), truth.accel.measure_rate(&x.specific_force), p.run.duration_s)
+//!     })
+//!     .collect();
+//! let cal = plan.solve(&means, &site, &Knowledge::default(), &SolveOptions::default())?;
+//! assert!((cal.model.gyro.scale().x - 1.0).abs() < 1e-14);
+//! # Ok::<(), sins_calib::Error>(())
+//! ```
+
+pub mod closed_form;
+mod error;
+pub mod ferraris;
+pub mod means;
+pub mod observation;
+pub mod orientation;
+pub mod plans;
+pub mod run;
+pub mod session;
+pub mod session_file;
+#[cfg(feature = "sim")]
+pub mod sim;
+pub mod site;
+pub mod solver;
+pub mod table;
+
+pub use closed_form::{closed_form_four_direction, closed_form_triad};
+pub use error::{Error, Result};
+pub use means::{RunMeans, WindowSelection, WindowedMeans, means_from_increments};
+pub use observation::{Observation, TriadObservation};
+pub use orientation::{Orientation, UpAxis};
+pub use plans::{Knowledge, Method, Plan, PlannedRun, RunRole, TimeAssumptions, TimeBudget};
+pub use run::{InputModel, KnownAngleRun, Run};
+pub use session::{
+    CalibrationNode, CalibrationReport, NodeTable, PointMeans, TriadReport, calibrate_session,
+};
+pub use site::Site;
+pub use solver::{
+    ImuCalibration, SolveOptions, Triad, TriadFit, calibrate, fit_bias_known_k, fit_triad,
+};
+pub use table::{BodyInputs, LeverArms, RotorIntegrals, TableGeometry};

@@ -104,6 +104,7 @@ pub mod noise;
 #[cfg(feature = "proptest-support")]
 pub mod proptest_support;
 mod quantizer;
+pub mod reference;
 pub mod rotation;
 mod sample;
 mod temperature;

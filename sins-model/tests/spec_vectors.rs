@@ -1,26 +1,10 @@
 //! SPEC §2.10 and §3.6: the worked example's true model, its mean outputs, and compensation.
 
-use nalgebra::{Matrix3, Vector3};
+use nalgebra::Vector3;
+use sins_model::TriadModel;
 use sins_model::earth::{EARTH_RATE, GravityModel, normal_gravity};
-use sins_model::units::{ARCSEC, DEG, DEG_PER_H, MICRO_G, PPM};
-use sins_model::{ImuModel, TriadModel};
-
-/// The true coefficients of SPEC §2.10.
-fn spec_model() -> ImuModel {
-    let gyro = TriadModel::new(
-        Vector3::new(1.0 + 20.0 * PPM, 1.0 - 15.0 * PPM, 1.0 + 10.0 * PPM),
-        Matrix3::new(0.0, 10.0, -5.0, 8.0, 0.0, 12.0, -6.0, 4.0, 0.0) * ARCSEC,
-        Vector3::new(0.010, -0.008, 0.012) * DEG_PER_H,
-    )
-    .unwrap();
-    let accel = TriadModel::new(
-        Vector3::new(1.0 + 50.0 * PPM, 1.0 - 40.0 * PPM, 1.0 + 30.0 * PPM),
-        Matrix3::new(0.0, 20.0, -15.0, 10.0, 0.0, 25.0, -12.0, 18.0, 0.0) * ARCSEC,
-        Vector3::new(50.0, -40.0, 60.0) * MICRO_G,
-    )
-    .unwrap();
-    ImuModel::new(gyro, accel)
-}
+use sins_model::reference::spec_example_imu as spec_model;
+use sins_model::units::{DEG, DEG_PER_H, PPM};
 
 const UP_AXES: [[f64; 3]; 4] = [
     [1.0, 0.0, 0.0],

@@ -1,0 +1,236 @@
+//! The session file read by the `calibrate` example: a contract for users' tooling.
+//!
+//! ```json
+//! {"site": {"latitude_deg": 40.0, "height_m": 0.0, "gravity_mps2": 9.8016968628},
+//!  "points": [{"temperature_c": 32.0,
+//!              "runs": [{"up_axis": "+x", "table_rate_deg_s": 10.0, "duration_s": 900.0,
+//!                        "gyro_mean_rad_s": [0.1745, 0.0, 0.0], "accel_mean_mps2": [9.80, 0.0, 0.0]},
+//!                       {"up_axis": "+y", "table_rate_deg_s": 10.0, "increments_csv": "point1_y.csv"}]}]}
+//! ```
+//!
+//! * `site.gravity_mps2` is optional (normal gravity otherwise).
+//! * A run gives either its means in SI output units (`gyro_mean_rad_s`, `accel_mean_mps2`, with
+//!   `duration_s`), or `increments_csv`, a file in the `sins-model` increments CSV format
+//!   (relative paths are relative to the session file); the means are then taken over the whole
+//!   revolutions of the data (all of it for a static run). The CSV's first row only marks the
+//!   start of the window: its own interval is not in the file, so its increment is not used.
+//! * Optional per run: `start_angle_deg` (table angle at the start of the window, default 0; it
+//!   matters only for windows that are not whole revolutions, and for static runs) and
+//!   `temperature_c` (the run's mean sensor temperature; otherwise the CSV's temperature column,
+//!   otherwise the point's `temperature_c`).
+//! * Every point is solved by the least squares over all its runs.
+
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+use sins_model::io::csv::read_increments_csv;
+use sins_model::units::DEG;
+
+use crate::error::{Error, Result};
+use crate::means::{RunMeans, WindowSelection, means_from_increments};
+use crate::observation::Observation;
+use crate::orientation::{Orientation, UpAxis};
+use crate::plans::Knowledge;
+use crate::run::Run;
+use crate::session::{CalibrationNode, NodeTable};
+use crate::site::Site;
+use crate::solver::{SolveOptions, calibrate};
+
+/// The site of a session file.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SiteSpec {
+    /// Latitude \[deg\].
+    pub latitude_deg: f64,
+    /// Height \[m\].
+    pub height_m: f64,
+    /// Local gravity \[m/s²\]; normal gravity when absent.
+    #[serde(default)]
+    pub gravity_mps2: Option<f64>,
+}
+
+/// One run of a session file.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunSpec {
+    /// The face up: `"+x"`, `"-x"`, `"+y"`, `"-y"`, `"+z"`, `"-z"`.
+    pub up_axis: UpAxis,
+    /// Table rate \[deg/s\], signed (0 for a static position).
+    pub table_rate_deg_s: f64,
+    /// Window length \[s\] (with means; from the data with a CSV).
+    #[serde(default)]
+    pub duration_s: Option<f64>,
+    /// Mean gyro output \[rad/s\].
+    #[serde(default)]
+    pub gyro_mean_rad_s: Option<[f64; 3]>,
+    /// Mean accelerometer output \[m/s²\].
+    #[serde(default)]
+    pub accel_mean_mps2: Option<[f64; 3]>,
+    /// An increments CSV instead of means.
+    #[serde(default)]
+    pub increments_csv: Option<PathBuf>,
+    /// Table angle at the start of the window \[deg\].
+    #[serde(default)]
+    pub start_angle_deg: Option<f64>,
+    /// Mean sensor temperature of the run \[°C\].
+    #[serde(default)]
+    pub temperature_c: Option<f64>,
+}
+
+/// One temperature point of a session file.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PointSpec {
+    /// The point's sensor temperature \[°C\], used for runs that carry none.
+    #[serde(default)]
+    pub temperature_c: Option<f64>,
+    /// The runs.
+    pub runs: Vec<RunSpec>,
+}
+
+/// A whole session file.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SessionFile {
+    /// The site.
+    pub site: SiteSpec,
+    /// The temperature points.
+    pub points: Vec<PointSpec>,
+}
+
+impl SessionFile {
+    /// Parses a session from JSON text.
+    pub fn from_json(json: &str) -> Result<Self> {
+        serde_json::from_str(json).map_err(|e| Error::Model(sins_model::Error::Json(e)))
+    }
+
+    /// Reads a session file.
+    pub fn read(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|source| {
+            Error::Model(sins_model::Error::Io {
+                path: path.display().to_string(),
+                source,
+            })
+        })?;
+        Self::from_json(&text)
+    }
+
+    /// The site, validated.
+    pub fn site(&self) -> Result<Site> {
+        let lat = self.site.latitude_deg * DEG;
+        match self.site.gravity_mps2 {
+            Some(g) => Site::with_gravity(lat, self.site.height_m, g),
+            None => Site::new(lat, self.site.height_m),
+        }
+    }
+
+    /// Calibrates every point; `base_dir` resolves relative CSV paths.
+    pub fn calibrate(&self, base_dir: &Path) -> Result<NodeTable> {
+        let site = self.site()?;
+        let mut nodes = Vec::with_capacity(self.points.len());
+        for (index, point) in self.points.iter().enumerate() {
+            let mut observations = Vec::with_capacity(point.runs.len());
+            let mut temperatures = Vec::with_capacity(point.runs.len());
+            let mut warnings = Vec::new();
+            for (r, spec) in point.runs.iter().enumerate() {
+                let label = format!("point {index} run {r} ({})", spec.up_axis);
+                let (run, means) = spec.reduce(&label, base_dir)?;
+                let revs = run.revolutions();
+                if run.table_rate_rad_s != 0.0
+                    && (revs - revs.round()).abs() > 1e-6
+                    && spec.start_angle_deg.is_none()
+                {
+                    warnings.push(format!("{label}: {revs:.6} revolutions without start_angle_deg; the exact mean assumed 0°"));
+                }
+                temperatures.push(
+                    spec.temperature_c
+                        .or(means.temperature_c)
+                        .or(point.temperature_c),
+                );
+                observations.push(Observation::from_run(
+                    &run,
+                    &means,
+                    &site,
+                    &Default::default(),
+                    &Default::default(),
+                    Knowledge::default().input_model,
+                ));
+            }
+            let temps: Option<Vec<f64>> = temperatures.into_iter().collect();
+            let temperature = match temps {
+                Some(t) if !t.is_empty() && t.iter().all(|x| x.is_finite()) => {
+                    t.iter().sum::<f64>() / t.len() as f64
+                }
+                _ => return Err(Error::MissingTemperature { index }),
+            };
+            let mut calibration = calibrate(&observations, &SolveOptions::default())?;
+            calibration.method = "least squares over the point's runs".into();
+            nodes.push(CalibrationNode::new(
+                temperature,
+                &calibration,
+                observations.len(),
+                warnings,
+            ));
+        }
+        Ok(NodeTable::new(nodes))
+    }
+}
+
+impl RunSpec {
+    /// The run and its means, from the given means or from the CSV.
+    fn reduce(&self, label: &str, base_dir: &Path) -> Result<(Run, RunMeans)> {
+        let rate = self.table_rate_deg_s * DEG;
+        let start = self.start_angle_deg.unwrap_or(0.0) * DEG;
+        let invalid = |reason: &str| Error::InvalidRun {
+            label: label.into(),
+            reason: reason.into(),
+        };
+        let means = match (
+            &self.increments_csv,
+            self.gyro_mean_rad_s,
+            self.accel_mean_mps2,
+        ) {
+            (Some(csv), None, None) => {
+                let path = if csv.is_absolute() {
+                    csv.clone()
+                } else {
+                    base_dir.join(csv)
+                };
+                let data = read_increments_csv(&path)?;
+                // The CSV's first row has no interval of its own: start with the second row.
+                let samples = &data.samples[1..];
+                let selection = if rate == 0.0 {
+                    WindowSelection::All
+                } else {
+                    WindowSelection::WholeRevolutions {
+                        table_rate_rad_s: rate,
+                    }
+                };
+                means_from_increments(label, samples, selection)?.means
+            }
+            (None, Some(g), Some(a)) => {
+                let duration = self
+                    .duration_s
+                    .ok_or_else(|| invalid("means need duration_s"))?;
+                RunMeans {
+                    gyro_mean_rad_s: g,
+                    accel_mean_mps2: a,
+                    duration_s: duration,
+                    temperature_c: None,
+                }
+            }
+            _ => {
+                return Err(invalid(
+                    "give either increments_csv or both gyro_mean_rad_s and accel_mean_mps2",
+                ));
+            }
+        };
+        let run = Run::new(
+            Orientation::face(self.up_axis),
+            rate,
+            start,
+            means.duration_s,
+        )?;
+        Ok((run, means))
+    }
+}
