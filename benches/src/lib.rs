@@ -1,4 +1,14 @@
 //! # sins-benches
 //!
-//! The paper's experiment end to end and the criterion benchmarks of the real-time path. This
-//! package is being built; see the workspace README.
+//! The paper's experiment end to end and the criterion benchmarks of the real-time path.
+//!
+//! ## Conventions
+//!
+//! As in the other crates: SI inside, ENU navigation with RFU body axes, Hamilton scalar-first
+//! quaternions, integer-nanosecond time stamps, temperatures in °C (sensor readings).
+//!
+//! * [`baseline`]: the naive implementations the benchmarks compare against.
+//! * [`workload`]: seeded, realistic inputs for the benchmarks.
+
+pub mod baseline;
+pub mod workload;

@@ -372,23 +372,53 @@ fn quantized_pulses_and_encoder_windows() {
     use sins_calib::sim::simulate_run;
     use sins_calib::{Run, UpAxis, WindowSelection, means_from_increments};
     let (site, truth) = (site(), spec_example_imu());
-    let run = Run::rotating(UpAxis::PlusY, -RATE, 3.0).unwrap().with_start_angle(0.7);
+    let run = Run::rotating(UpAxis::PlusY, -RATE, 3.0)
+        .unwrap()
+        .with_start_angle(0.7);
     let q_gyro = Vector3::repeat(1.0 * ARCSEC);
     let q_accel = Vector3::repeat(1e-4);
-    let plain = simulate_run(&run, &site, &truth, &SimulationConfig::default(), &RunTruth::default(), 0).unwrap();
-    let config = SimulationConfig { gyro_quantum_rad: Some(q_gyro), accel_quantum_mps: Some(q_accel), ..SimulationConfig::default() };
+    let plain = simulate_run(
+        &run,
+        &site,
+        &truth,
+        &SimulationConfig::default(),
+        &RunTruth::default(),
+        0,
+    )
+    .unwrap();
+    let config = SimulationConfig {
+        gyro_quantum_rad: Some(q_gyro),
+        accel_quantum_mps: Some(q_accel),
+        ..SimulationConfig::default()
+    };
     let pulses = simulate_run(&run, &site, &truth, &config, &RunTruth::default(), 0).unwrap();
     // Every quantized increment is a whole number of pulses.
-    assert!(pulses.iter().all(|s| s.gyro.iter().all(|v| (v / q_gyro.x - (v / q_gyro.x).round()).abs() < 1e-6)));
-    let sel = WindowSelection::WholeRevolutions { table_rate_rad_s: -RATE };
+    assert!(pulses.iter().all(|s| {
+        s.gyro
+            .iter()
+            .all(|v| (v / q_gyro.x - (v / q_gyro.x).round()).abs() < 1e-6)
+    }));
+    let sel = WindowSelection::WholeRevolutions {
+        table_rate_rad_s: -RATE,
+    };
     let a = means_from_increments("plain", &plain, sel).unwrap();
     let b = means_from_increments("pulses", &pulses, sel).unwrap();
     let t = a.means.duration_s;
     assert!((a.means.gyro() - b.means.gyro()).abs().max() <= 0.5 * q_gyro.x / t * 1.0001);
     assert!((a.means.accel() - b.means.accel()).abs().max() <= 0.5 * q_accel.x / t * 1.0001);
     // The encoder gives the table angle at the end of each sample.
-    let angles: Vec<f64> = (1..=plain.len()).map(|k| run.start_angle_rad - RATE * k as f64 * 0.01).collect();
-    let c = means_from_increments("encoder", &plain, WindowSelection::WholeRevolutionsByAngle { start_angle_rad: run.start_angle_rad, angles_rad: &angles }).unwrap();
+    let angles: Vec<f64> = (1..=plain.len())
+        .map(|k| run.start_angle_rad - RATE * k as f64 * 0.01)
+        .collect();
+    let c = means_from_increments(
+        "encoder",
+        &plain,
+        WindowSelection::WholeRevolutionsByAngle {
+            start_angle_rad: run.start_angle_rad,
+            angles_rad: &angles,
+        },
+    )
+    .unwrap();
     assert_eq!((c.samples_used, c.revolutions), (a.samples_used, 3));
     assert_eq!(c.means.gyro_mean_rad_s, a.means.gyro_mean_rad_s);
     assert!((c.table_angle_rad.unwrap() - a.table_angle_rad.unwrap()).abs() < 1e-12);

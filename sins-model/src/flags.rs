@@ -30,8 +30,11 @@ impl CompensationFlags {
     pub const MISSING_TEMPERATURE: Self = Self(1 << 4);
     /// The sample interval is zero, negative or far from the nominal one.
     pub const BAD_INTERVAL: Self = Self(1 << 5);
+    /// The parameters evaluated at this temperature do not form a usable model (for example a
+    /// non-positive scale factor from a wild extrapolation); the output is set to NaN.
+    pub const INVALID_PARAMETERS: Self = Self(1 << 6);
 
-    const NAMES: [(Self, &'static str); 6] = [
+    const NAMES: [(Self, &'static str); 7] = [
         (Self::TEMPERATURE_OUT_OF_RANGE, "TEMPERATURE_OUT_OF_RANGE"),
         (
             Self::EXTRAPOLATION_LIMIT_REACHED,
@@ -41,6 +44,7 @@ impl CompensationFlags {
         (Self::NON_FINITE_TEMPERATURE, "NON_FINITE_TEMPERATURE"),
         (Self::MISSING_TEMPERATURE, "MISSING_TEMPERATURE"),
         (Self::BAD_INTERVAL, "BAD_INTERVAL"),
+        (Self::INVALID_PARAMETERS, "INVALID_PARAMETERS"),
     ];
 
     /// No flag set.
@@ -78,8 +82,13 @@ impl CompensationFlags {
     pub const fn bits(self) -> u8 {
         self.0
     }
+    /// From raw bits (unknown bits are dropped).
+    #[inline]
+    pub const fn from_bits(bits: u8) -> Self {
+        Self(bits & 0x7f)
+    }
     /// True when a flag says the output is not a usable number (non-finite input or
-    /// temperature, or no temperature).
+    /// temperature, no temperature, or invalid parameters).
     #[inline]
     pub const fn output_invalid(self) -> bool {
         self.intersects(Self(

@@ -203,6 +203,15 @@ impl<K: SampleKind> ImuSample<K> {
         }
     }
 
+    /// The same sample with another temperature reading.
+    #[inline]
+    pub fn with_temperature(&self, temperature: SensorTemperature) -> Self {
+        Self {
+            temperature,
+            ..*self
+        }
+    }
+
     /// True when both triads are finite.
     #[inline]
     pub fn is_finite(&self) -> bool {

@@ -1,0 +1,170 @@
+//! Choosing a temperature model at configuration time: an enum that implements the trait by
+//! `match`, so the per-sample path stays statically dispatched (no `dyn`).
+
+use crate::error::Result;
+use crate::linear::LinearFit;
+use crate::model::{CHUNK, LocalPolynomial, TemperatureModel};
+use crate::pchip::Pchip;
+use crate::poly::PolynomialFit;
+use crate::pwl::PiecewiseLinear;
+use crate::rbf::RbfNetwork;
+use crate::real::Real;
+use crate::segments::SegmentCursor;
+use crate::table::NodeTable;
+
+/// Which temperature model to build.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ModelSpec {
+    /// The paper's baseline: a least-squares line (SPEC §3.4).
+    Linear,
+    /// The paper's method: piecewise-linear interpolation (SPEC §3.3).
+    PiecewiseLinear,
+    /// Least-squares polynomial of the given degree (SPEC §3.4).
+    Polynomial {
+        /// The degree (≤ n − 2).
+        degree: usize,
+    },
+    /// Gaussian RBF network with ridge (SPEC §3.4).
+    Rbf,
+    /// Monotone cubic Hermite interpolation (beyond the paper).
+    Pchip,
+}
+
+impl ModelSpec {
+    /// The five models compared in the README: linear, PWL, cubic LS, RBF, PCHIP.
+    pub const ALL: [ModelSpec; 5] = [
+        ModelSpec::Linear,
+        ModelSpec::PiecewiseLinear,
+        ModelSpec::Polynomial { degree: 3 },
+        ModelSpec::Rbf,
+        ModelSpec::Pchip,
+    ];
+
+    /// The model's short name: `linear`, `pwl`, `poly`, `rbf`, `pchip`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            ModelSpec::Linear => "linear",
+            ModelSpec::PiecewiseLinear => "pwl",
+            ModelSpec::Polynomial { .. } => "poly",
+            ModelSpec::Rbf => "rbf",
+            ModelSpec::Pchip => "pchip",
+        }
+    }
+
+    /// Builds the model of the parameters `layout` of `table`.
+    pub fn build<const P: usize>(
+        &self,
+        table: &NodeTable,
+        layout: &[usize; P],
+    ) -> Result<AnyModel<P>> {
+        Ok(match *self {
+            ModelSpec::Linear => AnyModel::Linear(LinearFit::new(table, layout)?),
+            ModelSpec::PiecewiseLinear => AnyModel::Pwl(PiecewiseLinear::new(table, layout)?),
+            ModelSpec::Polynomial { degree } => {
+                AnyModel::Poly(PolynomialFit::new(table, layout, degree)?)
+            }
+            ModelSpec::Rbf => AnyModel::Rbf(RbfNetwork::new(table, layout)?),
+            ModelSpec::Pchip => AnyModel::Pchip(Pchip::new(table, layout)?),
+        })
+    }
+}
+
+/// Any of the temperature models.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum AnyModel<const P: usize, F: Real = f64> {
+    /// Linear fit.
+    Linear(LinearFit<P, F>),
+    /// Piecewise-linear.
+    Pwl(PiecewiseLinear<P, F>),
+    /// Polynomial least squares.
+    Poly(PolynomialFit<P, F>),
+    /// RBF network.
+    Rbf(RbfNetwork<P, F>),
+    /// PCHIP.
+    Pchip(Pchip<P, F>),
+}
+
+impl<const P: usize, F: Real> AnyModel<P, F> {
+    /// The same model in another scalar type.
+    pub fn cast<G: Real>(&self) -> AnyModel<P, G> {
+        match self {
+            AnyModel::Linear(m) => AnyModel::Linear(m.cast()),
+            AnyModel::Pwl(m) => AnyModel::Pwl(m.cast()),
+            AnyModel::Poly(m) => AnyModel::Poly(m.cast()),
+            AnyModel::Rbf(m) => AnyModel::Rbf(m.cast()),
+            AnyModel::Pchip(m) => AnyModel::Pchip(m.cast()),
+        }
+    }
+}
+
+impl<const P: usize, F: Real> TemperatureModel<P> for AnyModel<P, F> {
+    type Scalar = F;
+    type Cursor = SegmentCursor<F>;
+
+    fn name(&self) -> &'static str {
+        match self {
+            AnyModel::Linear(m) => m.name(),
+            AnyModel::Pwl(m) => m.name(),
+            AnyModel::Poly(m) => m.name(),
+            AnyModel::Rbf(m) => m.name(),
+            AnyModel::Pchip(m) => m.name(),
+        }
+    }
+
+    fn node_range_c(&self) -> (f64, f64) {
+        match self {
+            AnyModel::Linear(m) => m.node_range_c(),
+            AnyModel::Pwl(m) => m.node_range_c(),
+            AnyModel::Poly(m) => m.node_range_c(),
+            AnyModel::Rbf(m) => m.node_range_c(),
+            AnyModel::Pchip(m) => m.node_range_c(),
+        }
+    }
+
+    #[inline(always)]
+    fn evaluate(&self, cursor: &mut SegmentCursor<F>, t: F, out: &mut [F; P]) {
+        match self {
+            AnyModel::Linear(m) => m.evaluate(&mut (), t, out),
+            AnyModel::Pwl(m) => m.evaluate(cursor, t, out),
+            AnyModel::Poly(m) => m.evaluate(&mut (), t, out),
+            AnyModel::Rbf(m) => m.evaluate(&mut (), t, out),
+            AnyModel::Pchip(m) => m.evaluate(cursor, t, out),
+        }
+    }
+
+    #[inline(always)]
+    fn evaluate_chunk(&self, cursor: &mut SegmentCursor<F>, t: &[F], out: &mut [[F; CHUNK]; P]) {
+        match self {
+            AnyModel::Linear(m) => m.evaluate_chunk(&mut (), t, out),
+            AnyModel::Pwl(m) => m.evaluate_chunk(cursor, t, out),
+            AnyModel::Poly(m) => m.evaluate_chunk(&mut (), t, out),
+            AnyModel::Rbf(m) => m.evaluate_chunk(&mut (), t, out),
+            AnyModel::Pchip(m) => m.evaluate_chunk(cursor, t, out),
+        }
+    }
+
+    #[inline(always)]
+    fn local_polynomial(
+        &self,
+        cursor: &mut SegmentCursor<F>,
+        t: &[F],
+    ) -> Option<LocalPolynomial<F, P>> {
+        match self {
+            AnyModel::Linear(m) => m.local_polynomial(&mut (), t),
+            AnyModel::Pwl(m) => m.local_polynomial(cursor, t),
+            AnyModel::Poly(m) => m.local_polynomial(&mut (), t),
+            AnyModel::Rbf(m) => m.local_polynomial(&mut (), t),
+            AnyModel::Pchip(m) => m.local_polynomial(cursor, t),
+        }
+    }
+
+    fn flops_per_evaluation(&self) -> usize {
+        match self {
+            AnyModel::Linear(m) => m.flops_per_evaluation(),
+            AnyModel::Pwl(m) => m.flops_per_evaluation(),
+            AnyModel::Poly(m) => m.flops_per_evaluation(),
+            AnyModel::Rbf(m) => m.flops_per_evaluation(),
+            AnyModel::Pchip(m) => m.flops_per_evaluation(),
+        }
+    }
+}

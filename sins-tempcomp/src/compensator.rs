@@ -1,0 +1,289 @@
+//! The real-time compensator (SPEC §3.5).
+//!
+//! Per sample with increments `(ΔN_g, ΔN_a)` over `Δt` (or rates, with `Δt → 1` for the bias)
+//! and temperature `T`:
+//!
+//! 1. `T` passes the out-of-range policy ([`RangeGuard`]); flags are raised.
+//! 2. The temperature model gives `G_b(T)`, `A_b(T)`, `S_a(T)` (the paper's layout).
+//! 3. `Δθ̂ = K_g⁻¹ (ΔN_g − G_b(T) Δt)` with `K_g⁻¹ = [S_g(I+E)]⁻¹` precomputed.
+//! 4. `Δv̂ = (I+M)⁻¹ diag(1/S_a(T)) (ΔN_a − A_b(T) Δt)` with `(I+M)⁻¹` precomputed.
+//!
+//! That is the fast path: 1 subtraction and 9 multiply-adds for the parameters, 45 flops and 3
+//! divisions for the compensation. With any other layout (tabulated misalignments or gyro scale
+//! factors) the general path rebuilds both `K` matrices and inverts them per sample.
+//!
+//! A sample carries one IMU temperature or one per sensor: with per-sensor temperatures each
+//! parameter is evaluated at its own sensor's temperature (a cursor per sensor). A NaN or missing
+//! temperature, or a non-finite input, is flagged and gives a NaN output, never a finite wrong
+//! number. Nothing here allocates or panics.
+
+use sins_model::{
+    Celsius, Compensated, CompensationFlags, Compensator, ImuSample, SampleKind, SensorTemperature,
+    TriadModel,
+};
+
+use crate::error::Result;
+use crate::model::{CHUNK, TemperatureModel};
+use crate::params::{PAPER_LAYOUT, PARAM_SENSOR};
+use crate::range::{OutOfRange, RangeGuard};
+use crate::real::Real;
+use crate::table::NodeTable;
+
+/// A 3×3 matrix in the compensator's scalar type, row-major.
+pub(crate) type M3<F> = [[F; 3]; 3];
+
+#[inline(always)]
+pub(crate) fn mat_vec<F: Real>(m: &M3<F>, v: [F; 3]) -> [F; 3] {
+    [
+        m[0][0] * v[0] + m[0][1] * v[1] + m[0][2] * v[2],
+        m[1][0] * v[0] + m[1][1] * v[1] + m[1][2] * v[2],
+        m[2][0] * v[0] + m[2][1] * v[1] + m[2][2] * v[2],
+    ]
+}
+
+/// The fast-path compensation of one sample: `v = [G_b(3), A_b(3), S_a(3)]`, `w` the bias weight
+/// (`Δt` for increments, 1 for rates).
+///
+/// The three divisions by `S_a,i` share one: `1/S_x = S_y S_z / (S_x S_y S_z)` and so on
+/// (a few ulps, like the divisions themselves; one division is a third of the latency).
+#[inline(always)]
+pub(crate) fn fast_kernel<F: Real>(
+    kg_inv: &M3<F>,
+    m_inv: &M3<F>,
+    v: [F; 9],
+    gyro: [F; 3],
+    accel: [F; 3],
+    w: F,
+) -> ([F; 3], [F; 3]) {
+    let ug = [gyro[0] - v[0] * w, gyro[1] - v[1] * w, gyro[2] - v[2] * w];
+    let (sx, sy, sz) = (v[6], v[7], v[8]);
+    let syz = sy * sz;
+    let r = F::ONE / (sx * syz);
+    let ua = [
+        (accel[0] - v[3] * w) * (syz * r),
+        (accel[1] - v[4] * w) * (sx * sz * r),
+        (accel[2] - v[5] * w) * (sx * sy * r),
+    ];
+    (mat_vec(kg_inv, ug), mat_vec(m_inv, ua))
+}
+
+/// `[S(I+E)]⁻¹` from the 12 triad parameters, by cofactors; `None` when singular or non-finite.
+pub(crate) fn k_inverse<F: Real>(p: &[f64]) -> Option<M3<F>> {
+    let (s, e) = ([p[0], p[1], p[2]], [p[3], p[4], p[5], p[6], p[7], p[8]]);
+    let k = [
+        [s[0], s[0] * e[0], s[0] * e[1]],
+        [s[1] * e[2], s[1], s[1] * e[3]],
+        [s[2] * e[4], s[2] * e[5], s[2]],
+    ];
+    inverse3(&k).map(|m| m.map(|r| r.map(F::from_f64)))
+}
+
+/// The inverse of a 3×3 matrix by cofactors, or `None` when singular or not finite.
+pub(crate) fn inverse3(m: &[[f64; 3]; 3]) -> Option<[[f64; 3]; 3]> {
+    let c00 = m[1][1] * m[2][2] - m[1][2] * m[2][1];
+    let c01 = m[1][2] * m[2][0] - m[1][0] * m[2][2];
+    let c02 = m[1][0] * m[2][1] - m[1][1] * m[2][0];
+    let det = m[0][0] * c00 + m[0][1] * c01 + m[0][2] * c02;
+    if !(det.is_finite() && det != 0.0) {
+        return None;
+    }
+    let inv = 1.0 / det;
+    Some([
+        [
+            c00 * inv,
+            (m[0][2] * m[2][1] - m[0][1] * m[2][2]) * inv,
+            (m[0][1] * m[1][2] - m[0][2] * m[1][1]) * inv,
+        ],
+        [
+            c01 * inv,
+            (m[0][0] * m[2][2] - m[0][2] * m[2][0]) * inv,
+            (m[0][2] * m[1][0] - m[0][0] * m[1][2]) * inv,
+        ],
+        [
+            c02 * inv,
+            (m[0][1] * m[2][0] - m[0][0] * m[2][1]) * inv,
+            (m[0][0] * m[1][1] - m[0][1] * m[1][0]) * inv,
+        ],
+    ])
+}
+
+/// Temperature-table compensation of a raw IMU sample, over any [`TemperatureModel`].
+#[derive(Clone, Copy, Debug)]
+pub struct ThermalCompensator<M: TemperatureModel<P>, const P: usize> {
+    pub(crate) model: M,
+    pub(crate) guard: RangeGuard<M::Scalar>,
+    layout: [usize; P],
+    sensor_of_slot: [u8; P],
+    pub(crate) fast: bool,
+    /// All 24 parameters at their node means (the constant ones, and defaults for the general path).
+    constants: [f64; 24],
+    pub(crate) kg_inv: M3<M::Scalar>,
+    pub(crate) m_inv: M3<M::Scalar>,
+    /// Cursor 0 serves the IMU temperature, 1..=6 the per-sensor temperatures.
+    pub(crate) cursors: [M::Cursor; 7],
+    /// Batch scratch: the chunk's temperatures after the policy, and its parameters.
+    pub(crate) scratch_t: [M::Scalar; CHUNK],
+    pub(crate) scratch_params: [[M::Scalar; CHUNK]; P],
+}
+
+impl<M: TemperatureModel<P>, const P: usize> ThermalCompensator<M, P> {
+    /// A compensator over `model`, which must have been built from `table` with `layout`.
+    pub fn new(
+        model: M,
+        table: &NodeTable,
+        layout: &[usize; P],
+        policy: OutOfRange,
+    ) -> Result<Self> {
+        let (lo, hi) = table.range_c();
+        let guard = RangeGuard::new(policy, lo, hi)?;
+        let n = table.len() as f64;
+        let constants: [f64; 24] =
+            core::array::from_fn(|i| (0..table.len()).map(|k| table.params(k)[i]).sum::<f64>() / n);
+        // The constant model must be valid (positive scale factors, invertible K).
+        let gyro = TriadModel::from_params(&core::array::from_fn(|i| constants[i]))?;
+        let accel = TriadModel::from_params(&core::array::from_fn(|i| constants[12 + i]))?;
+        let to_f = |m: &nalgebra::Matrix3<f64>| -> M3<M::Scalar> {
+            core::array::from_fn(|r| core::array::from_fn(|c| M::Scalar::from_f64(m[(r, c)])))
+        };
+        let kg_inv = to_f(gyro.k_inv());
+        let i_plus_m = nalgebra::Matrix3::identity() + accel.misalignment();
+        let m_inv = to_f(
+            &i_plus_m
+                .try_inverse()
+                .ok_or(sins_model::Error::IllConditioned {
+                    condition: f64::INFINITY,
+                    limit: TriadModel::CONDITION_LIMIT,
+                })?,
+        );
+        let fast = P == 9 && layout.iter().zip(PAPER_LAYOUT.iter()).all(|(a, b)| a == b);
+        Ok(Self {
+            model,
+            guard,
+            layout: *layout,
+            sensor_of_slot: core::array::from_fn(|j| PARAM_SENSOR[layout[j]]),
+            fast,
+            constants,
+            kg_inv,
+            m_inv,
+            cursors: [M::Cursor::default(); 7],
+            scratch_t: [M::Scalar::ZERO; CHUNK],
+            scratch_params: [[M::Scalar::ZERO; CHUNK]; P],
+        })
+    }
+
+    /// The temperature model.
+    pub fn model(&self) -> &M {
+        &self.model
+    }
+
+    /// True when the fast path (the paper's layout) is used.
+    pub fn is_fast_path(&self) -> bool {
+        self.fast
+    }
+
+    /// The parameters at one IMU temperature (policy applied), with the range flags.
+    #[inline]
+    pub fn parameters_at(&mut self, t_c: M::Scalar) -> ([M::Scalar; P], CompensationFlags) {
+        let (t, flags) = self.guard.apply(t_c);
+        let mut v = [M::Scalar::ZERO; P];
+        self.model.evaluate(&mut self.cursors[0], t, &mut v);
+        (v, flags)
+    }
+
+    /// The parameters for a sample's temperature reading(s).
+    #[inline]
+    fn parameters_for(
+        &mut self,
+        temperature: &SensorTemperature,
+    ) -> ([M::Scalar; P], CompensationFlags) {
+        match temperature {
+            SensorTemperature::Unknown => {
+                ([M::Scalar::NAN; P], CompensationFlags::MISSING_TEMPERATURE)
+            }
+            SensorTemperature::Imu(Celsius(t)) => self.parameters_at(M::Scalar::from_f64(*t)),
+            SensorTemperature::PerSensor { gyro, accel } => {
+                let mut v = [M::Scalar::ZERO; P];
+                let mut flags = CompensationFlags::empty();
+                let mut one = [M::Scalar::ZERO; P];
+                for sensor in 0..6 {
+                    let t = if sensor < 3 {
+                        gyro[sensor].0
+                    } else {
+                        accel[sensor - 3].0
+                    };
+                    let (t, f) = self.guard.apply(M::Scalar::from_f64(t));
+                    flags |= f;
+                    self.model
+                        .evaluate(&mut self.cursors[1 + sensor], t, &mut one);
+                    for j in 0..P {
+                        if self.sensor_of_slot[j] as usize == sensor {
+                            v[j] = one[j];
+                        }
+                    }
+                }
+                (v, flags)
+            }
+        }
+    }
+
+    /// The general path: rebuild both `K` from the constants and the tabulated values.
+    pub(crate) fn general_kernel(
+        &self,
+        v: &[M::Scalar; P],
+        gyro: [f64; 3],
+        accel: [f64; 3],
+        w: f64,
+    ) -> Option<([f64; 3], [f64; 3])> {
+        let mut p = self.constants;
+        for j in 0..P {
+            p[self.layout[j]] = v[j].to_f64();
+        }
+        let kg_inv: M3<f64> = k_inverse(&p[..12])?;
+        let ka_inv: M3<f64> = k_inverse(&p[12..])?;
+        let ug = [gyro[0] - p[9] * w, gyro[1] - p[10] * w, gyro[2] - p[11] * w];
+        let ua = [
+            accel[0] - p[21] * w,
+            accel[1] - p[22] * w,
+            accel[2] - p[23] * w,
+        ];
+        Some((mat_vec(&kg_inv, ug), mat_vec(&ka_inv, ua)))
+    }
+}
+
+impl<M: TemperatureModel<P, Scalar = f64>, const P: usize> Compensator
+    for ThermalCompensator<M, P>
+{
+    #[inline]
+    fn compensate<K: SampleKind>(&mut self, raw: &ImuSample<K>) -> Compensated<K> {
+        let w = K::bias_weight(raw.interval_s());
+        let (v, mut flags) = self.parameters_for(&raw.temperature);
+        // One finiteness test: a NaN or an infinity anywhere makes the sum non-finite.
+        let input_sum =
+            raw.gyro.x + raw.gyro.y + raw.gyro.z + raw.accel.x + raw.accel.y + raw.accel.z;
+        flags.set_if(CompensationFlags::NON_FINITE_INPUT, !input_sum.is_finite());
+        flags.set_if(CompensationFlags::BAD_INTERVAL, raw.interval_ns <= 0);
+        let gyro = [raw.gyro.x, raw.gyro.y, raw.gyro.z];
+        let accel = [raw.accel.x, raw.accel.y, raw.accel.z];
+        let result = if self.fast {
+            let v9: [f64; 9] = core::array::from_fn(|j| v[j]);
+            Some(fast_kernel(&self.kg_inv, &self.m_inv, v9, gyro, accel, w))
+        } else {
+            self.general_kernel(&v, gyro, accel, w)
+        };
+        let (g, a) = match result {
+            Some(out) => out,
+            None => {
+                flags |= CompensationFlags::INVALID_PARAMETERS;
+                ([f64::NAN; 3], [f64::NAN; 3])
+            }
+        };
+        // A finite input and temperature must never give a silently non-finite output either.
+        let output_sum = g[0] + g[1] + g[2] + a[0] + a[1] + a[2];
+        flags.set_if(
+            CompensationFlags::INVALID_PARAMETERS,
+            !flags.output_invalid() && !output_sum.is_finite(),
+        );
+        let sample = raw.with_values(nalgebra::Vector3::from(g), nalgebra::Vector3::from(a));
+        Compensated { sample, flags }
+    }
+}

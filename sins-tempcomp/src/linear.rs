@@ -1,0 +1,110 @@
+//! The paper's baseline: a least-squares straight line per parameter through the node values
+//! (SPEC §3.4): `p(T) = c_0 + c_1 T`, `c_1 = Σ(τ_k − τ̄)(p_k − p̄) / Σ(τ_k − τ̄)²`,
+//! `c_0 = p̄ − c_1 τ̄`, evaluated in the equivalent centred form `p̄ + c_1 (T − τ̄)`.
+
+use crate::error::Result;
+use crate::model::{CHUNK, LocalPolynomial, TemperatureModel};
+use crate::poly::MAX_DEGREE;
+use crate::real::Real;
+use crate::table::NodeTable;
+
+/// A straight-line fit of `P` parameters.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LinearFit<const P: usize, F: Real = f64> {
+    mean_t: F,
+    mean: [F; P],
+    slope: [F; P],
+    range_c: (f64, f64),
+}
+
+impl<const P: usize> LinearFit<P, f64> {
+    /// The fit of the parameters `layout` of `table`.
+    pub fn new(table: &NodeTable, layout: &[usize; P]) -> Result<Self> {
+        let t = table.temperatures_c();
+        let n = t.len() as f64;
+        let mean_t = t.iter().sum::<f64>() / n;
+        let sxx: f64 = t.iter().map(|x| (x - mean_t) * (x - mean_t)).sum();
+        let mut mean = [0.0; P];
+        let mut slope = [0.0; P];
+        for (j, &index) in layout.iter().enumerate() {
+            let p: f64 = (0..t.len()).map(|k| table.params(k)[index]).sum::<f64>() / n;
+            let sxy: f64 = (0..t.len())
+                .map(|k| (t[k] - mean_t) * (table.params(k)[index] - p))
+                .sum();
+            mean[j] = p;
+            slope[j] = sxy / sxx;
+        }
+        Ok(Self {
+            mean_t,
+            mean,
+            slope,
+            range_c: table.range_c(),
+        })
+    }
+}
+
+impl<const P: usize, F: Real> LinearFit<P, F> {
+    /// The same fit in another scalar type.
+    pub fn cast<G: Real>(&self) -> LinearFit<P, G> {
+        let c = |x: F| G::from_f64(x.to_f64());
+        LinearFit {
+            mean_t: c(self.mean_t),
+            mean: self.mean.map(c),
+            slope: self.slope.map(c),
+            range_c: self.range_c,
+        }
+    }
+}
+
+impl<const P: usize, F: Real> TemperatureModel<P> for LinearFit<P, F> {
+    type Scalar = F;
+    type Cursor = ();
+
+    fn name(&self) -> &'static str {
+        "linear"
+    }
+
+    fn node_range_c(&self) -> (f64, f64) {
+        self.range_c
+    }
+
+    #[inline(always)]
+    fn evaluate(&self, _: &mut (), t: F, out: &mut [F; P]) {
+        let dt = t - self.mean_t;
+        for j in 0..P {
+            out[j] = self.mean[j] + self.slope[j] * dt;
+        }
+    }
+
+    #[inline(always)]
+    fn evaluate_chunk(&self, _: &mut (), t: &[F], out: &mut [[F; CHUNK]; P]) {
+        let t = &t[..t.len().min(CHUNK)];
+        let mean_t = self.mean_t;
+        for j in 0..P {
+            let (mj, sj) = (self.mean[j], self.slope[j]);
+            for (o, &x) in out[j][..t.len()].iter_mut().zip(t) {
+                *o = mj + sj * (x - mean_t);
+            }
+        }
+    }
+
+    #[inline(always)]
+    fn local_polynomial(&self, _: &mut (), _: &[F]) -> Option<LocalPolynomial<F, P>> {
+        let mut coefficients = [[F::ZERO; MAX_DEGREE + 1]; P];
+        for j in 0..P {
+            coefficients[j][0] = self.mean[j];
+            coefficients[j][1] = self.slope[j];
+        }
+        Some(LocalPolynomial {
+            center: self.mean_t,
+            scale: F::ONE,
+            degree: 1,
+            coefficients,
+            upper: None,
+        })
+    }
+
+    fn flops_per_evaluation(&self) -> usize {
+        1 + 2 * P
+    }
+}

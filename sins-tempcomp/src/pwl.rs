@@ -1,0 +1,222 @@
+//! Piecewise-linear interpolation in the node table (SPEC §3.3, paper eqs. 9–10).
+//!
+//! For `τ_k ≤ T < τ_{k+1}`: `p(T) = p_k + s_k (T − τ_k)` with precomputed slopes
+//! `s_k = (p_{k+1} − p_k)/(τ_{k+1} − τ_k)`. Below `τ_1` the first segment's line is used, above
+//! `τ_n` the last segment's line anchored at the last node (so `p(τ_n) = p_n` exactly); how far is
+//! decided by the out-of-range policy before evaluation.
+//!
+//! **Segment search** ([`crate::segments`]): the cursor keeps the last segment and moves it by one
+//! while `T` lies outside (temperature changes slowly: O(1) amortised); the first lookup is a
+//! binary search. Both give the same segment for every `T`, hence the same bits.
+
+use crate::error::Result;
+use crate::model::{CHUNK, LocalPolynomial, TemperatureModel, UpperPiece};
+use crate::poly::MAX_DEGREE;
+use crate::real::Real;
+use crate::segments::{Breakpoints, SegmentCursor};
+use crate::table::{MAX_NODES, NodeTable};
+
+/// Piecewise-linear interpolation of `P` parameters.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PiecewiseLinear<const P: usize, F: Real = f64> {
+    nodes: Breakpoints<F>,
+    /// Anchor value of segment `k` (the node value `p_k`).
+    values: [[F; P]; MAX_NODES],
+    /// Slope of segment `k`; the last entry repeats the last interior slope (extension above τ_n).
+    slopes: [[F; P]; MAX_NODES],
+    range_c: (f64, f64),
+}
+
+impl<const P: usize> PiecewiseLinear<P, f64> {
+    /// The interpolant of the parameters `layout` (indices into the 24) of `table`.
+    pub fn new(table: &NodeTable, layout: &[usize; P]) -> Result<Self> {
+        let n = table.len();
+        let t = table.temperatures_c();
+        let mut values = [[0.0; P]; MAX_NODES];
+        let mut slopes = [[0.0; P]; MAX_NODES];
+        for k in 0..n {
+            for (j, &index) in layout.iter().enumerate() {
+                values[k][j] = table.params(k)[index];
+            }
+        }
+        for k in 0..n - 1 {
+            for j in 0..P {
+                slopes[k][j] = (values[k + 1][j] - values[k][j]) / (t[k + 1] - t[k]);
+            }
+        }
+        slopes[n - 1] = slopes[n - 2];
+        Ok(Self {
+            nodes: Breakpoints::new(t),
+            values,
+            slopes,
+            range_c: table.range_c(),
+        })
+    }
+}
+
+impl<const P: usize, F: Real> PiecewiseLinear<P, F> {
+    /// The same interpolant in another scalar type (node values and slopes rounded).
+    pub fn cast<G: Real>(&self) -> PiecewiseLinear<P, G> {
+        PiecewiseLinear {
+            nodes: self.nodes.cast(),
+            values: self.values.map(|r| r.map(|x| G::from_f64(x.to_f64()))),
+            slopes: self.slopes.map(|r| r.map(|x| G::from_f64(x.to_f64()))),
+            range_c: self.range_c,
+        }
+    }
+
+    /// The breakpoints (node temperatures) and their segment search.
+    pub fn breakpoints(&self) -> &Breakpoints<F> {
+        &self.nodes
+    }
+
+    /// `p_k + s_k (t − τ_k)` in segment `k`.
+    #[inline(always)]
+    pub fn evaluate_in(&self, k: usize, t: F, out: &mut [F; P]) {
+        let k = k & (MAX_NODES - 1); // always true; lets the compiler drop the bounds checks
+        let dt = t - self.nodes.tau(k);
+        let (v, s) = (&self.values[k], &self.slopes[k]);
+        for j in 0..P {
+            out[j] = v[j] + s[j] * dt;
+        }
+    }
+}
+
+impl<const P: usize, F: Real> TemperatureModel<P> for PiecewiseLinear<P, F> {
+    type Scalar = F;
+    type Cursor = SegmentCursor<F>;
+
+    fn name(&self) -> &'static str {
+        "pwl"
+    }
+
+    fn node_range_c(&self) -> (f64, f64) {
+        self.range_c
+    }
+
+    #[inline(always)]
+    fn evaluate(&self, cursor: &mut SegmentCursor<F>, t: F, out: &mut [F; P]) {
+        let k = self.nodes.segment_from(cursor, t);
+        self.evaluate_in(k, t, out);
+    }
+
+    #[inline(always)]
+    fn evaluate_chunk(&self, cursor: &mut SegmentCursor<F>, t: &[F], out: &mut [[F; CHUNK]; P]) {
+        let t = &t[..t.len().min(CHUNK)];
+        if t.is_empty() {
+            return;
+        }
+        // The usual case: the whole chunk lies in the cached segment (an AND reduction the
+        // compiler vectorises; a NaN fails it).
+        let _ = self.nodes.segment_from(cursor, t[0]);
+        let mut inside = true;
+        for &x in t {
+            inside &= cursor.contains(x);
+        }
+        if inside {
+            let first = cursor.segment().unwrap_or(0) & (MAX_NODES - 1);
+            let tau = self.nodes.tau(first);
+            for j in 0..P {
+                // Locals, so the compiler keeps them in registers and vectorises over samples.
+                let (vj, sj) = (self.values[first][j], self.slopes[first][j]);
+                let row = &mut out[j][..t.len()];
+                for (o, &x) in row.iter_mut().zip(t) {
+                    *o = vj + sj * (x - tau);
+                }
+            }
+        } else {
+            // Mixed segments (the temperature crosses a node, or hovers at one): per-sample
+            // segments, then the same formula with per-sample coefficients.
+            let mut segments = [0usize; CHUNK];
+            for (slot, &x) in segments.iter_mut().zip(t) {
+                *slot = self.nodes.segment_from(cursor, x) & (MAX_NODES - 1);
+            }
+            // Indexed loads per sample (gathers where the CPU has them), same arithmetic.
+            let segments = &segments[..t.len()];
+            let mut tau = [F::ZERO; CHUNK];
+            for (slot, &k) in tau.iter_mut().zip(segments) {
+                *slot = self.nodes.tau(k);
+            }
+            for j in 0..P {
+                for ((o, &x), (&k, &tk)) in out[j][..t.len()]
+                    .iter_mut()
+                    .zip(t)
+                    .zip(segments.iter().zip(&tau))
+                {
+                    *o = self.values[k & (MAX_NODES - 1)][j]
+                        + self.slopes[k & (MAX_NODES - 1)][j] * (x - tk);
+                }
+            }
+        }
+    }
+
+    /// One segment, or two adjacent ones split at their common node.
+    #[inline(always)]
+    fn local_polynomial(
+        &self,
+        cursor: &mut SegmentCursor<F>,
+        t: &[F],
+    ) -> Option<LocalPolynomial<F, P>> {
+        let (&first, &last) = (t.first()?, t.last()?);
+        let k = self.nodes.segment_from(cursor, first) & (MAX_NODES - 1);
+        let (lo, hi) = self.nodes.bounds(k);
+        // Counting (an integer sum) lets the compiler vectorise the tests.
+        let below = t.iter().map(|&x| (x < lo) as u32).sum::<u32>();
+        let above = t.iter().map(|&x| (x >= hi) as u32).sum::<u32>();
+        let finite = t.iter().map(|&x| (!x.is_nan()) as u32).sum::<u32>() as usize == t.len();
+        let pair = match (below, above) {
+            (0, 0) => None,
+            (0, _) if k + 1 < self.nodes.len() => Some(k),
+            (_, 0) if k > 0 => Some(k - 1),
+            _ => return None,
+        };
+        if !finite {
+            return None;
+        }
+        let piece = |k: usize| -> [[F; MAX_DEGREE + 1]; P] {
+            let mut c = [[F::ZERO; MAX_DEGREE + 1]; P];
+            for j in 0..P {
+                c[j][0] = self.values[k][j];
+                c[j][1] = self.slopes[k][j];
+            }
+            c
+        };
+        let Some(a) = pair else {
+            return Some(LocalPolynomial {
+                center: self.nodes.tau(k),
+                scale: F::ONE,
+                degree: 1,
+                coefficients: piece(k),
+                upper: None,
+            });
+        };
+        // The pair must cover the block: no sample outside [lo(a), hi(a + 1)).
+        let (lo_a, _) = self.nodes.bounds(a);
+        let (_, hi_b) = self.nodes.bounds(a + 1);
+        let covered = t
+            .iter()
+            .map(|&x| ((x >= lo_a) & (x < hi_b)) as u32)
+            .sum::<u32>() as usize
+            == t.len();
+        if !covered {
+            return None;
+        }
+        let _ = self.nodes.segment_from(cursor, last);
+        let b = (a + 1) & (MAX_NODES - 1);
+        Some(LocalPolynomial {
+            center: self.nodes.tau(a),
+            scale: F::ONE,
+            degree: 1,
+            coefficients: piece(a & (MAX_NODES - 1)),
+            upper: Some(UpperPiece {
+                from: self.nodes.tau(b),
+                center: self.nodes.tau(b),
+                coefficients: piece(b),
+            }),
+        })
+    }
+
+    fn flops_per_evaluation(&self) -> usize {
+        1 + 2 * P
+    }
+}

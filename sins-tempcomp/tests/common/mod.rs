@@ -1,0 +1,43 @@
+//! Shared fixtures of the sins-tempcomp tests: the SPEC §6.1 truth sensor and its node table.
+#![allow(dead_code)]
+
+use sins_model::reference::ThermalTruth;
+use sins_tempcomp::{CloseNodes, Node, NodeTable, ParameterSet};
+
+/// The SPEC §3.2 node temperatures (chamber + 12 °C self-heating).
+pub const NODES_C: [f64; 6] = [-13.0, 2.0, 17.0, 32.0, 42.0, 52.0];
+
+/// The node table of the SPEC §6.1 truth sensor (NL = 2), noise-free nodes.
+pub fn truth_table() -> NodeTable {
+    let truth = ThermalTruth::new(2.0);
+    let nodes: Vec<Node> = NODES_C
+        .iter()
+        .map(|&t| Node {
+            temperature_c: t,
+            model: truth.model_at(t).unwrap(),
+        })
+        .collect();
+    NodeTable::new(&nodes, ParameterSet::PAPER, CloseNodes::Merge).unwrap()
+}
+
+/// The true paper-layout parameters at `t_c`: gyro bias (rad/s), accel bias (m/s²), accel scale.
+pub fn truth_params(t_c: f64) -> [f64; 9] {
+    let truth = ThermalTruth::new(2.0);
+    let (g, a, s) = (
+        truth.gyro_bias(t_c),
+        truth.accel_bias(t_c),
+        truth.accel_scale(t_c),
+    );
+    [g.x, g.y, g.z, a.x, a.y, a.z, s.x, s.y, s.z]
+}
+
+/// A deterministic pseudo-random sequence in [0, 1) (xorshift), for reproducible walks.
+pub struct Rng(pub u64);
+impl Rng {
+    pub fn next(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+}

@@ -1,0 +1,403 @@
+//! The real-time compensator: conformance, SPEC §3.5 arithmetic against the true model,
+//! per-sensor temperatures, the general path, and the batch paths (f64 bit-identical, f32 within a
+//! stated tolerance).
+
+mod common;
+
+use common::*;
+use nalgebra::Vector3;
+use proptest::prelude::*;
+use sins_model::proptest_support::{check_compensator, increment_sample};
+use sins_model::reference::ThermalTruth;
+use sins_model::{
+    Celsius, CompensationFlags as F, Compensator, IncrementSample, SensorModel, SensorTemperature,
+};
+use sins_tempcomp::{
+    AnyModel, BatchInput, BatchOutput, BiasWeight, FULL_LAYOUT, ModelSpec, OutOfRange,
+    PAPER_LAYOUT, ParameterSet, ThermalCompensator,
+};
+
+fn compensator(spec: ModelSpec) -> ThermalCompensator<AnyModel<9>, 9> {
+    let table = truth_table();
+    ThermalCompensator::new(
+        spec.build(&table, &PAPER_LAYOUT).unwrap(),
+        &table,
+        &PAPER_LAYOUT,
+        OutOfRange::default(),
+    )
+    .unwrap()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+
+    #[test]
+    fn every_model_is_a_conforming_compensator(s in increment_sample(), t in -10.0..50.0f64, k in 0usize..5) {
+        let mut c = compensator(ModelSpec::ALL[k]);
+        let s = s.with_temperature(SensorTemperature::Imu(Celsius(t)));
+        check_compensator(&mut c, &s).map_err(TestCaseError::fail)?;
+    }
+}
+
+#[test]
+fn at_the_nodes_pwl_compensation_inverts_the_true_sensor() {
+    let truth = ThermalTruth::new(2.0);
+    let mut c = compensator(ModelSpec::PiecewiseLinear);
+    for &t in &NODES_C {
+        let ideal = IncrementSample::new(
+            10_000_000,
+            10_000_000,
+            Vector3::new(1.2e-3, -3.1e-4, 1.7e-3),
+            Vector3::new(0.02, -0.01, 0.098),
+            SensorTemperature::Imu(Celsius(t)),
+        );
+        let out = c.compensate(&truth.forward(&ideal));
+        // Only the constant parameters (S_g, E, M are the node means = the truth here) and the
+        // tabulated ones (exact at nodes) enter: the result is the true increment to rounding.
+        assert!(out.flags.is_empty(), "{:?}", out.flags);
+        assert!(
+            (out.sample.gyro - ideal.gyro).norm() < 1e-17,
+            "{t}: {:e}",
+            (out.sample.gyro - ideal.gyro).norm()
+        );
+        assert!((out.sample.accel - ideal.accel).norm() < 1e-16, "{t}");
+    }
+    // Rates too: the bias enters without the interval.
+    let ideal = sins_model::RateSample::new(
+        10_000_000,
+        10_000_000,
+        Vector3::new(0.1, 0.0, 0.0),
+        Vector3::new(0.0, 0.0, 9.8),
+        SensorTemperature::Imu(Celsius(17.0)),
+    );
+    let out = c.compensate(&truth.forward(&ideal));
+    assert!((out.sample.accel - ideal.accel).norm() < 1e-14);
+}
+
+#[test]
+fn bad_samples_are_flagged_never_silently_wrong() {
+    let mut c = compensator(ModelSpec::PiecewiseLinear);
+    let s = IncrementSample::new(
+        10,
+        10_000_000,
+        Vector3::repeat(1e-5),
+        Vector3::new(0.0, 0.0, 0.098),
+        SensorTemperature::Unknown,
+    );
+    let out = c.compensate(&s);
+    assert!(out.flags.contains(F::MISSING_TEMPERATURE) && !out.sample.is_finite());
+    let s = s.with_temperature(SensorTemperature::Imu(Celsius(f64::NAN)));
+    let out = c.compensate(&s);
+    assert!(out.flags.contains(F::NON_FINITE_TEMPERATURE) && !out.sample.is_finite());
+    let s = s.with_temperature(SensorTemperature::Imu(Celsius(70.0)));
+    let out = c.compensate(&s);
+    assert!(
+        out.flags
+            .contains(F::TEMPERATURE_OUT_OF_RANGE | F::EXTRAPOLATION_LIMIT_REACHED)
+            && out.sample.is_finite()
+    );
+    let mut s = s.with_temperature(SensorTemperature::Imu(Celsius(20.0)));
+    s.interval_ns = 0;
+    assert!(c.compensate(&s).flags.contains(F::BAD_INTERVAL));
+}
+
+#[test]
+fn per_sensor_temperatures_use_each_sensors_own_temperature() {
+    let table = truth_table();
+    let spec = ModelSpec::PiecewiseLinear;
+    let mut c = compensator(spec);
+    let gyro_t = [Celsius(10.0), Celsius(20.0), Celsius(30.0)];
+    let accel_t = [Celsius(25.0), Celsius(35.0), Celsius(45.0)];
+    let s = IncrementSample::new(
+        10,
+        10_000_000,
+        Vector3::new(1e-3, 2e-3, 3e-3),
+        Vector3::new(0.01, 0.02, 0.098),
+        SensorTemperature::PerSensor {
+            gyro: gyro_t,
+            accel: accel_t,
+        },
+    );
+    let out = c.compensate(&s);
+    // Direct check of the pre-mix quantities: b_g,i at gyro i's temperature, b_a,i and S_a,i at
+    // accelerometer i's.
+    let kg = c.model();
+    let mut v = [0.0; 9];
+    let mut cursor = Default::default();
+    let mut expected_ug = [0.0; 3];
+    let mut expected_ua = [0.0; 3];
+    for i in 0..3 {
+        sins_tempcomp::TemperatureModel::evaluate(kg, &mut cursor, gyro_t[i].0, &mut v);
+        expected_ug[i] = s.gyro[i] - v[i] * s.interval_s();
+        sins_tempcomp::TemperatureModel::evaluate(kg, &mut cursor, accel_t[i].0, &mut v);
+        expected_ua[i] = (s.accel[i] - v[3 + i] * s.interval_s()) / v[6 + i];
+    }
+    let m = table.node_model(0).unwrap();
+    let ug = m.gyro.k() * out.sample.gyro;
+    let ua = (nalgebra::Matrix3::identity() + m.accel.misalignment()) * out.sample.accel;
+    for i in 0..3 {
+        assert!((ug[i] - expected_ug[i]).abs() < 1e-18, "gyro {i}");
+        // The kernel shares one division among the three 1/S_a (a few ulps, as a division).
+        assert!(
+            (ua[i] - expected_ua[i]).abs() <= 8.0 * f64::EPSILON * expected_ua[i].abs(),
+            "accel {i}"
+        );
+    }
+    assert!(out.flags.is_empty());
+}
+
+#[test]
+fn general_path_tabulating_everything_agrees_with_the_fast_path_on_paper_data() {
+    // With every parameter tabulated but only the paper's varying (the others constant), the
+    // general path must give what the fast path gives, to rounding.
+    let table = truth_table();
+    let full_table = {
+        let truth = ThermalTruth::new(2.0);
+        let nodes: Vec<_> = NODES_C
+            .iter()
+            .map(|&t| sins_tempcomp::Node {
+                temperature_c: t,
+                model: truth.model_at(t).unwrap(),
+            })
+            .collect();
+        sins_tempcomp::NodeTable::new(&nodes, ParameterSet::ALL, sins_tempcomp::CloseNodes::Merge)
+            .unwrap()
+    };
+    let fast_model = ModelSpec::PiecewiseLinear
+        .build(&table, &PAPER_LAYOUT)
+        .unwrap();
+    let mut fast =
+        ThermalCompensator::new(fast_model, &table, &PAPER_LAYOUT, OutOfRange::default()).unwrap();
+    let general_model = ModelSpec::PiecewiseLinear
+        .build(&full_table, &FULL_LAYOUT)
+        .unwrap();
+    let mut general = ThermalCompensator::new(
+        general_model,
+        &full_table,
+        &FULL_LAYOUT,
+        OutOfRange::default(),
+    )
+    .unwrap();
+    assert!(fast.is_fast_path() && !general.is_fast_path());
+    for t in [-13.0, 0.0, 25.5, 52.0, 55.0] {
+        let s = IncrementSample::new(
+            10,
+            10_000_000,
+            Vector3::new(1e-3, -2e-3, 3e-3),
+            Vector3::new(0.01, 0.02, 0.098),
+            SensorTemperature::Imu(Celsius(t)),
+        );
+        let (a, b) = (fast.compensate(&s), general.compensate(&s));
+        assert!(
+            (a.sample.gyro - b.sample.gyro).norm() < 1e-17
+                && (a.sample.accel - b.sample.accel).norm() < 1e-16,
+            "{t}"
+        );
+        assert_eq!(a.flags, b.flags);
+    }
+}
+
+/// A deterministic workload at 100 Hz with realistic increments: a slow crossing of the 17 °C
+/// node, hovering at the 32 °C node within ±0.03 °C (blocks straddling a node), a warm-up, and a
+/// spike out of the table every 1000 samples.
+struct Workload {
+    g: [Vec<f64>; 3],
+    a: [Vec<f64>; 3],
+    t: Vec<f64>,
+}
+
+fn workload(n: usize) -> Workload {
+    let mut rng = Rng(12345);
+    let mut w = Workload {
+        g: Default::default(),
+        a: Default::default(),
+        t: Vec::with_capacity(n),
+    };
+    for k in 0..n {
+        let time = k as f64 * 0.01;
+        let base = match k * 10 / n {
+            0..=2 => 16.5 + 1.5 * k as f64 / (0.3 * n as f64),
+            3..=5 => 32.0 + (rng.next() - 0.5) * 0.06,
+            _ => 20.0 + 12.0 * (1.0 - (-time / 1200.0).exp()) + (rng.next() - 0.5) * 0.01,
+        };
+        w.t.push(base + if k % 1000 == 0 { 35.0 } else { 0.0 });
+        for i in 0..3 {
+            w.g[i].push((rng.next() - 0.5) * 2e-3);
+            w.a[i].push((rng.next() - 0.5) * 0.02 + if i == 2 { 0.098 } else { 0.0 });
+        }
+    }
+    w
+}
+
+#[test]
+fn batch_f64_is_bit_identical_to_the_per_sample_path_for_every_model() {
+    let n = 10_000;
+    let w = workload(n);
+    for spec in ModelSpec::ALL {
+        let mut batch = compensator(spec);
+        let mut single = compensator(spec);
+        let mut out: [Vec<f64>; 6] = core::array::from_fn(|_| vec![0.0; n]);
+        let mut flags = vec![F::empty(); n];
+        let input = BatchInput {
+            gyro: [&w.g[0], &w.g[1], &w.g[2]],
+            accel: [&w.a[0], &w.a[1], &w.a[2]],
+            temperature_c: &w.t,
+            bias_weight: BiasWeight::Constant(0.01),
+        };
+        let [o0, o1, o2, o3, o4, o5] = &mut out;
+        let mut output = BatchOutput {
+            gyro: [o0, o1, o2],
+            accel: [o3, o4, o5],
+            flags: &mut flags,
+        };
+        let union = batch.compensate_batch(&input, &mut output).unwrap();
+        assert!(
+            union.contains(F::TEMPERATURE_OUT_OF_RANGE),
+            "the workload leaves the table now and then"
+        );
+        for k in 0..n {
+            let s = IncrementSample::new(
+                (k as i64 + 1) * 10_000_000,
+                10_000_000,
+                Vector3::new(w.g[0][k], w.g[1][k], w.g[2][k]),
+                Vector3::new(w.a[0][k], w.a[1][k], w.a[2][k]),
+                SensorTemperature::Imu(Celsius(w.t[k])),
+            );
+            let r = single.compensate(&s);
+            for i in 0..3 {
+                assert_eq!(
+                    r.sample.gyro[i].to_bits(),
+                    out[i][k].to_bits(),
+                    "{} sample {k} gyro {i}",
+                    spec.name()
+                );
+                assert_eq!(
+                    r.sample.accel[i].to_bits(),
+                    out[3 + i][k].to_bits(),
+                    "{} sample {k} accel {i}",
+                    spec.name()
+                );
+            }
+            assert_eq!(r.flags, flags[k]);
+        }
+    }
+}
+
+#[test]
+fn batch_f32_is_within_its_stated_tolerance() {
+    let n = 10_000;
+    let w = workload(n);
+    let table = truth_table();
+    for spec in ModelSpec::ALL {
+        let model64 = spec.build(&table, &PAPER_LAYOUT).unwrap();
+        let mut c64 =
+            ThermalCompensator::new(model64, &table, &PAPER_LAYOUT, OutOfRange::default()).unwrap();
+        let mut c32 = ThermalCompensator::new(
+            model64.cast::<f32>(),
+            &table,
+            &PAPER_LAYOUT,
+            OutOfRange::default(),
+        )
+        .unwrap();
+        let f32v = |v: &Vec<f64>| v.iter().map(|&x| x as f32).collect::<Vec<f32>>();
+        let (g32, a32, t32) = (
+            w.g.each_ref().map(f32v),
+            w.a.each_ref().map(f32v),
+            f32v(&w.t),
+        );
+        let mut out64: [Vec<f64>; 6] = core::array::from_fn(|_| vec![0.0; n]);
+        let mut out32: [Vec<f32>; 6] = core::array::from_fn(|_| vec![0.0; n]);
+        let (mut f64s, mut f32s) = (vec![F::empty(); n], vec![F::empty(); n]);
+        {
+            let input = BatchInput {
+                gyro: [&w.g[0], &w.g[1], &w.g[2]],
+                accel: [&w.a[0], &w.a[1], &w.a[2]],
+                temperature_c: &w.t,
+                bias_weight: BiasWeight::Constant(0.01),
+            };
+            let [o0, o1, o2, o3, o4, o5] = &mut out64;
+            c64.compensate_batch(
+                &input,
+                &mut BatchOutput {
+                    gyro: [o0, o1, o2],
+                    accel: [o3, o4, o5],
+                    flags: &mut f64s,
+                },
+            )
+            .unwrap();
+        }
+        {
+            let input = BatchInput {
+                gyro: [&g32[0], &g32[1], &g32[2]],
+                accel: [&a32[0], &a32[1], &a32[2]],
+                temperature_c: &t32,
+                bias_weight: BiasWeight::Constant(0.01f32),
+            };
+            let [o0, o1, o2, o3, o4, o5] = &mut out32;
+            c32.compensate_batch(
+                &input,
+                &mut BatchOutput {
+                    gyro: [o0, o1, o2],
+                    accel: [o3, o4, o5],
+                    flags: &mut f32s,
+                },
+            )
+            .unwrap();
+        }
+        // Stated tolerance: 4 ulp of f32 (4 × 1.19e-7 relative) of the increment magnitude of the
+        // triad, i.e. what rounding the inputs, parameters and matrices to f32 costs.
+        for k in 0..n {
+            let scale_g = (0..3).map(|i| w.g[i][k].abs()).fold(0.0, f64::max);
+            let scale_a = (0..3).map(|i| w.a[i][k].abs()).fold(0.0, f64::max);
+            for i in 0..3 {
+                let eg = (out32[i][k] as f64 - out64[i][k]).abs();
+                let ea = (out32[3 + i][k] as f64 - out64[3 + i][k]).abs();
+                assert!(
+                    eg <= 4.0 * f32::EPSILON as f64 * scale_g,
+                    "{} sample {k} gyro {i}: {eg:e} of {scale_g:e}",
+                    spec.name()
+                );
+                assert!(
+                    ea <= 4.0 * f32::EPSILON as f64 * scale_a,
+                    "{} sample {k} accel {i}: {ea:e} of {scale_a:e}",
+                    spec.name()
+                );
+            }
+            assert_eq!(f64s[k], f32s[k]);
+        }
+    }
+}
+
+#[test]
+fn batch_refuses_mismatched_lengths() {
+    let mut c = compensator(ModelSpec::PiecewiseLinear);
+    let x = vec![0.0; 10];
+    let short = vec![0.0; 9];
+    let mut o: [Vec<f64>; 6] = core::array::from_fn(|_| vec![0.0; 10]);
+    let mut flags = vec![F::empty(); 10];
+    let input = BatchInput {
+        gyro: [&x, &x, &short],
+        accel: [&x, &x, &x],
+        temperature_c: &x,
+        bias_weight: BiasWeight::Constant(0.01),
+    };
+    let [o0, o1, o2, o3, o4, o5] = &mut o;
+    let err = c
+        .compensate_batch(
+            &input,
+            &mut BatchOutput {
+                gyro: [o0, o1, o2],
+                accel: [o3, o4, o5],
+                flags: &mut flags,
+            },
+        )
+        .unwrap_err();
+    assert!(matches!(
+        err,
+        sins_tempcomp::Error::LengthMismatch {
+            what: "gyro z",
+            found: 9,
+            expected: 10
+        }
+    ));
+}
