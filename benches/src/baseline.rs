@@ -67,3 +67,58 @@ impl NaiveCompensator {
         (kg_inv * (gyro - bg * dt_s), ka_inv * (accel - ba * dt_s))
     }
 }
+
+/// A strapdown update written plainly, for the mechanization benchmark: direction-cosine
+/// attitude through nalgebra's `Rotation3` (Rodrigues with its own trigonometry, and a
+/// re-orthonormalisation every step), no coning or sculling corrections, the Earth quantities
+/// recomputed from scratch with separate `sin`/`cos` calls, ENU.
+#[derive(Clone, Debug)]
+pub struct NaiveStrapdown {
+    /// Latitude \[rad\].
+    pub lat: f64,
+    /// Longitude \[rad\].
+    pub lon: f64,
+    /// Height \[m\].
+    pub h: f64,
+    /// Velocity ENU \[m/s\].
+    pub v: Vector3<f64>,
+    /// `C_b^n`.
+    pub c: nalgebra::Rotation3<f64>,
+}
+
+impl NaiveStrapdown {
+    /// One update over `dt` with increments `dtheta`, `dv` (RFU body axes).
+    pub fn update(&mut self, dtheta: &Vector3<f64>, dv: &Vector3<f64>, dt: f64) {
+        use sins_model::earth::{
+            EARTH_RATE, GravityModel, meridian_radius, normal_gravity, prime_vertical_radius,
+        };
+        let rm = meridian_radius(self.lat) + self.h;
+        let rn = prime_vertical_radius(self.lat) + self.h;
+        let w_ie = Vector3::new(
+            0.0,
+            EARTH_RATE * self.lat.cos(),
+            EARTH_RATE * self.lat.sin(),
+        );
+        let w_en = Vector3::new(
+            -self.v.y / rm,
+            self.v.x / rn,
+            self.v.x * self.lat.tan() / rn,
+        );
+        let g = Vector3::new(
+            0.0,
+            0.0,
+            -normal_gravity(GravityModel::Somigliana, self.lat, self.h),
+        );
+        let w_in = w_ie + w_en;
+        let f_n = self.c * dv;
+        let v_new = self.v + f_n + (g - (w_ie * 2.0 + w_en).cross(&self.v)) * dt;
+        let v_bar = (self.v + v_new) * 0.5;
+        self.lat += dt * v_bar.y / rm;
+        self.lon += dt * v_bar.x / (rn * self.lat.cos());
+        self.h += dt * v_bar.z;
+        self.v = v_new;
+        let body = nalgebra::Rotation3::new(*dtheta);
+        let nav = nalgebra::Rotation3::new(-w_in * dt);
+        self.c = nalgebra::Rotation3::from_matrix(&(nav * self.c * body).into_inner());
+    }
+}

@@ -1,4 +1,70 @@
 //! # sins-nav
 //!
-//! WGS-84 strapdown mechanization, alignment, trajectory simulation and navigation error
-//! evaluation (SPEC §4). This crate is being built; see the workspace README.
+//! A WGS-84 strapdown navigator built so that the errors it shows come from the sensors, never
+//! from the algorithm: two-sample (or one-sample-plus-previous) coning and sculling, Earth and
+//! transport rates at mid-interval, trapezoidal position, normalised quaternion attitude (SPEC
+//! §4.4); analytic, inertial-frame and Kalman fine alignment (§4.6, §4.6.1, §4.8); a trajectory
+//! generator producing the exact increments of an ideal IMU (§6.5); and the error metrics of the
+//! paper's Table 1 (§4.7).
+//!
+//! ## Conventions
+//!
+//! * **Frames.** Internally ENU navigation axes with RFU body axes (SPEC §4.1). At the API both
+//!   conventions are accepted and produced: [`Navigator<NedFrd>`](Navigator) takes FRD
+//!   increments and reports NED velocity and `C_FRD^NED`; the conversion is the exact permutation
+//!   `P = [[0,1,0],[1,0,0],[0,0,−1]]`, so the same data in either convention give the same
+//!   trajectory bit for bit.
+//! * **Attitude** `q_b^n`, Hamilton, scalar first, `v^n = q ⊗ v^b ⊗ q*`. Heading ψ clockwise
+//!   from North, pitch nose-up, roll right-side-down. Attitude error φ: `C_b^{n̂} = (I − [φ×])
+//!   C_b^n`; heading error ≈ `+φ_U`.
+//! * **Earth.** WGS-84 (a = 6378137 m, f = 1/298.257223563, ω_ie = 7.2921151467e-5 rad/s);
+//!   gravity Somigliana with height terms by default, or the GRS80 series ([`Earth`]);
+//!   `ω_ie^n = [0, ω cos L, ω sin L]`, `ω_en^n = [−v_N/(R_M+h), v_E/(R_N+h), v_E tan L/(R_N+h)]`,
+//!   `g^n = [0, 0, −γ]` (ENU).
+//! * **Units and time.** SI inside; time stamps in integer nanoseconds, intervals from their
+//!   differences; position errors also in nautical miles of 1852 m.
+//! * **Inputs** are *compensated* increments (angle \[rad\] and velocity \[m/s\] over each
+//!   interval) through the [`sins_model::Compensator`] of the user's choice; this crate does
+//!   not depend on the calibration or temperature crates.
+//!
+//! ```
+//! use sins_model::frames::Vector;
+//! use sins_model::{EnuRfu, EulerAngles};
+//! use sins_nav::{Config, Earth, Mechanization, NavState, Strapdown, VerticalChannel};
+//!
+//! // A perfect IMU at rest for 10 s at 100 Hz: the state must not move.
+//! let lat = 40f64.to_radians();
+//! let earth = Earth::wgs84();
+//! let start = NavState::from_euler::<EnuRfu>(0, lat, 116f64.to_radians(), 0.0, Vector::zeros(), EulerAngles::default())?;
+//! let mut config = Config::at_rate(100.0);
+//! config.vertical = VerticalChannel::Hold { height_m: 0.0 };
+//! let mut nav = Strapdown::new(config, start)?;
+//! let w = earth.earth_rate_enu(lat) * 0.01;
+//! let f = nalgebra::Vector3::new(0.0, 0.0, earth.gravity_magnitude(lat, 0.0)) * 0.01;
+//! for k in 1..=1000 {
+//!     nav.push(&sins_model::IncrementSample::new(k * 10_000_000, 10_000_000, w, f, Default::default()))?;
+//! }
+//! assert!(nav.state().vel_enu_mps.norm() < 1e-9);
+//! # Ok::<(), sins_nav::Error>(())
+//! ```
+
+pub mod alignment;
+pub mod earth;
+mod error;
+pub mod evaluation;
+pub mod mechanization;
+mod navigator;
+pub mod replay;
+mod state;
+pub mod trajectory;
+
+pub use alignment::{
+    Alignment, FineAlignmentConfig, coarse_analytic, coarse_inertial, double_vector, fine_alignment,
+};
+pub use earth::{Earth, EarthQuantities, GravityModel};
+pub use error::{Error, Result};
+pub use evaluation::{ErrorTrack, NavErrors};
+pub use mechanization::{Algorithm, Config, Mechanization, Strapdown, VerticalChannel};
+pub use navigator::Navigator;
+pub use state::NavState;
+pub use trajectory::{GeneratedSample, MotionProfile, Segment, TrajectoryGenerator};

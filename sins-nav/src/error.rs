@@ -1,0 +1,61 @@
+//! The crate's error type.
+
+/// What the navigator, the aligners and the generator refuse.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// A sample whose time stamp is not after the last one; the state is unchanged.
+    #[error("time stamp {time_ns} ns is not after the previous {previous_ns} ns")]
+    NonIncreasingTime {
+        /// The previous time stamp.
+        previous_ns: i64,
+        /// The offending one.
+        time_ns: i64,
+    },
+    /// A sample interval far from the nominal one (a gap or a glitch); the state is unchanged.
+    #[error("sample interval {interval_ns} ns is far from the nominal {nominal_ns} ns")]
+    BadInterval {
+        /// The sample's interval (time since the previous sample).
+        interval_ns: i64,
+        /// The nominal interval.
+        nominal_ns: i64,
+    },
+    /// A NaN or infinite increment; the state is unchanged.
+    #[error("non-finite increment at {time_ns} ns")]
+    NonFiniteIncrement {
+        /// The sample's time stamp.
+        time_ns: i64,
+    },
+    /// An initial state or configuration value out of range.
+    #[error("invalid {what} = {value}: {reason}")]
+    InvalidParameter {
+        /// Which value.
+        what: &'static str,
+        /// The value.
+        value: f64,
+        /// The valid range.
+        reason: &'static str,
+    },
+    /// Too few samples for an alignment or an evaluation.
+    #[error("{what} needs at least {needed} samples, got {found}")]
+    TooFewSamples {
+        /// What was attempted.
+        what: &'static str,
+        /// How many are needed.
+        needed: usize,
+        /// How many there are.
+        found: usize,
+    },
+    /// The data cannot determine the attitude (for example no gravity or no Earth rate seen).
+    #[error("alignment is not observable: {reason}")]
+    Unobservable {
+        /// Why.
+        reason: &'static str,
+    },
+    /// An error from the model crate (a reader, a JSON document).
+    #[error(transparent)]
+    Model(#[from] sins_model::Error),
+}
+
+/// `Result` with this crate's [`Error`].
+pub type Result<T, E = Error> = core::result::Result<T, E>;

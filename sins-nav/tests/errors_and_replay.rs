@@ -1,0 +1,251 @@
+//! Every error variant of `sins_nav::Error`, and the `navigate` engine on a generated log in
+//! both conventions.
+
+use sins_model::frames::Vector;
+use sins_model::io::csv::{parse_increments_csv, write_increments_csv};
+use sins_model::{EnuRfu, IncrementSample, LocalLevel, NedFrd};
+use sins_nav::replay::{Frame, InitialConditions, ReplayOptions, replay, write_trajectory};
+use sins_nav::{
+    Algorithm, Config, Earth, Error, GravityModel, MotionProfile, NavState, Strapdown,
+    TrajectoryGenerator, VerticalChannel, coarse_analytic, coarse_inertial,
+};
+
+fn state() -> NavState {
+    NavState::from_euler::<EnuRfu>(0, 0.7, 2.0, 0.0, Vector::zeros(), Default::default()).unwrap()
+}
+
+#[test]
+fn invalid_parameter() {
+    let err = NavState::from_euler::<EnuRfu>(0, 1.6, 0.0, 0.0, Vector::zeros(), Default::default())
+        .unwrap_err();
+    assert!(matches!(
+        err,
+        Error::InvalidParameter {
+            what: "latitude",
+            ..
+        }
+    ));
+    let err =
+        NavState::from_euler::<NedFrd>(0, 0.5, 0.0, f64::NAN, Vector::zeros(), Default::default())
+            .unwrap_err();
+    assert!(matches!(
+        err,
+        Error::InvalidParameter { what: "height", .. }
+    ));
+    let mut config = Config::at_rate(100.0);
+    config.nominal_interval_ns = 0;
+    assert!(matches!(
+        Strapdown::new(config, state()),
+        Err(Error::InvalidParameter {
+            what: "nominal interval",
+            ..
+        })
+    ));
+    let mut config = Config::at_rate(100.0);
+    config.vertical = VerticalChannel::Damped {
+        time_constant_s: 0.0,
+    };
+    assert!(matches!(
+        Strapdown::new(config, state()),
+        Err(Error::InvalidParameter { .. })
+    ));
+    assert!(matches!(
+        TrajectoryGenerator::new(&MotionProfile::spec_static(10.0), Earth::wgs84(), 0.0),
+        Err(Error::InvalidParameter {
+            what: "sample rate",
+            ..
+        })
+    ));
+    let bad = MotionProfile {
+        segments: vec![sins_nav::Segment::Turn {
+            angle_rad: 0.1,
+            rate_rad_s: 0.1,
+            ramp_s: 5.0,
+        }],
+        ..MotionProfile::spec_static(1.0)
+    };
+    assert!(matches!(
+        TrajectoryGenerator::new(&bad, Earth::wgs84(), 100.0),
+        Err(Error::InvalidParameter {
+            what: "turn ramp",
+            ..
+        })
+    ));
+}
+
+#[test]
+fn too_few_samples_and_unobservable() {
+    let s = IncrementSample::new(
+        10_000_000,
+        10_000_000,
+        nalgebra::Vector3::zeros(),
+        nalgebra::Vector3::new(0.0, 0.0, 0.098),
+        Default::default(),
+    );
+    assert!(matches!(
+        coarse_analytic(&[s]),
+        Err(Error::TooFewSamples { .. })
+    ));
+    // No Earth rate seen across gravity: heading is unobservable.
+    let samples: Vec<_> = (1..=100)
+        .map(|k| {
+            IncrementSample::new(
+                k * 10_000_000,
+                10_000_000,
+                s.gyro,
+                s.accel,
+                Default::default(),
+            )
+        })
+        .collect();
+    assert!(matches!(
+        coarse_analytic(&samples),
+        Err(Error::Unobservable { .. })
+    ));
+    assert!(matches!(
+        coarse_inertial(&samples, 0.7, 0.0, &Earth::wgs84().non_rotating()),
+        Err(Error::Unobservable { .. })
+    ));
+}
+
+#[test]
+fn model_errors_pass_through() {
+    let err: Error = sins_model::Error::TooShort {
+        what: "x",
+        needed: 2,
+        found: 1,
+    }
+    .into();
+    assert!(matches!(err, Error::Model(_)));
+    assert!(err.to_string().contains("too little data"));
+}
+
+/// A generated drive written as a CSV in `C`'s body axes, replayed from files' contents.
+fn replay_generated<C: LocalLevel>(
+    frame: Frame,
+    algorithm: Algorithm,
+) -> (Vec<sins_nav::replay::TrajectoryRow>, Vec<NavState>) {
+    let earth = Earth::wgs84();
+    let profile = MotionProfile::spec_vehicle(5.0, 120.0);
+    let mut generator = TrajectoryGenerator::new(&profile, earth, 100.0).unwrap();
+    let start = generator.initial_state();
+    let generated: Vec<_> = generator.collect();
+    // Row 0 is at the start time (its increment precedes the start and is not integrated).
+    let mut samples = vec![IncrementSample::new(
+        0,
+        10_000_000,
+        generated[0].imu.gyro,
+        generated[0].imu.accel,
+        Default::default(),
+    )];
+    samples.extend(generated.iter().map(|g| g.imu));
+    let body: Vec<IncrementSample> = samples
+        .iter()
+        .map(|s| s.with_values(C::vector_from_enu(&s.gyro), C::vector_from_enu(&s.accel)))
+        .collect();
+    let mut csv = Vec::new();
+    write_increments_csv(&mut csv, &body, false).unwrap();
+    let read = parse_increments_csv(csv.as_slice(), "mem").unwrap();
+    let v0 = C::vector_from_enu(&start.vel_enu_mps);
+    let e = start.euler();
+    let init = InitialConditions {
+        time_s: 0.0,
+        lat_deg: start.lat_rad.to_degrees(),
+        lon_deg: start.lon_rad.to_degrees(),
+        h_m: 0.0,
+        vel_mps: v0.into(),
+        roll_deg: e.roll_rad.to_degrees(),
+        pitch_deg: e.pitch_rad.to_degrees(),
+        heading_deg: e.heading_rad.to_degrees(),
+    };
+    let rows = replay(
+        &read.samples,
+        &init,
+        &ReplayOptions {
+            frame,
+            gravity: GravityModel::Somigliana,
+            hold_height: true,
+            algorithm,
+        },
+    )
+    .unwrap();
+    (rows, generated.iter().map(|g| g.truth).collect())
+}
+
+#[test]
+fn navigate_engine_replays_a_log_in_both_conventions() {
+    for algorithm in [Algorithm::TwoSample, Algorithm::OneSample] {
+        let (ned, truth) = replay_generated::<NedFrd>(Frame::Ned, algorithm);
+        let (enu, _) = replay_generated::<EnuRfu>(Frame::Enu, algorithm);
+        assert_eq!(ned.len(), enu.len());
+        for (a, b) in ned.iter().zip(&enu) {
+            assert_eq!(
+                a.state, b.state,
+                "same data in either convention: same trajectory"
+            );
+        }
+        let last = ned.last().unwrap();
+        let t = truth.iter().find(|t| t.time_ns == last.time_ns).unwrap();
+        let e = sins_nav::NavErrors::between(&last.state, t, 120.0);
+        assert!(
+            e.horizontal_m() < 0.01,
+            "{algorithm:?}: {} m",
+            e.horizontal_m()
+        );
+        let mut out = Vec::new();
+        write_trajectory(&mut out, &ned, Frame::Ned).unwrap();
+        let text = String::from_utf8(out).unwrap();
+        let mut lines = text.lines();
+        assert_eq!(
+            lines.next().unwrap(),
+            "time,lat_deg,lon_deg,h_m,v1_mps,v2_mps,v3_mps,roll_deg,pitch_deg,heading_deg"
+        );
+        let fields: Vec<f64> = lines
+            .last()
+            .unwrap()
+            .split(',')
+            .map(|f| f.parse().unwrap())
+            .collect();
+        assert_eq!(fields.len(), 10);
+        assert!((0.0..360.0).contains(&fields[9]));
+    }
+    // A wrong initial time is refused.
+    let init = InitialConditions {
+        time_s: 5.0,
+        lat_deg: 40.0,
+        lon_deg: 116.0,
+        h_m: 0.0,
+        vel_mps: [0.0; 3],
+        roll_deg: 0.0,
+        pitch_deg: 0.0,
+        heading_deg: 0.0,
+    };
+    let s: Vec<_> = (0..5)
+        .map(|k| {
+            IncrementSample::new(
+                k * 10_000_000,
+                10_000_000,
+                Default::default(),
+                Default::default(),
+                Default::default(),
+            )
+        })
+        .collect();
+    let opts = ReplayOptions {
+        frame: Frame::Enu,
+        gravity: GravityModel::Somigliana,
+        hold_height: false,
+        algorithm: Algorithm::TwoSample,
+    };
+    assert!(matches!(
+        replay(&s, &init, &opts),
+        Err(Error::InvalidParameter {
+            what: "initial time",
+            ..
+        })
+    ));
+    assert!(matches!(
+        replay(&s[..2], &init, &opts),
+        Err(Error::TooFewSamples { .. })
+    ));
+}
