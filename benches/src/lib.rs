@@ -7,8 +7,12 @@
 //! As in the other crates: SI inside, ENU navigation with RFU body axes, Hamilton scalar-first
 //! quaternions, integer-nanosecond time stamps, temperatures in °C (sensor readings).
 //!
+//! * [`experiment`]: the paper's Table 1 in simulation (binary `table1`).
+//! * [`plots`]: its SVG figures.
 //! * [`baseline`]: the naive implementations the benchmarks compare against.
 //! * [`workload`]: seeded, realistic inputs for the benchmarks.
 
 pub mod baseline;
+pub mod experiment;
+pub mod plots;
 pub mod workload;

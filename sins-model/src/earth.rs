@@ -30,6 +30,11 @@ pub const GAMMA_EQUATOR: f64 = 9.780_325_335_9;
 /// Normal gravity at the pole γ_p [m/s²] (Somigliana, WGS-84).
 pub const GAMMA_POLE: f64 = 9.832_184_937_8;
 
+/// Somigliana's `k = bγ_p/(aγ_e) − 1`.
+pub const SOMIGLIANA_K: f64 = WGS84_B * GAMMA_POLE / (WGS84_A * GAMMA_EQUATOR) - 1.0;
+/// `m = ω²a²b/GM` of the height terms.
+pub const SOMIGLIANA_M: f64 = EARTH_RATE * EARTH_RATE * WGS84_A * WGS84_A * WGS84_B / WGS84_GM;
+
 /// The normal-gravity formula.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -48,14 +53,21 @@ pub enum GravityModel {
 /// `height_m`.
 pub fn normal_gravity(model: GravityModel, lat_rad: f64, height_m: f64) -> f64 {
     let s = math::sin(lat_rad);
-    let s2 = s * s;
+    normal_gravity_from_sin2(model, s * s, math::sqrt(1.0 - WGS84_E2 * s * s), height_m)
+}
+
+/// [`normal_gravity`] from `sin²L` and `√(1 − e² sin²L)` already at hand (the navigator shares
+/// them with the radii of curvature).
+#[inline]
+pub fn normal_gravity_from_sin2(model: GravityModel, s2: f64, w: f64, height_m: f64) -> f64 {
     match model {
         GravityModel::Somigliana => {
-            let k = WGS84_B * GAMMA_POLE / (WGS84_A * GAMMA_EQUATOR) - 1.0;
-            let m = EARTH_RATE * EARTH_RATE * WGS84_A * WGS84_A * WGS84_B / WGS84_GM;
-            let gamma0 = GAMMA_EQUATOR * (1.0 + k * s2) / math::sqrt(1.0 - WGS84_E2 * s2);
+            let gamma0 = GAMMA_EQUATOR * (1.0 + SOMIGLIANA_K * s2) / w;
             gamma0
-                * (1.0 - 2.0 / WGS84_A * (1.0 + WGS84_F + m - 2.0 * WGS84_F * s2) * height_m
+                * (1.0
+                    - 2.0 / WGS84_A
+                        * (1.0 + WGS84_F + SOMIGLIANA_M - 2.0 * WGS84_F * s2)
+                        * height_m
                     + 3.0 / (WGS84_A * WGS84_A) * height_m * height_m)
         }
         GravityModel::Grs80Series => {

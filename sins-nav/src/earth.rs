@@ -12,7 +12,7 @@
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 pub use sins_model::earth::GravityModel;
-use sins_model::earth::{EARTH_RATE, meridian_radius, normal_gravity, prime_vertical_radius};
+use sins_model::earth::{EARTH_RATE, WGS84_A, WGS84_E2, normal_gravity, normal_gravity_from_sin2};
 
 /// The Earth model: gravity formula and rotation.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -87,7 +87,8 @@ impl Earth {
         Vector3::new(0.0, self.rotation_rad_s * c, self.rotation_rad_s * s)
     }
 
-    /// Every Earth quantity at latitude, height and ENU velocity.
+    /// Every Earth quantity at latitude, height and ENU velocity. One `sin_cos` and one square
+    /// root serve the radii and gravity.
     #[inline]
     pub fn quantities(
         &self,
@@ -96,15 +97,21 @@ impl Earth {
         vel_enu: &Vector3<f64>,
     ) -> EarthQuantities {
         let (s, c) = lat_rad.sin_cos();
-        let r_m = meridian_radius(lat_rad);
-        let r_n = prime_vertical_radius(lat_rad);
+        let d = 1.0 - WGS84_E2 * s * s;
+        let w = d.sqrt();
+        let r_n = WGS84_A / w;
+        let r_m = WGS84_A * (1.0 - WGS84_E2) / (d * w);
         let (rmh, rnh) = (r_m + height_m, r_n + height_m);
         EarthQuantities {
             r_m,
             r_n,
             w_ie: Vector3::new(0.0, self.rotation_rad_s * c, self.rotation_rad_s * s),
             w_en: Vector3::new(-vel_enu.y / rmh, vel_enu.x / rnh, vel_enu.x * s / (c * rnh)),
-            g: Vector3::new(0.0, 0.0, -self.gravity_magnitude(lat_rad, height_m)),
+            g: Vector3::new(
+                0.0,
+                0.0,
+                -normal_gravity_from_sin2(self.gravity, s * s, w, height_m),
+            ),
         }
     }
 }

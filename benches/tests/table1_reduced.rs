@@ -1,0 +1,72 @@
+//! A reduced Table 1 (one seed, short calibration runs and routes) through the whole pipeline:
+//! sins-calib simulation and solve, sins-tempcomp models, sins-nav alignment and navigation.
+
+use sins_benches::experiment::{ExperimentConfig, run};
+
+fn reduced(noise: bool) -> ExperimentConfig {
+    ExperimentConfig {
+        seeds: 1,
+        noise,
+        imu_rate_hz: 50.0,
+        static_s: 60.0,
+        navigate_s: 900.0,
+        four_direction_revolutions: 2.0,
+        hybrid_static_s: 20.0,
+        hybrid_rate_revolutions: 2.0,
+        record_every_s: 60.0,
+        threads: 2,
+        ..ExperimentConfig::default()
+    }
+}
+
+#[test]
+fn reduced_table1_noise_free() {
+    let result = run(&reduced(false), |_| {}).unwrap();
+    let means = result.means();
+    for scenario in ["vehicle", "static"] {
+        let m = &means[scenario];
+        // 2 calibrations × (5 models + truth).
+        assert_eq!(
+            m.len(),
+            12,
+            "{scenario}: {:?}",
+            m.keys().collect::<Vec<_>>()
+        );
+        for (key, e) in m {
+            assert!(
+                e.pos_nmi.is_finite() && e.max_pos_nmi >= e.pos_nmi - 1e-12,
+                "{scenario} {key}: {e:?}"
+            );
+        }
+        // Noise-free: the true curves leave only the algorithm (metres), and the
+        // piecewise-linear table beats the straight line by a wide margin.
+        assert!(
+            m["four_direction+truth"].pos_nmi < 0.005,
+            "{:?}",
+            m["four_direction+truth"]
+        );
+        for cal in ["four_direction", "hybrid24"] {
+            let (linear, pwl) = (
+                m[&format!("{cal}+linear")].pos_nmi,
+                m[&format!("{cal}+pwl")].pos_nmi,
+            );
+            assert!(
+                linear > 3.0 * pwl,
+                "{scenario} {cal}: linear {linear} vs pwl {pwl}"
+            );
+        }
+        // Noise-free, both calibration methods recover the same nodes (T2), so the same errors.
+        let (a, b) = (m["four_direction+pwl"].pos_nmi, m["hybrid24+pwl"].pos_nmi);
+        assert!((a - b).abs() < 1e-3 * a.max(1e-6), "{a} vs {b}");
+    }
+    assert_eq!(result.plan_hours[0].0, "four_direction");
+}
+
+#[test]
+fn reduced_table1_with_noise_is_deterministic() {
+    let a = run(&reduced(true), |_| {}).unwrap().means();
+    let b = run(&reduced(true), |_| {}).unwrap().means();
+    assert_eq!(a, b, "a seed reproduces the same figures");
+    // With noise the true curves leave a noise floor above zero.
+    assert!(a["vehicle"]["four_direction+truth"].pos_nmi > 0.0);
+}
