@@ -176,7 +176,7 @@ impl RunErrors {
 /// Per scenario and method key: a value.
 pub type ByScenario<T> = BTreeMap<&'static str, BTreeMap<String, T>>;
 
-/// A horizontal-error time series: `(time after alignment [s], error [nmi])`.
+/// A horizontal-error time series: `(time after alignment \[s\], error \[nmi\])`.
 pub type ErrorSeries = Vec<(f64, f64)>;
 
 /// The calibrated node tables of one seed.
@@ -195,7 +195,7 @@ pub struct SeedResult {
     pub calibration: SeedCalibration,
     /// Per scenario (`"vehicle"`, `"static"`) and method key (`"<calibration>+<model>"`): errors.
     pub errors: ByScenario<RunErrors>,
-    /// Horizontal error series [nmi] per scenario and method (every `record_every_s`).
+    /// Horizontal error series \[nmi\] per scenario and method (every `record_every_s`).
     pub series: ByScenario<ErrorSeries>,
 }
 

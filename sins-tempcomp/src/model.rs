@@ -17,7 +17,7 @@ pub struct LocalPolynomial<F: Real, const P: usize> {
     pub scale: F,
     /// The degree.
     pub degree: usize,
-    /// `coefficients[j][m]` multiplies `x^m`.
+    /// `coefficients[j]\[m\]` multiplies `x^m`.
     pub coefficients: [[F; MAX_DEGREE + 1]; P],
     /// A second piece used from a node on (`T ≥ from`), for a block that straddles one node of a
     /// piecewise model (a temperature crossing, or hovering at, a node).

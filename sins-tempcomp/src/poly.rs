@@ -20,7 +20,7 @@ pub struct PolynomialFit<const P: usize, F: Real = f64> {
     degree: usize,
     center: F,
     inv_scale: F,
-    /// `coefficients[j][m]` multiplies `x^m`.
+    /// `coefficients[j]\[m\]` multiplies `x^m`.
     coefficients: [[F; MAX_DEGREE + 1]; P],
     range_c: (f64, f64),
 }
