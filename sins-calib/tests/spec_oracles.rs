@@ -10,20 +10,8 @@ use sins_calib::{
     UpAxis, WindowSelection, calibrate, closed_form_four_direction, means_from_increments,
 };
 use sins_model::reference::spec_example_imu;
+use sins_model::reference::{SPEC_ACCEL_MEANS as ACCEL_MEANS, SPEC_GYRO_MEANS as GYRO_MEANS};
 use sins_model::units::{MICRO_G, PPM};
-
-const GYRO_MEANS: [[f64; 3]; 4] = [
-    [1.745833380894e-01, 6.732207300829e-06, -5.020193612767e-06],
-    [8.512518097620e-06, 1.745771405300e-01, 3.443758478067e-06],
-    [-4.183536996643e-06, 1.011770349849e-05, 1.745816019877e-01],
-    [4.280499732865e-06, -1.019527368747e-05, -1.745814856324e-01],
-];
-const ACCEL_MEANS: [[f64; 3]; 4] = [
-    [9.802677280124, 0.000082914666, 0.000018142284],
-    [0.001440779367, 9.800912528906, 0.001443784073],
-    [-0.000222502651, 0.000795685664, 9.802579312686],
-    [0.001203167651, -0.001580217664, -9.801402514686],
-];
 
 fn four_direction_runs(revolutions: f64) -> Vec<Run> {
     UpAxis::FOUR_DIRECTIONS

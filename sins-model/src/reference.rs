@@ -18,6 +18,23 @@ pub fn spec_accel_misalignment() -> Matrix3<f64> {
     Matrix3::new(0.0, 20.0, -15.0, 10.0, 0.0, 25.0, -12.0, 18.0, 0.0) * ARCSEC
 }
 
+/// SPEC §2.10 mean gyro outputs \[rad/s\] over whole revolutions at 10 °/s, L = 40°, directions
+/// +x, +y, +z, −z (13 significant digits, as printed in the SPEC).
+pub const SPEC_GYRO_MEANS: [[f64; 3]; 4] = [
+    [1.745833380894e-01, 6.732207300829e-06, -5.020193612767e-06],
+    [8.512518097620e-06, 1.745771405300e-01, 3.443758478067e-06],
+    [-4.183536996643e-06, 1.011770349849e-05, 1.745816019877e-01],
+    [4.280499732865e-06, -1.019527368747e-05, -1.745814856324e-01],
+];
+
+/// SPEC §2.10 mean accelerometer outputs \[m/s²\], directions +x, +y, +z, −z.
+pub const SPEC_ACCEL_MEANS: [[f64; 3]; 4] = [
+    [9.802677280124, 0.000082914666, 0.000018142284],
+    [0.001440779367, 9.800912528906, 0.001443784073],
+    [-0.000222502651, 0.000795685664, 9.802579312686],
+    [0.001203167651, -0.001580217664, -9.801402514686],
+];
+
 /// The true coefficients of the SPEC §2.10 worked example: `S_g = 1 + [20, −15, 10]` ppm,
 /// `G_b = [0.010, −0.008, 0.012]` °/h, `S_a = 1 + [50, −40, 30]` ppm, `A_b = [50, −40, 60]` µg,
 /// and the misalignments above.

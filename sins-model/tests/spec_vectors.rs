@@ -4,6 +4,7 @@ use nalgebra::Vector3;
 use sins_model::TriadModel;
 use sins_model::earth::{EARTH_RATE, GravityModel, normal_gravity};
 use sins_model::reference::spec_example_imu as spec_model;
+use sins_model::reference::{SPEC_ACCEL_MEANS as ACCEL_MEANS, SPEC_GYRO_MEANS as GYRO_MEANS};
 use sins_model::units::{DEG, DEG_PER_H, PPM};
 
 const UP_AXES: [[f64; 3]; 4] = [
@@ -11,22 +12,6 @@ const UP_AXES: [[f64; 3]; 4] = [
     [0.0, 1.0, 0.0],
     [0.0, 0.0, 1.0],
     [0.0, 0.0, -1.0],
-];
-
-/// SPEC §2.10 mean gyro outputs [rad/s], directions +x, +y, +z, -z.
-const GYRO_MEANS: [[f64; 3]; 4] = [
-    [1.745833380894e-01, 6.732207300829e-06, -5.020193612767e-06],
-    [8.512518097620e-06, 1.745771405300e-01, 3.443758478067e-06],
-    [-4.183536996643e-06, 1.011770349849e-05, 1.745816019877e-01],
-    [4.280499732865e-06, -1.019527368747e-05, -1.745814856324e-01],
-];
-
-/// SPEC §2.10 mean accelerometer outputs [m/s²].
-const ACCEL_MEANS: [[f64; 3]; 4] = [
-    [9.802677280124, 0.000082914666, 0.000018142284],
-    [0.001440779367, 9.800912528906, 0.001443784073],
-    [-0.000222502651, 0.000795685664, 9.802579312686],
-    [0.001203167651, -0.001580217664, -9.801402514686],
 ];
 
 fn w_and_g() -> (f64, f64) {
