@@ -15,8 +15,8 @@ use core::f64::consts::TAU;
 
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
+use sins_model::IncrementSample;
 use sins_model::units::ns_to_s;
-use sins_model::{Celsius, IncrementSample};
 
 use crate::error::{Error, Result};
 
@@ -250,7 +250,7 @@ pub fn means_from_increments(
         }
     }
     let duration_s = elapsed_s(used);
-    let temperature_c = (temperatures == used).then(|| Celsius(temperature_sum / used as f64).0);
+    let temperature_c = (temperatures == used).then(|| temperature_sum / used as f64);
     Ok(WindowedMeans {
         means: RunMeans {
             gyro_mean_rad_s: (gyro.value() / duration_s).into(),

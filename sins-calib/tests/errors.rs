@@ -10,7 +10,7 @@ use sins_calib::{
     UpAxis, WindowSelection, calibrate, fit_triad, means_from_increments,
 };
 use sins_model::reference::spec_example_imu;
-use sins_model::{IncrementSample, SensorTemperature, TriadModel};
+use sins_model::{IncrementSample, SensorTemperature};
 
 fn samples(revolutions: f64) -> Vec<IncrementSample> {
     let run = Run::rotating(UpAxis::PlusZ, RATE, revolutions).unwrap();
@@ -313,7 +313,6 @@ fn model() {
         sins_calib::NodeTable::from_json("{"),
         Err(Error::Model(sins_model::Error::Json(_)))
     ));
-    let _ = TriadModel::ideal();
 }
 
 fn observation() -> Observation {

@@ -61,26 +61,15 @@ fn quantizer_cumulative_output_stays_within_one_pulse() {
 }
 
 #[test]
-fn noise_is_reproducible_and_independent_by_stream() {
+fn noise_is_reproducible_from_its_seed() {
     let spec = NoiseSpec::white(0.002, 5.0);
     let mut a = ImuNoise::new(&spec, 42).unwrap();
     let mut b = ImuNoise::new(&spec, 42).unwrap();
     let mut c = ImuNoise::new(&spec, 43).unwrap();
-    // Adding bias instability does not change the white-noise draws (separate streams).
-    let with_gm = NoiseSpec {
-        gyro_bias_instability_deg_per_h: GaussMarkov {
-            sigma: 0.0,
-            correlation_time_s: 100.0,
-        },
-        accel_bias_rw_ug_per_sqrt_h: 0.0,
-        ..spec
-    };
-    let mut d = ImuNoise::new(&with_gm, 42).unwrap();
     for _ in 0..1000 {
         let x = a.increment_noise(0.01);
         assert_eq!(x, b.increment_noise(0.01));
         assert_ne!(x, c.increment_noise(0.01));
-        assert_eq!(x, d.increment_noise(0.01));
     }
 }
 

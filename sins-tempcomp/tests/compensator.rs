@@ -375,23 +375,16 @@ fn batch_refuses_mismatched_lengths() {
     let short = vec![0.0; 9];
     let mut o: [Vec<f64>; 6] = core::array::from_fn(|_| vec![0.0; 10]);
     let mut flags = vec![F::empty(); 10];
-    let input = BatchInput {
-        gyro: [&x, &x, &short],
-        accel: [&x, &x, &x],
-        temperature_c: &x,
-        bias_weight: BiasWeight::Constant(0.01),
-    };
-    let [o0, o1, o2, o3, o4, o5] = &mut o;
-    let err = c
-        .compensate_batch(
-            &input,
-            &mut BatchOutput {
-                gyro: [o0, o1, o2],
-                accel: [o3, o4, o5],
-                flags: &mut flags,
-            },
-        )
-        .unwrap_err();
+    let err = run_batch(
+        &mut c,
+        [&x, &x, &short],
+        [&x, &x, &x],
+        &x,
+        BiasWeight::Constant(0.01),
+        &mut o,
+        &mut flags,
+    )
+    .unwrap_err();
     assert!(matches!(
         err,
         sins_tempcomp::Error::LengthMismatch {

@@ -7,8 +7,8 @@ use common::*;
 use sins_model::ImuModel;
 use sins_model::reference::ThermalTruth;
 use sins_tempcomp::{
-    BatchInput, BatchOutput, BiasWeight, CloseNodes, Error, MAX_NODES, Node, NodeTable, OutOfRange,
-    PAPER_LAYOUT, ParameterSet, PolynomialFit, RangeGuard, RbfNetwork, ThermalCompensator,
+    BiasWeight, CloseNodes, Error, MAX_NODES, Node, NodeTable, OutOfRange, PAPER_LAYOUT,
+    ParameterSet, PolynomialFit, RangeGuard, RbfNetwork, ThermalCompensator,
 };
 
 fn nodes(temps: &[f64]) -> Vec<Node> {
@@ -145,23 +145,16 @@ fn length_mismatch() {
     let x = vec![0.0; 4];
     let mut o: [Vec<f64>; 6] = core::array::from_fn(|_| vec![0.0; 4]);
     let mut flags = vec![Default::default(); 3];
-    let input = BatchInput {
-        gyro: [&x, &x, &x],
-        accel: [&x, &x, &x],
-        temperature_c: &x,
-        bias_weight: BiasWeight::PerSample(&x),
-    };
-    let [o0, o1, o2, o3, o4, o5] = &mut o;
-    let err = c
-        .compensate_batch(
-            &input,
-            &mut BatchOutput {
-                gyro: [o0, o1, o2],
-                accel: [o3, o4, o5],
-                flags: &mut flags,
-            },
-        )
-        .unwrap_err();
+    let err = run_batch(
+        &mut c,
+        [&x, &x, &x],
+        [&x, &x, &x],
+        &x,
+        BiasWeight::PerSample(&x),
+        &mut o,
+        &mut flags,
+    )
+    .unwrap_err();
     assert!(matches!(
         err,
         Error::LengthMismatch {

@@ -11,9 +11,7 @@ use std::alloc::System;
 use common::*;
 use nalgebra::Vector3;
 use sins_model::{Celsius, CompensationFlags, Compensator, IncrementSample, SensorTemperature};
-use sins_tempcomp::{
-    BatchInput, BatchOutput, BiasWeight, ModelSpec, OutOfRange, PAPER_LAYOUT, ThermalCompensator,
-};
+use sins_tempcomp::{BiasWeight, ModelSpec, OutOfRange, PAPER_LAYOUT, ThermalCompensator};
 use stats_alloc::{INSTRUMENTED_SYSTEM, Region, StatsAlloc};
 
 #[global_allocator]
@@ -68,23 +66,16 @@ fn zero_allocations_over_1e5_compensated_samples() {
             let r = c.compensate(&s);
             checksum += r.sample.gyro.x.abs().min(1.0);
         }
-        let input = BatchInput {
-            gyro: [&x, &x, &x],
-            accel: [&x, &x, &x],
-            temperature_c: &temps,
-            bias_weight: BiasWeight::Constant(0.01),
-        };
-        let [o0, o1, o2, o3, o4, o5] = &mut out;
-        let union = c
-            .compensate_batch(
-                &input,
-                &mut BatchOutput {
-                    gyro: [o0, o1, o2],
-                    accel: [o3, o4, o5],
-                    flags: &mut flags,
-                },
-            )
-            .unwrap();
+        let union = run_batch(
+            c,
+            [&x, &x, &x],
+            [&x, &x, &x],
+            &temps,
+            BiasWeight::Constant(0.01),
+            &mut out,
+            &mut flags,
+        )
+        .unwrap();
         assert!(union.contains(CompensationFlags::TEMPERATURE_OUT_OF_RANGE));
     }
     let change = region.change();

@@ -41,3 +41,29 @@ impl Rng {
         (self.0 >> 11) as f64 / (1u64 << 53) as f64
     }
 }
+
+/// Runs `compensator.compensate_batch` on triad slices and a temperature slice, writing into
+/// `out` (gyro x, y, z, accel x, y, z) and `flags`. Allocates nothing.
+pub fn run_batch<M: sins_tempcomp::TemperatureModel<9>>(
+    compensator: &mut sins_tempcomp::ThermalCompensator<M, 9>,
+    gyro: [&[M::Scalar]; 3],
+    accel: [&[M::Scalar]; 3],
+    temperature_c: &[M::Scalar],
+    bias_weight: sins_tempcomp::BiasWeight<'_, M::Scalar>,
+    out: &mut [Vec<M::Scalar>; 6],
+    flags: &mut [sins_model::CompensationFlags],
+) -> sins_tempcomp::Result<sins_model::CompensationFlags> {
+    let input = sins_tempcomp::BatchInput {
+        gyro,
+        accel,
+        temperature_c,
+        bias_weight,
+    };
+    let [o0, o1, o2, o3, o4, o5] = out;
+    let mut output = sins_tempcomp::BatchOutput {
+        gyro: [o0, o1, o2],
+        accel: [o3, o4, o5],
+        flags,
+    };
+    compensator.compensate_batch(&input, &mut output)
+}
