@@ -17,22 +17,20 @@ use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use nalgebra::Vector3;
 use sins_benches::baseline::NaiveCompensator;
 use sins_benches::workload::Workload;
+use sins_model::TemperatureNode;
 use sins_model::reference::ThermalTruth;
 use sins_model::{Celsius, CompensationFlags, Compensator, IncrementSample, SensorTemperature};
 use sins_tempcomp::{
-    BatchInput, BatchOutput, BiasWeight, CloseNodes, LinearFit, Node, NodeTable, OutOfRange,
+    BatchInput, BatchOutput, BiasWeight, ChunkKernel, CloseNodes, LinearFit, NodeTable, OutOfRange,
     PAPER_LAYOUT, ParameterSet, Pchip, PiecewiseLinear, PolynomialFit, RbfNetwork,
-    TemperatureModel, ThermalCompensator,
+    ThermalCompensator,
 };
 
 fn table() -> NodeTable {
     let truth = ThermalTruth::new(2.0);
-    let nodes: Vec<Node> = [-13.0, 2.0, 17.0, 32.0, 42.0, 52.0]
+    let nodes: Vec<TemperatureNode> = [-13.0, 2.0, 17.0, 32.0, 42.0, 52.0]
         .iter()
-        .map(|&t| Node {
-            temperature_c: t,
-            model: truth.model_at(t).unwrap(),
-        })
+        .map(|&t| TemperatureNode::new(Celsius(t), truth.model_at(t).unwrap()))
         .collect();
     NodeTable::new(&nodes, ParameterSet::PAPER, CloseNodes::Merge).unwrap()
 }
@@ -40,16 +38,14 @@ fn table() -> NodeTable {
 /// One group: every path for one model `M` (and its `f32` cast `M32`) at `n` samples.
 fn group<M, M32>(c: &mut Criterion, name: &str, model: M, model32: M32, table: &NodeTable, n: usize)
 where
-    M: TemperatureModel<9, Scalar = f64>,
-    M32: TemperatureModel<9, Scalar = f32>,
+    M: ChunkKernel<9, Scalar = f64>,
+    M32: ChunkKernel<9, Scalar = f32>,
 {
     let naive = NaiveCompensator::new(table);
     let w = Workload::new(n, 7, 600.0);
     let (g32, a32, t32) = w.to_f32();
-    let mut comp =
-        ThermalCompensator::new(model, table, &PAPER_LAYOUT, OutOfRange::default()).unwrap();
-    let mut comp32 =
-        ThermalCompensator::new(model32, table, &PAPER_LAYOUT, OutOfRange::default()).unwrap();
+    let mut comp = ThermalCompensator::new(model, OutOfRange::default()).unwrap();
+    let mut comp32 = ThermalCompensator::new(model32, OutOfRange::default()).unwrap();
     let mut out: [Vec<f64>; 6] = core::array::from_fn(|_| vec![0.0; n]);
     let mut out32: [Vec<f32>; 6] = core::array::from_fn(|_| vec![0.0; n]);
     let mut flags = vec![CompensationFlags::empty(); n];

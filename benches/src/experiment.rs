@@ -20,26 +20,28 @@
 //!    largest position error over the run.
 
 use std::collections::BTreeMap;
+use std::fmt;
 
-use nalgebra::Vector3;
 use serde::Serialize;
 use sins_calib::sim::{RunTruth, SimulationConfig, derive_seed, simulate_run};
 use sins_calib::{
     Knowledge, Plan, PointMeans, Site, SolveOptions, TimeAssumptions, WindowSelection,
     calibrate_session, means_from_increments,
 };
+use sins_model::frames::Rfu;
 use sins_model::noise::{ImuNoise, NoiseSpec};
 use sins_model::reference::ThermalTruth;
 use sins_model::units::DEG;
-use sins_model::{Celsius, Compensator, ImuModel, IncrementSample, SensorModel, SensorTemperature};
+use sins_model::{
+    BodySample, Celsius, Compensator, EnuRfu, IncrementSample, Inverse, SensorModel,
+    SensorTemperature,
+};
 use sins_nav::{
-    Algorithm, Config, Earth, ErrorTrack, GeneratedSample, Mechanization, MotionProfile, NavState,
-    Strapdown, TrajectoryGenerator, VerticalChannel, coarse_analytic,
+    Algorithm, AnalyticAligner, CompensatedNavigator, Config, Earth, ErrorTrack, GeneratedSample,
+    MotionLimits, MotionProfile, NavState, Navigator, Position, Strapdown, TrajectoryGenerator,
+    VerticalChannel,
 };
-use sins_tempcomp::{
-    CloseNodes, ModelSpec, Node, NodeTable, OutOfRange, PAPER_LAYOUT, ParameterSet,
-    ThermalCompensator,
-};
+use sins_tempcomp::{CloseNodes, ModelSpec, NodeTable, OutOfRange, ParameterSet};
 
 /// The chamber set points of the paper \[°C\].
 pub const CHAMBER_C: [f64; 6] = [-25.0, -10.0, 5.0, 20.0, 30.0, 40.0];
@@ -134,8 +136,126 @@ impl ExperimentConfig {
     }
 }
 
-/// The two calibration plans.
-pub const CALIBRATIONS: [&str; 2] = ["four_direction", "hybrid24"];
+/// The two runs of the experiment.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ScenarioKind {
+    /// The SPEC §6.4 vehicle route.
+    Vehicle,
+    /// Parked for the whole run.
+    Static,
+}
+
+impl ScenarioKind {
+    /// Both, in report order.
+    pub const ALL: [ScenarioKind; 2] = [ScenarioKind::Vehicle, ScenarioKind::Static];
+
+    /// `"vehicle"` or `"static"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            ScenarioKind::Vehicle => "vehicle",
+            ScenarioKind::Static => "static",
+        }
+    }
+}
+
+impl fmt::Display for ScenarioKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// The two calibration plans compared.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PlanKind {
+    /// The paper's four-direction rotation plan.
+    FourDirection,
+    /// The 24-point dynamic-static hybrid.
+    Hybrid24,
+}
+
+impl PlanKind {
+    /// Both, in report order.
+    pub const ALL: [PlanKind; 2] = [PlanKind::FourDirection, PlanKind::Hybrid24];
+
+    /// `"four_direction"` or `"hybrid24"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            PlanKind::FourDirection => "four_direction",
+            PlanKind::Hybrid24 => "hybrid24",
+        }
+    }
+}
+
+impl fmt::Display for PlanKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// How the runs are compensated: one of the temperature models, or the true curves.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Compensation {
+    /// A temperature model fitted on the plan's node table.
+    Model(ModelSpec),
+    /// The true curves of the simulated sensor (the noise floor).
+    Truth,
+}
+
+impl Compensation {
+    /// The five models, then the truth.
+    pub const ALL: [Compensation; 6] = [
+        Compensation::Model(ModelSpec::ALL[0]),
+        Compensation::Model(ModelSpec::ALL[1]),
+        Compensation::Model(ModelSpec::ALL[2]),
+        Compensation::Model(ModelSpec::ALL[3]),
+        Compensation::Model(ModelSpec::ALL[4]),
+        Compensation::Truth,
+    ];
+
+    /// `linear`, `pwl`, `poly`, `rbf`, `pchip` or `truth`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Compensation::Model(spec) => spec.name(),
+            Compensation::Truth => "truth",
+        }
+    }
+}
+
+/// One case of the experiment: a plan and a compensation, written `"<plan>+<model>"` in reports
+/// and JSON (for example `"four_direction+pwl"`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct CaseKey {
+    /// The calibration plan.
+    pub plan: PlanKind,
+    /// The compensation.
+    pub compensation: Compensation,
+}
+
+impl CaseKey {
+    /// The case of `plan` with `compensation`.
+    pub fn new(plan: PlanKind, compensation: Compensation) -> Self {
+        Self { plan, compensation }
+    }
+
+    /// The case of `plan` with the temperature model `spec`.
+    pub fn model(plan: PlanKind, spec: ModelSpec) -> Self {
+        Self::new(plan, Compensation::Model(spec))
+    }
+}
+
+impl fmt::Display for CaseKey {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}+{}", self.plan, self.compensation.name())
+    }
+}
+
+impl Serialize for CaseKey {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.collect_str(self)
+    }
+}
 
 /// The errors of one method in one run.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
@@ -173,8 +293,8 @@ impl RunErrors {
     }
 }
 
-/// Per scenario and method key: a value.
-pub type ByScenario<T> = BTreeMap<&'static str, BTreeMap<String, T>>;
+/// Per scenario and case: a value.
+pub type ByScenario<T> = BTreeMap<ScenarioKind, BTreeMap<CaseKey, T>>;
 
 /// A horizontal-error time series: `(time after alignment \[s\], error \[nmi\])`.
 pub type ErrorSeries = Vec<(f64, f64)>;
@@ -182,8 +302,8 @@ pub type ErrorSeries = Vec<(f64, f64)>;
 /// The calibrated node tables of one seed.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SeedCalibration {
-    /// `(calibration name, node table)`.
-    pub tables: Vec<(&'static str, NodeTable)>,
+    /// `(plan, node table)`.
+    pub tables: Vec<(PlanKind, NodeTable)>,
 }
 
 /// Everything one seed produced.
@@ -193,7 +313,7 @@ pub struct SeedResult {
     pub seed: u64,
     /// The node tables.
     pub calibration: SeedCalibration,
-    /// Per scenario (`"vehicle"`, `"static"`) and method key (`"<calibration>+<model>"`): errors.
+    /// Per scenario and case: errors.
     pub errors: ByScenario<RunErrors>,
     /// Horizontal error series \[nmi\] per scenario and method (every `record_every_s`).
     pub series: ByScenario<ErrorSeries>,
@@ -207,29 +327,23 @@ pub struct ExperimentResult {
     /// One entry per seed, in seed order.
     pub seeds: Vec<SeedResult>,
     /// Calibration time per temperature point of each plan \[h\] (without soak).
-    pub plan_hours: [(&'static str, f64); 2],
+    pub plan_hours: [(PlanKind, f64); 2],
 }
 
 impl ExperimentResult {
-    /// The seed mean per scenario and method.
+    /// The seed mean per scenario and case.
     pub fn means(&self) -> ByScenario<RunErrors> {
         let mut out: ByScenario<RunErrors> = BTreeMap::new();
-        for scenario in ["vehicle", "static"] {
-            let mut keys: Vec<String> = self
-                .seeds
-                .first()
-                .map(|s| s.errors[scenario].keys().cloned().collect())
-                .unwrap_or_default();
-            keys.sort();
-            for key in keys {
-                let runs: Vec<RunErrors> = self
-                    .seeds
-                    .iter()
-                    .map(|s| s.errors[scenario][&key])
-                    .collect();
-                out.entry(scenario)
+        let Some(first) = self.seeds.first() else {
+            return out;
+        };
+        for (scenario, cases) in &first.errors {
+            for key in cases.keys() {
+                let runs: Vec<RunErrors> =
+                    self.seeds.iter().map(|s| s.errors[scenario][key]).collect();
+                out.entry(*scenario)
                     .or_default()
-                    .insert(key, RunErrors::mean(&runs));
+                    .insert(*key, RunErrors::mean(&runs));
             }
         }
         out
@@ -242,15 +356,15 @@ pub fn run_temperature_c(t_s: f64) -> f64 {
 }
 
 /// The plans of the experiment.
-pub fn plans(config: &ExperimentConfig) -> sins_calib::Result<[(&'static str, Plan); 2]> {
+pub fn plans(config: &ExperimentConfig) -> sins_calib::Result<[(PlanKind, Plan); 2]> {
     let rate = 10.0 * DEG;
     Ok([
         (
-            "four_direction",
+            PlanKind::FourDirection,
             Plan::four_direction(rate, config.four_direction_revolutions)?,
         ),
         (
-            "hybrid24",
+            PlanKind::Hybrid24,
             Plan::hybrid_24(
                 config.hybrid_static_s,
                 0.0,
@@ -295,13 +409,7 @@ pub fn calibrate(
                         },
                         derive_seed(seed, stream),
                     )?;
-                    let selection = if planned.run.table_rate_rad_s == 0.0 {
-                        WindowSelection::All
-                    } else {
-                        WindowSelection::WholeRevolutions {
-                            table_rate_rad_s: planned.run.table_rate_rad_s,
-                        }
-                    };
+                    let selection = WindowSelection::for_run(&planned.run);
                     Ok(means_from_increments(&planned.run.label(), &samples, selection)?.means)
                 })
                 .collect::<sins_calib::Result<Vec<_>>>()?;
@@ -317,17 +425,13 @@ pub fn calibrate(
             &Knowledge::default(),
             &SolveOptions::default(),
         )?;
-        let nodes: Vec<Node> = nodes
-            .nodes
-            .iter()
-            .map(|n| Node {
-                temperature_c: n.temperature_c,
-                model: ImuModel::new(n.gyro, n.accel),
-            })
-            .collect();
         tables.push((
             *name,
-            NodeTable::new(&nodes, ParameterSet::PAPER, CloseNodes::Merge)?,
+            NodeTable::new(
+                &nodes.temperature_nodes(),
+                ParameterSet::PAPER,
+                CloseNodes::Merge,
+            )?,
         ));
     }
     Ok(SeedCalibration { tables })
@@ -335,8 +439,8 @@ pub fn calibrate(
 
 /// One scenario's ideal data, shared by every seed and method.
 pub struct Scenario {
-    /// `"vehicle"` or `"static"`.
-    pub name: &'static str,
+    /// Which one.
+    pub kind: ScenarioKind,
     /// The true state at time 0.
     pub start: NavState,
     /// Ideal increments and truth at every sample.
@@ -346,22 +450,22 @@ pub struct Scenario {
 /// Generates the vehicle and static scenarios.
 pub fn scenarios(config: &ExperimentConfig) -> Result<[Scenario; 2], sins_nav::Error> {
     let earth = Earth::wgs84();
-    let make = |name, profile: MotionProfile| -> Result<Scenario, sins_nav::Error> {
+    let make = |kind, profile: MotionProfile| -> Result<Scenario, sins_nav::Error> {
         let mut generator = TrajectoryGenerator::new(&profile, earth, config.imu_rate_hz)?;
         let start = generator.initial_state();
         Ok(Scenario {
-            name,
+            kind,
             start,
             samples: generator.collect(),
         })
     };
     Ok([
         make(
-            "vehicle",
+            ScenarioKind::Vehicle,
             MotionProfile::spec_vehicle(config.static_s, config.navigate_s),
         )?,
         make(
-            "static",
+            ScenarioKind::Static,
             MotionProfile::spec_static(config.static_s + config.navigate_s),
         )?,
     ])
@@ -392,36 +496,36 @@ fn raw_samples(
         .collect())
 }
 
-/// Aligns over the static window and navigates the rest; returns the error track.
-fn navigate<C: FnMut(&IncrementSample) -> IncrementSample>(
+/// Aligns over the static window (analytic coarse alignment on compensated samples) and
+/// navigates the rest through the real-time chain; returns the error track.
+fn navigate<C: Compensator>(
     config: &ExperimentConfig,
     scenario: &Scenario,
     raw: &[IncrementSample],
-    mut compensate: C,
+    mut compensator: C,
 ) -> Result<ErrorTrack, sins_nav::Error> {
-    let compensated: Vec<IncrementSample> = raw.iter().map(&mut compensate).collect();
     let n_align = (config.static_s * config.imu_rate_hz).round() as usize;
-    let alignment = coarse_analytic(&compensated[..n_align])?;
+    let mut aligner = AnalyticAligner::new(n_align, MotionLimits::default())?;
+    for s in &raw[..n_align] {
+        aligner.push(&BodySample::<Rfu>::new(compensator.compensate(s).sample))?;
+    }
+    let alignment = aligner.finish()?;
     let truth0 = scenario.samples[n_align - 1].truth;
-    let start = NavState {
-        q_b_n: alignment.q_b_n,
-        vel_enu_mps: Vector3::zeros(),
-        ..truth0
-    };
+    let position = Position::new(truth0.lat_rad(), truth0.lon_rad(), truth0.height_m())?;
     let mut nav_config = Config::at_rate(config.imu_rate_hz);
     nav_config.algorithm = Algorithm::TwoSample;
     nav_config.vertical = VerticalChannel::Hold {
-        height_m: truth0.height_m,
+        height_m: truth0.height_m(),
     };
-    let mut nav = Strapdown::new(nav_config, start)?;
+    let start = alignment.initial_state(&position)?;
+    let navigator = Navigator::<EnuRfu>::new(Strapdown::new(nav_config, start)?);
+    let mut chain = CompensatedNavigator::new(compensator, navigator);
     let mut track = ErrorTrack::new(config.record_every_s);
-    let t0 = truth0.time_ns;
-    for (s, g) in compensated[n_align..]
-        .iter()
-        .zip(&scenario.samples[n_align..])
-    {
-        if nav.push(s)? {
-            track.push(nav.state(), &g.truth, (g.truth.time_ns - t0) as f64 * 1e-9);
+    let t0 = truth0.time_ns();
+    for (s, g) in raw[n_align..].iter().zip(&scenario.samples[n_align..]) {
+        if chain.push(&BodySample::new(*s)).advanced() {
+            let truth = &g.truth;
+            track.push(chain.state(), truth, (truth.time_ns() - t0) as f64 * 1e-9);
         }
     }
     Ok(track)
@@ -439,12 +543,12 @@ pub fn run_seed(
     let mut series: ByScenario<ErrorSeries> = BTreeMap::new();
     for (k, scenario) in scenarios.iter().enumerate() {
         let raw = raw_samples(config, &truth, scenario, seed, 1_000_000 + k as u64)?;
-        let mut record = |key: String, track: ErrorTrack| {
+        let mut record = |key: CaseKey, track: ErrorTrack| {
             errors
-                .entry(scenario.name)
+                .entry(scenario.kind)
                 .or_default()
-                .insert(key.clone(), RunErrors::from_track(&track));
-            series.entry(scenario.name).or_default().insert(
+                .insert(key, RunErrors::from_track(&track));
+            series.entry(scenario.kind).or_default().insert(
                 key,
                 track
                     .series
@@ -453,16 +557,17 @@ pub fn run_seed(
                     .collect(),
             );
         };
-        let truth_track = navigate(config, scenario, &raw, |s| truth.inverse(s))?;
-        for (name, table) in &calibration.tables {
+        let truth_track = navigate(config, scenario, &raw, Inverse(truth))?;
+        for (plan, table) in &calibration.tables {
             for spec in ModelSpec::ALL {
-                let model = spec.build(table, &PAPER_LAYOUT)?;
-                let mut comp =
-                    ThermalCompensator::new(model, table, &PAPER_LAYOUT, OutOfRange::default())?;
-                let track = navigate(config, scenario, &raw, |s| comp.compensate(s).sample)?;
-                record(format!("{name}+{}", spec.name()), track);
+                let compensator = spec.compensator(table, OutOfRange::default())?;
+                let track = navigate(config, scenario, &raw, compensator)?;
+                record(CaseKey::model(*plan, spec), track);
             }
-            record(format!("{name}+truth"), truth_track.clone());
+            record(
+                CaseKey::new(*plan, Compensation::Truth),
+                truth_track.clone(),
+            );
         }
     }
     Ok(SeedResult {

@@ -10,7 +10,7 @@ use sins_model::reference::ThermalTruth;
 use sins_model::units::{DEG_PER_H, MICRO_G, PPM};
 use sins_tempcomp::{ModelSpec, NodeTable, PAPER_LAYOUT, SegmentCursor, TemperatureModel};
 
-use crate::experiment::ExperimentResult;
+use crate::experiment::{CaseKey, ExperimentResult, PlanKind, ScenarioKind};
 
 type PlotResult = Result<(), Box<dyn std::error::Error + Send + Sync>>;
 
@@ -82,8 +82,16 @@ pub fn write_all(result: &ExperimentResult, dir: &Path) -> PlotResult {
     for group in &GROUPS {
         curves(&truth, table, group, &dir.join(group.file))?;
     }
-    errors(result, "vehicle", &dir.join("position_error_vehicle.svg"))?;
-    errors(result, "static", &dir.join("position_error_static.svg"))?;
+    errors(
+        result,
+        ScenarioKind::Vehicle,
+        &dir.join("position_error_vehicle.svg"),
+    )?;
+    errors(
+        result,
+        ScenarioKind::Static,
+        &dir.join("position_error_static.svg"),
+    )?;
     Ok(())
 }
 
@@ -181,14 +189,15 @@ fn curves(truth: &ThermalTruth, table: &NodeTable, group: &Group, path: &Path) -
     Ok(())
 }
 
-fn errors(result: &ExperimentResult, scenario: &str, path: &Path) -> PlotResult {
+fn errors(result: &ExperimentResult, scenario: ScenarioKind, path: &Path) -> PlotResult {
     let Some(seed) = result.seeds.first() else {
         return Ok(());
     };
-    let series = &seed.series[scenario];
-    let keys: Vec<&String> = series
+    let series = &seed.series[&scenario];
+    let hybrid_linear = CaseKey::model(PlanKind::Hybrid24, ModelSpec::Linear);
+    let keys: Vec<&CaseKey> = series
         .keys()
-        .filter(|k| k.starts_with("four_direction") || k.as_str() == "hybrid24+linear")
+        .filter(|k| k.plan == PlanKind::FourDirection || **k == hybrid_linear)
         .collect();
     let tmax = series
         .values()
@@ -225,7 +234,7 @@ fn errors(result: &ExperimentResult, scenario: &str, path: &Path) -> PlotResult 
                 series[*key].iter().copied(),
                 color.stroke_width(2),
             ))?
-            .label(key.as_str())
+            .label(key.to_string())
             .legend(move |(x, y)| {
                 PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
             });

@@ -1,7 +1,10 @@
 //! A reduced Table 1 (one seed, short calibration runs and routes) through the whole pipeline:
 //! sins-calib simulation and solve, sins-tempcomp models, sins-nav alignment and navigation.
 
-use sins_benches::experiment::{ExperimentConfig, run};
+use sins_benches::experiment::{
+    CaseKey, Compensation, ExperimentConfig, PlanKind, ScenarioKind, run,
+};
+use sins_tempcomp::ModelSpec;
 
 fn reduced(noise: bool) -> ExperimentConfig {
     ExperimentConfig {
@@ -23,8 +26,9 @@ fn reduced(noise: bool) -> ExperimentConfig {
 fn reduced_table1_noise_free() {
     let result = run(&reduced(false), |_| {}).unwrap();
     let means = result.means();
-    for scenario in ["vehicle", "static"] {
-        let m = &means[scenario];
+    let truth = CaseKey::new(PlanKind::FourDirection, Compensation::Truth);
+    for scenario in ScenarioKind::ALL {
+        let m = &means[&scenario];
         // 2 calibrations × (5 models + truth).
         assert_eq!(
             m.len(),
@@ -40,15 +44,11 @@ fn reduced_table1_noise_free() {
         }
         // Noise-free: the true curves leave only the algorithm (metres), and the
         // piecewise-linear table beats the straight line by a wide margin.
-        assert!(
-            m["four_direction+truth"].pos_nmi < 0.005,
-            "{:?}",
-            m["four_direction+truth"]
-        );
-        for cal in ["four_direction", "hybrid24"] {
+        assert!(m[&truth].pos_nmi < 0.005, "{:?}", m[&truth]);
+        for cal in PlanKind::ALL {
             let (linear, pwl) = (
-                m[&format!("{cal}+linear")].pos_nmi,
-                m[&format!("{cal}+pwl")].pos_nmi,
+                m[&CaseKey::model(cal, ModelSpec::Linear)].pos_nmi,
+                m[&CaseKey::model(cal, ModelSpec::PiecewiseLinear)].pos_nmi,
             );
             assert!(
                 linear > 3.0 * pwl,
@@ -56,10 +56,15 @@ fn reduced_table1_noise_free() {
             );
         }
         // Noise-free, both calibration methods recover the same nodes (T2), so the same errors.
-        let (a, b) = (m["four_direction+pwl"].pos_nmi, m["hybrid24+pwl"].pos_nmi);
+        let (a, b) = (
+            m[&CaseKey::model(PlanKind::FourDirection, ModelSpec::PiecewiseLinear)].pos_nmi,
+            m[&CaseKey::model(PlanKind::Hybrid24, ModelSpec::PiecewiseLinear)].pos_nmi,
+        );
         assert!((a - b).abs() < 1e-3 * a.max(1e-6), "{a} vs {b}");
     }
-    assert_eq!(result.plan_hours[0].0, "four_direction");
+    assert_eq!(result.plan_hours[0].0, PlanKind::FourDirection);
+    // The JSON keys are the documented strings.
+    assert_eq!(truth.to_string(), "four_direction+truth");
 }
 
 #[test]
@@ -68,5 +73,6 @@ fn reduced_table1_with_noise_is_deterministic() {
     let b = run(&reduced(true), |_| {}).unwrap().means();
     assert_eq!(a, b, "a seed reproduces the same figures");
     // With noise the true curves leave a noise floor above zero.
-    assert!(a["vehicle"]["four_direction+truth"].pos_nmi > 0.0);
+    let truth = CaseKey::new(PlanKind::FourDirection, Compensation::Truth);
+    assert!(a[&ScenarioKind::Vehicle][&truth].pos_nmi > 0.0);
 }

@@ -98,10 +98,10 @@ pub enum Error {
         found: usize,
     },
     /// A plan and its data do not match (different run counts).
-    #[error("plan {plan:?} has {expected} runs but {found} sets of means were given")]
+    #[error("plan {plan} has {expected} runs but {found} sets of means were given")]
     PlanMismatch {
-        /// The plan's name.
-        plan: String,
+        /// The plan.
+        plan: crate::CalibrationMethod,
         /// Runs in the plan.
         expected: usize,
         /// Means given.
@@ -112,6 +112,12 @@ pub enum Error {
     MissingTemperature {
         /// 0-based point index.
         index: usize,
+    },
+    /// A node temperature in a node-table file that is not finite.
+    #[error("node temperature {value} °C is not finite")]
+    InvalidNodeTemperature {
+        /// The value.
+        value: f64,
     },
     /// An error from the model crate (an invalid fitted model, a reader error).
     #[error(transparent)]

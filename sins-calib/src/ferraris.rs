@@ -222,7 +222,7 @@ impl FerrarisSession {
     /// Calibrates both triads by the least squares over the nine observations.
     pub fn calibrate(&self, gravity_mps2: f64) -> Result<ImuCalibration> {
         let mut cal = calibrate(&self.observations(gravity_mps2)?, &SolveOptions::default())?;
-        cal.method = "Ferraris: 6 static faces + 3 known-angle turns".into();
+        cal.method = crate::CalibrationMethod::Ferraris;
         Ok(cal)
     }
 

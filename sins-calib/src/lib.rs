@@ -61,6 +61,7 @@ pub mod closed_form;
 mod error;
 pub mod ferraris;
 pub mod means;
+mod method;
 pub mod observation;
 pub mod orientation;
 pub mod plans;
@@ -76,10 +77,11 @@ pub mod table;
 pub use closed_form::{closed_form_four_direction, closed_form_triad};
 pub use error::{Error, Result};
 pub use means::{RunMeans, WindowSelection, WindowedMeans, means_from_increments};
+pub use method::{CalibrationMethod, CalibrationWarning};
 pub use observation::{Observation, TriadObservation};
 pub use orientation::{Orientation, UpAxis};
 pub use plans::{Knowledge, Method, Plan, PlannedRun, RunRole, TimeAssumptions, TimeBudget};
-pub use run::{InputModel, KnownAngleRun, Run};
+pub use run::{InputModel, KnownAngleRun, Run, RunKind};
 pub use session::{
     CalibrationNode, CalibrationReport, NodeTable, PointMeans, TriadReport, calibrate_session,
 };

@@ -78,6 +78,19 @@ pub enum WindowSelection<'a> {
     },
 }
 
+impl WindowSelection<'static> {
+    /// The window a run's kind calls for: every sample of a static run, whole revolutions at the
+    /// table rate of a rotating one.
+    pub fn for_run(run: &crate::Run) -> Self {
+        match run.kind {
+            crate::RunKind::Static => WindowSelection::All,
+            crate::RunKind::Rotating => WindowSelection::WholeRevolutions {
+                table_rate_rad_s: run.table_rate_rad_s,
+            },
+        }
+    }
+}
+
 /// The means over the selected window and what the window turned out to be.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct WindowedMeans {

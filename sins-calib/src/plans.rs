@@ -17,9 +17,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::means::RunMeans;
+use crate::method::{CalibrationMethod, CalibrationWarning};
 use crate::observation::Observation;
 use crate::orientation::UpAxis;
-use crate::run::{InputModel, Run};
+use crate::run::{InputModel, Run, RunKind};
 use crate::site::Site;
 use crate::solver::{
     ImuCalibration, SolveOptions, Triad, TriadFit, calibrate, fit_bias_known_k, fit_triad,
@@ -76,8 +77,8 @@ pub struct Knowledge {
 /// A calibration plan at one temperature point.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Plan {
-    /// A short name ("four-direction").
-    pub name: String,
+    /// What the plan is (its name in reports).
+    pub kind: CalibrationMethod,
     /// The solution method.
     pub method: Method,
     /// The runs, in the order they are recorded.
@@ -143,26 +144,20 @@ impl TimeBudget {
 impl Plan {
     /// The paper's plan: +x, +y, +z, −z at `table_rate_rad_s` over `revolutions` each (SPEC §2.2).
     pub fn four_direction(table_rate_rad_s: f64, revolutions: f64) -> Result<Self> {
-        Self::rotating(
-            "four-direction",
-            &UpAxis::FOUR_DIRECTIONS,
-            table_rate_rad_s,
-            revolutions,
-        )
+        let mut plan = Self::rotating(&UpAxis::FOUR_DIRECTIONS, table_rate_rad_s, revolutions)?;
+        plan.kind = CalibrationMethod::FourDirection;
+        Ok(plan)
     }
 
     /// The symmetric six-direction upgrade: ±x, ±y, ±z rotating (SPEC §2.7).
     pub fn six_direction(table_rate_rad_s: f64, revolutions: f64) -> Result<Self> {
-        Self::rotating("six-direction", &UpAxis::ALL, table_rate_rad_s, revolutions)
+        let mut plan = Self::rotating(&UpAxis::ALL, table_rate_rad_s, revolutions)?;
+        plan.kind = CalibrationMethod::SixDirection;
+        Ok(plan)
     }
 
     /// Any list of rotating faces.
-    pub fn rotating(
-        name: &str,
-        faces: &[UpAxis],
-        table_rate_rad_s: f64,
-        revolutions: f64,
-    ) -> Result<Self> {
+    pub fn rotating(faces: &[UpAxis], table_rate_rad_s: f64, revolutions: f64) -> Result<Self> {
         let runs = faces
             .iter()
             .map(|&up| {
@@ -173,7 +168,7 @@ impl Plan {
             })
             .collect::<Result<_>>()?;
         Ok(Self {
-            name: name.into(),
+            kind: CalibrationMethod::RotatingFaces,
             method: Method::LeastSquares,
             runs,
         })
@@ -192,7 +187,7 @@ impl Plan {
             })
             .collect::<Result<_>>()?;
         Ok(Self {
-            name: "static six-position".into(),
+            kind: CalibrationMethod::StaticSixPosition,
             method: Method::StaticPositions {
                 gyro_k: Matrix3::identity(),
             },
@@ -229,7 +224,7 @@ impl Plan {
             }
         }
         Ok(Self {
-            name: "24-point hybrid".into(),
+            kind: CalibrationMethod::Hybrid24,
             method: Method::Hybrid,
             runs,
         })
@@ -244,7 +239,7 @@ impl Plan {
     ) -> Result<Vec<Observation>> {
         if means.len() != self.runs.len() {
             return Err(Error::PlanMismatch {
-                plan: self.name.clone(),
+                plan: self.kind,
                 expected: self.runs.len(),
                 found: means.len(),
             });
@@ -305,7 +300,7 @@ impl Plan {
                     model: sins_model::ImuModel::new(gyro.model()?, accel.model()?),
                     gyro,
                     accel,
-                    method: String::new(),
+                    method: self.kind,
                 }
             }
             Method::StaticPositions { gyro_k } => {
@@ -317,11 +312,11 @@ impl Plan {
                     model: sins_model::ImuModel::new(gyro.model()?, accel.model()?),
                     gyro,
                     accel,
-                    method: String::new(),
+                    method: self.kind,
                 }
             }
         };
-        calibration.method = self.name.clone();
+        calibration.method = self.kind;
         Ok(calibration)
     }
 
@@ -342,14 +337,14 @@ impl Plan {
             let same_face = previous.is_some_and(|p| p.orientation == run.orientation);
             if !same_face {
                 budget.face_changes += 1;
-            } else if run.table_rate_rad_s == 0.0
+            } else if run.kind == RunKind::Static
                 && previous.is_some_and(|p| {
-                    p.table_rate_rad_s == 0.0 && p.start_angle_rad != run.start_angle_rad
+                    p.kind == RunKind::Static && p.start_angle_rad != run.start_angle_rad
                 })
             {
                 budget.heading_changes += 1;
             }
-            if run.table_rate_rad_s != 0.0 {
+            if run.kind == RunKind::Rotating {
                 budget.spin_up_s += assumptions.spin_up_s;
             }
             previous = Some(run);
@@ -385,7 +380,7 @@ fn bias_only_fit(
         dof: residuals.len().saturating_sub(1),
         residuals,
         covariance,
-        warnings: vec!["gyro scale factors and misalignments not estimated (assumed known)".into()],
+        warnings: vec![CalibrationWarning::GyroScaleNotEstimated],
     }
 }
 

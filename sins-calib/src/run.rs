@@ -24,6 +24,27 @@ pub enum InputModel {
     WholeRevolutions,
 }
 
+/// Whether the table turns during a run.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RunKind {
+    /// The table stands still at a table angle (Ω = 0).
+    Static,
+    /// The table turns at a constant non-zero rate.
+    Rotating,
+}
+
+impl RunKind {
+    /// The kind of a run at table rate `rate_rad_s`: static exactly when the rate is zero.
+    pub fn of_rate(rate_rad_s: f64) -> Self {
+        if rate_rad_s == 0.0 {
+            RunKind::Static
+        } else {
+            RunKind::Rotating
+        }
+    }
+}
+
 /// One turntable run: a fixture orientation, a signed table rate, a start angle and a window.
 ///
 /// A static position is a run with zero rate at a table angle. The table angle θ is measured
@@ -38,6 +59,8 @@ pub struct Run {
     pub start_angle_rad: f64,
     /// Window length T \[s\].
     pub duration_s: f64,
+    /// Static or rotating (set from the rate at construction).
+    pub kind: RunKind,
 }
 
 impl Run {
@@ -89,6 +112,7 @@ impl Run {
             table_rate_rad_s,
             start_angle_rad,
             duration_s,
+            kind: RunKind::of_rate(table_rate_rad_s),
         })
     }
 
@@ -113,10 +137,9 @@ impl Run {
     /// A short label, the face (`"+x"`) or `"custom"`, with `"@rate"` for rotating runs.
     pub fn label(&self) -> String {
         let face = self.orientation.up_axis().map_or("custom", UpAxis::label);
-        if self.table_rate_rad_s == 0.0 {
-            format!("{face} static @{:.1}°", self.start_angle_rad / DEG)
-        } else {
-            format!("{face} @{:+.3}°/s", self.table_rate_rad_s / DEG)
+        match self.kind {
+            RunKind::Static => format!("{face} static @{:.1}°", self.start_angle_rad / DEG),
+            RunKind::Rotating => format!("{face} @{:+.3}°/s", self.table_rate_rad_s / DEG),
         }
     }
 

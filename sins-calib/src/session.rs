@@ -5,20 +5,31 @@
 //! the chamber set point: the table is indexed by the same uncalibrated sensor that is read in
 //! operation, so its offset cancels.
 //!
-//! JSON (SI; misalignment rows are sensors, zero diagonal):
+//! JSON (SI; misalignment rows are sensors, zero diagonal; `schema_version` is
+//! [`sins_model::NODE_TABLE_SCHEMA_VERSION`]; `sins-tempcomp` reads the same file):
 //!
 //! ```json
-//! {"nodes": [{"temperature_c": 17.0,
+//! {"schema_version": 1,
+//!  "nodes": [{"temperature_c": 17.0,
 //!             "gyro":  {"scale": [..3], "misalignment": [[..3], [..3], [..3]], "bias": [..3]},
 //!             "accel": {"scale": [..3], "misalignment": [[..3], [..3], [..3]], "bias": [..3]},
 //!             "report": {"method": "four-direction", "gyro": {..}, "accel": {..}, "warnings": []}}]}
 //! ```
+//!
+//! The node itself is the workspace's one node type, [`TemperatureNode`] (temperature as
+//! [`sins_model::Celsius`], the [`sins_model::ImuModel`] beside it); [`NodeTable::temperature_nodes`]
+//! hands the nodes to `sins-tempcomp` without conversion:
+//!
+//! ```text
+//! let table = sins_tempcomp::NodeTable::new(&session.temperature_nodes(), ParameterSet::PAPER, CloseNodes::Refuse)?;
+//! ```
 
 use serde::{Deserialize, Serialize};
-use sins_model::TriadModel;
+use sins_model::{Celsius, ImuModel, NODE_TABLE_SCHEMA_VERSION, TemperatureNode, TriadModel};
 
 use crate::error::{Error, Result};
 use crate::means::RunMeans;
+use crate::method::{CalibrationMethod, CalibrationWarning};
 use crate::plans::{Knowledge, Plan};
 use crate::site::Site;
 use crate::solver::{ImuCalibration, SolveOptions, TriadFit};
@@ -77,7 +88,7 @@ impl From<&TriadFit> for TriadReport {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CalibrationReport {
     /// The plan or method used.
-    pub method: String,
+    pub method: CalibrationMethod,
     /// Number of runs used.
     pub runs: usize,
     /// The gyro fit.
@@ -85,31 +96,64 @@ pub struct CalibrationReport {
     /// The accelerometer fit.
     pub accel: TriadReport,
     /// Warnings from either fit and from the session.
-    pub warnings: Vec<String>,
+    pub warnings: Vec<CalibrationWarning>,
 }
 
-/// One node of the temperature table: the sensor temperature and the full IMU model there.
+/// One node of the temperature table: the node (sensor temperature and IMU model) and how good
+/// its calibration is.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "NodeRepr", into = "NodeRepr")]
 pub struct CalibrationNode {
-    /// Mean sensor temperature of the node's runs \[°C\].
-    pub temperature_c: f64,
-    /// The gyro triad.
-    pub gyro: TriadModel,
-    /// The accelerometer triad.
-    pub accel: TriadModel,
+    /// The node: mean sensor temperature of its runs and the calibrated model.
+    pub node: TemperatureNode,
     /// How good the fit is.
     pub report: CalibrationReport,
 }
 
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct NodeRepr {
+    temperature_c: f64,
+    gyro: TriadModel,
+    accel: TriadModel,
+    report: CalibrationReport,
+}
+
+impl TryFrom<NodeRepr> for CalibrationNode {
+    type Error = Error;
+    fn try_from(r: NodeRepr) -> Result<Self> {
+        if !r.temperature_c.is_finite() {
+            return Err(Error::InvalidNodeTemperature {
+                value: r.temperature_c,
+            });
+        }
+        Ok(Self {
+            node: TemperatureNode::new(Celsius(r.temperature_c), ImuModel::new(r.gyro, r.accel)),
+            report: r.report,
+        })
+    }
+}
+
+impl From<CalibrationNode> for NodeRepr {
+    fn from(n: CalibrationNode) -> Self {
+        Self {
+            temperature_c: n.node.temperature.0,
+            gyro: n.node.model.gyro,
+            accel: n.node.model.accel,
+            report: n.report,
+        }
+    }
+}
+
 impl CalibrationNode {
-    /// A node from a calibration at `temperature_c`.
+    /// A node from a calibration at `temperature`.
     pub fn new(
-        temperature_c: f64,
+        temperature: Celsius,
         calibration: &ImuCalibration,
         runs: usize,
-        extra_warnings: Vec<String>,
+        extra_warnings: Vec<CalibrationWarning>,
     ) -> Self {
-        let mut warnings: Vec<String> = calibration
+        let mut warnings: Vec<CalibrationWarning> = calibration
             .gyro
             .warnings
             .iter()
@@ -118,11 +162,9 @@ impl CalibrationNode {
             .collect();
         warnings.extend(extra_warnings);
         Self {
-            temperature_c,
-            gyro: calibration.model.gyro,
-            accel: calibration.model.accel,
+            node: TemperatureNode::new(temperature, calibration.model),
             report: CalibrationReport {
-                method: calibration.method.clone(),
+                method: calibration.method,
                 runs,
                 gyro: TriadReport::from(&calibration.gyro),
                 accel: TriadReport::from(&calibration.accel),
@@ -133,27 +175,51 @@ impl CalibrationNode {
 }
 
 /// The node table of a session, sorted by temperature.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct NodeTable {
     /// The nodes, by increasing temperature.
     pub nodes: Vec<CalibrationNode>,
 }
 
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TableRepr {
+    schema_version: u64,
+    nodes: Vec<CalibrationNode>,
+}
+
 impl NodeTable {
     /// A table from nodes in any order (sorted here; `sins-tempcomp` validates spacing).
     pub fn new(mut nodes: Vec<CalibrationNode>) -> Self {
-        nodes.sort_by(|a, b| a.temperature_c.total_cmp(&b.temperature_c));
+        nodes.sort_by(|a, b| a.node.temperature.0.total_cmp(&b.node.temperature.0));
         Self { nodes }
     }
 
-    /// Pretty JSON.
-    pub fn to_json(&self) -> String {
-        serde_json::to_string_pretty(self).expect("a node table always serialises")
+    /// The nodes without their reports: what `sins-tempcomp::NodeTable::new` takes.
+    pub fn temperature_nodes(&self) -> Vec<TemperatureNode> {
+        self.nodes.iter().map(|n| n.node).collect()
     }
 
-    /// From JSON.
+    /// Pretty JSON, with the schema version; every float in its shortest round-trip form.
+    pub fn to_json(&self) -> String {
+        let repr = TableRepr {
+            schema_version: NODE_TABLE_SCHEMA_VERSION,
+            nodes: self.nodes.clone(),
+        };
+        serde_json::to_string_pretty(&repr).expect("a node table always serialises")
+    }
+
+    /// From JSON (the schema version must be the one this library writes).
     pub fn from_json(json: &str) -> Result<Self> {
-        serde_json::from_str(json).map_err(|e| Error::Model(sins_model::Error::Json(e)))
+        let repr: TableRepr =
+            serde_json::from_str(json).map_err(|e| Error::Model(sins_model::Error::Json(e)))?;
+        if repr.schema_version != NODE_TABLE_SCHEMA_VERSION {
+            return Err(Error::Model(sins_model::Error::UnsupportedSchemaVersion {
+                found: repr.schema_version,
+                supported: NODE_TABLE_SCHEMA_VERSION,
+            }));
+        }
+        Ok(Self::new(repr.nodes))
     }
 }
 
@@ -195,7 +261,7 @@ pub fn calibrate_session(
             let temperature = point.node_temperature(index)?;
             let calibration = plan.solve(&point.means, site, knowledge, options)?;
             Ok(CalibrationNode::new(
-                temperature,
+                Celsius(temperature),
                 &calibration,
                 point.means.len(),
                 Vec::new(),

@@ -28,10 +28,11 @@ use sins_model::units::DEG;
 
 use crate::error::{Error, Result};
 use crate::means::{RunMeans, WindowSelection, means_from_increments};
+use crate::method::{CalibrationMethod, CalibrationWarning};
 use crate::observation::Observation;
 use crate::orientation::{Orientation, UpAxis};
 use crate::plans::Knowledge;
-use crate::run::Run;
+use crate::run::{Run, RunKind};
 use crate::session::{CalibrationNode, NodeTable};
 use crate::site::Site;
 use crate::solver::{SolveOptions, calibrate};
@@ -136,11 +137,14 @@ impl SessionFile {
                 let label = format!("point {index} run {r} ({})", spec.up_axis);
                 let (run, means) = spec.reduce(&label, base_dir)?;
                 let revs = run.revolutions();
-                if run.table_rate_rad_s != 0.0
+                if run.kind == RunKind::Rotating
                     && (revs - revs.round()).abs() > 1e-6
                     && spec.start_angle_deg.is_none()
                 {
-                    warnings.push(format!("{label}: {revs:.6} revolutions without start_angle_deg; the exact mean assumed 0°"));
+                    warnings.push(CalibrationWarning::NonIntegerRevolutions {
+                        run: label.clone(),
+                        revolutions: revs,
+                    });
                 }
                 temperatures.push(
                     spec.temperature_c
@@ -164,9 +168,9 @@ impl SessionFile {
                 _ => return Err(Error::MissingTemperature { index }),
             };
             let mut calibration = calibrate(&observations, &SolveOptions::default())?;
-            calibration.method = "least squares over the point's runs".into();
+            calibration.method = CalibrationMethod::LeastSquares;
             nodes.push(CalibrationNode::new(
-                temperature,
+                sins_model::Celsius(temperature),
                 &calibration,
                 observations.len(),
                 warnings,
@@ -199,12 +203,11 @@ impl RunSpec {
                 let data = read_increments_csv(&path)?;
                 // The CSV's first row has no interval of its own: start with the second row.
                 let samples = &data.samples[1..];
-                let selection = if rate == 0.0 {
-                    WindowSelection::All
-                } else {
-                    WindowSelection::WholeRevolutions {
+                let selection = match RunKind::of_rate(rate) {
+                    RunKind::Static => WindowSelection::All,
+                    RunKind::Rotating => WindowSelection::WholeRevolutions {
                         table_rate_rad_s: rate,
-                    }
+                    },
                 };
                 means_from_increments(label, samples, selection)?.means
             }

@@ -20,10 +20,12 @@ use nalgebra::{Matrix3, Matrix4, Vector3, Vector4};
 use sins_model::{ImuModel, TriadModel};
 
 use crate::error::{Error, Result};
+use crate::method::{CalibrationMethod, CalibrationWarning};
 use crate::observation::{Observation, TriadObservation};
 
 /// Which triad a fit is for.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Triad {
     /// The gyros.
     Gyro,
@@ -92,7 +94,7 @@ pub struct TriadFit {
     /// stated (noise density given, or dof > 0).
     pub covariance: Option<[[f64; 12]; 12]>,
     /// Warnings (ill conditioning).
-    pub warnings: Vec<String>,
+    pub warnings: Vec<CalibrationWarning>,
 }
 
 impl TriadFit {
@@ -123,7 +125,7 @@ pub struct ImuCalibration {
     /// The accelerometer fit.
     pub accel: TriadFit,
     /// How it was obtained (the plan's method).
-    pub method: String,
+    pub method: CalibrationMethod,
 }
 
 impl ImuCalibration {
@@ -150,22 +152,88 @@ pub fn calibrate(observations: &[Observation], options: &SolveOptions) -> Result
         model,
         gyro,
         accel,
-        method: "least squares".into(),
+        method: CalibrationMethod::LeastSquares,
     })
 }
 
-/// Fits one triad from the observations that carry a part for it.
+/// Fits one triad from the observations that carry a part for it: [`validate_observations`],
+/// then per sensor row [`RowDesign::new`] (the weighted, equilibrated design) and
+/// [`RowDesign::solve`] (SVD, rank, refined solution, covariance), then [`triad_residuals`] and
+/// the covariance of the 12 parameters.
 pub fn fit_triad(
     triad: Triad,
     observations: &[Observation],
     noise_density: Option<f64>,
 ) -> Result<TriadFit> {
+    let used = validate_observations(triad, observations)?;
+    let weights = run_weights(&used, noise_density);
+    let mut k = Matrix3::zeros();
+    let mut bias = Vector3::zeros();
+    let mut condition_number: f64 = 0.0;
+    let mut condition_weighted_normal: f64 = 0.0;
+    let mut row_cov = [Matrix4::zeros(); 3];
+    for row in 0..3 {
+        let design = RowDesign::new(&used, row, &weights.normalised);
+        let solution = design.solve(triad, &used, row)?;
+        for j in 0..3 {
+            k[(row, j)] = solution.parameters[j];
+        }
+        bias[row] = solution.parameters[3];
+        // Back to the unnormalised weights for the covariance.
+        row_cov[row] = solution.covariance / weights.max;
+        // Conditioning as the SPEC quotes it: cond(X) unweighted and unscaled, cond(XWXᵀ).
+        condition_number = condition_number.max(condition(&design.unweighted()));
+        condition_weighted_normal =
+            condition_weighted_normal.max(condition(&design.weighted).powi(2));
+    }
+    let residuals = triad_residuals(&k, &bias, &used);
+    let dof = used.len().saturating_sub(4);
+    let variance_scale = match noise_density {
+        Some(_) => Some(Vector3::repeat(1.0)),
+        None if dof > 0 => Some(Vector3::from_fn(|row, _| {
+            weights
+                .absolute
+                .iter()
+                .zip(&residuals)
+                .map(|(w, (_, res))| w * res[row] * res[row])
+                .sum::<f64>()
+                / dof as f64
+        })),
+        None => None,
+    };
+    let covariance = variance_scale.map(|scale| parameter_covariance(&k, &row_cov, &scale));
+    let mut warnings = Vec::new();
+    if condition_weighted_normal > CONDITION_WARNING {
+        warnings.push(CalibrationWarning::IllConditioned {
+            triad,
+            condition: condition_weighted_normal,
+            limit: CONDITION_WARNING,
+        });
+    }
+    Ok(TriadFit {
+        k,
+        bias,
+        rank: 4,
+        condition_number,
+        condition_weighted_normal,
+        residuals,
+        dof,
+        covariance,
+        warnings,
+    })
+}
+
+/// The observations that inform `triad`, checked: at least one, every mean finite, every
+/// duration positive.
+pub fn validate_observations(
+    triad: Triad,
+    observations: &[Observation],
+) -> Result<Vec<(&Observation, &TriadObservation)>> {
     let used: Vec<(&Observation, &TriadObservation)> = observations
         .iter()
         .filter_map(|o| triad.part(o).map(|p| (o, p)))
         .collect();
-    let r = used.len();
-    if r == 0 {
+    if used.is_empty() {
         return Err(Error::TooFewRuns {
             what: "a triad fit",
             needed: 4,
@@ -192,40 +260,112 @@ pub fn fit_triad(
             });
         }
     }
-    let weight = |o: &Observation| match noise_density {
-        Some(sigma) => o.duration_s / (sigma * sigma),
-        None => o.duration_s,
-    };
-    // The solution depends only on the weights' ratios: normalise them so that equal weights
-    // are exactly 1 and the weighting adds no rounding.
-    let max_weight = used.iter().map(|(o, _)| weight(o)).fold(0.0, f64::max);
-    let mut k = Matrix3::zeros();
-    let mut bias = Vector3::zeros();
-    let mut rank = 4;
-    let mut condition_number: f64 = 0.0;
-    let mut condition_weighted_normal: f64 = 0.0;
-    let mut row_cov = [Matrix4::zeros(); 3];
-    for row in 0..3 {
+    Ok(used)
+}
+
+/// The weight of each run, `T_r` or `T_r/σ²`, and normalised by the largest (the solution depends
+/// only on the ratios; equal weights are then exactly 1 and add no rounding).
+struct RunWeights {
+    absolute: Vec<f64>,
+    normalised: Vec<f64>,
+    max: f64,
+}
+
+fn run_weights(
+    used: &[(&Observation, &TriadObservation)],
+    noise_density: Option<f64>,
+) -> RunWeights {
+    let absolute: Vec<f64> = used
+        .iter()
+        .map(|(o, _)| match noise_density {
+            Some(sigma) => o.duration_s / (sigma * sigma),
+            None => o.duration_s,
+        })
+        .collect();
+    let max = absolute.iter().copied().fold(0.0, f64::max);
+    let normalised = absolute.iter().map(|w| w / max).collect();
+    RunWeights {
+        absolute,
+        normalised,
+        max,
+    }
+}
+
+/// The design of one sensor row, `A = diag(√w) [x̄_rᵀ 1]` (R×4), and its equilibration.
+pub struct RowDesign {
+    /// `diag(√w) X`.
+    weighted: Mat<f64>,
+    /// `A` with unit column norms.
+    equilibrated: Mat<f64>,
+    /// The column norms of `A`.
+    norms: [f64; 4],
+    /// `√w` per run.
+    sqrt_w: Vec<f64>,
+    /// The unweighted design `X`.
+    x: Mat<f64>,
+}
+
+/// One row's solution: `(K_i0, K_i1, K_i2, b_i)` and its covariance for unit normalised weights.
+pub struct RowSolution {
+    /// The four unknowns.
+    pub parameters: Vector4<f64>,
+    /// Their covariance (normalised weights, σ² = 1).
+    pub covariance: Matrix4<f64>,
+}
+
+impl RowDesign {
+    /// The weighted and equilibrated design of sensor row `row`.
+    fn new(
+        used: &[(&Observation, &TriadObservation)],
+        row: usize,
+        normalised_weights: &[f64],
+    ) -> Self {
+        let r = used.len();
         let design = |i: usize, j: usize| {
             let x = &used[i].1.input_per_sensor[row];
             if j < 3 { x[j] } else { 1.0 }
         };
-        let sqrt_w: Vec<f64> = used
-            .iter()
-            .map(|(o, _)| (weight(o) / max_weight).sqrt())
-            .collect();
-        let a = Mat::<f64>::from_fn(r, 4, |i, j| sqrt_w[i] * design(i, j));
-        let norms: [f64; 4] =
-            core::array::from_fn(|j| (0..r).map(|i| a[(i, j)] * a[(i, j)]).sum::<f64>().sqrt());
-        let a_s = Mat::<f64>::from_fn(r, 4, |i, j| {
+        let sqrt_w: Vec<f64> = normalised_weights.iter().map(|w| w.sqrt()).collect();
+        let weighted = Mat::<f64>::from_fn(r, 4, |i, j| sqrt_w[i] * design(i, j));
+        let norms: [f64; 4] = core::array::from_fn(|j| {
+            (0..r)
+                .map(|i| weighted[(i, j)] * weighted[(i, j)])
+                .sum::<f64>()
+                .sqrt()
+        });
+        let equilibrated = Mat::<f64>::from_fn(r, 4, |i, j| {
             if norms[j] > 0.0 {
-                a[(i, j)] / norms[j]
+                weighted[(i, j)] / norms[j]
             } else {
                 0.0
             }
         });
+        Self {
+            weighted,
+            equilibrated,
+            norms,
+            sqrt_w,
+            x: Mat::<f64>::from_fn(r, 4, design),
+        }
+    }
+
+    /// The unweighted design `X` (for the condition number the SPEC quotes).
+    fn unweighted(&self) -> &Mat<f64> {
+        &self.x
+    }
+
+    /// Solves the row by SVD: rank check naming the inseparable unknowns, `p = D⁻¹ V Σ⁻¹ Uᵀ (√w ȳ)`
+    /// refined twice with residuals in twice the working precision, covariance
+    /// `D⁻¹ V Σ⁻² Vᵀ D⁻¹`.
+    fn solve(
+        &self,
+        triad: Triad,
+        used: &[(&Observation, &TriadObservation)],
+        row: usize,
+    ) -> Result<RowSolution> {
+        let r = used.len();
         // A decomposition that does not converge (not seen for finite data) determines nothing.
-        let svd = a_s.svd().map_err(|_| Error::RankDeficient {
+        let svd = self.equilibrated.svd().map_err(|_| Error::RankDeficient {
             triad: triad.name(),
             rank: 0,
             inseparable: UNKNOWN_NAMES.to_vec(),
@@ -254,12 +394,8 @@ pub fn fit_triad(
                 inseparable,
             });
         }
-        rank = rank.min(row_rank);
-        // p_s = V Σ⁻¹ Uᵀ b, p = D⁻¹ p_s.
         let (u, v) = (svd.U(), svd.V());
-        let b: Vec<f64> = (0..r).map(|i| sqrt_w[i] * used[i].1.output[row]).collect();
-        let mut p = Vector4::zeros();
-        let mut cov = Matrix4::zeros();
+        let norms = &self.norms;
         let solve = |rhs: &[f64]| -> Vector4<f64> {
             let mut p = Vector4::zeros();
             for m in 0..4 {
@@ -270,7 +406,10 @@ pub fn fit_triad(
             }
             p
         };
-        p += solve(&b);
+        let b: Vec<f64> = (0..r)
+            .map(|i| self.sqrt_w[i] * used[i].1.output[row])
+            .collect();
+        let mut p = solve(&b);
         // Iterative refinement with residuals computed by error-free transformations from the
         // original data: the solution is then accurate to the last digits of the data, as the
         // closed form (8) is (SPEC §2.10 T2: errors <= 1e-15 from full-precision outputs).
@@ -278,7 +417,7 @@ pub fn fit_triad(
             let residual: Vec<f64> = (0..r)
                 .map(|i| {
                     let x = &used[i].1.input_per_sensor[row];
-                    sqrt_w[i]
+                    self.sqrt_w[i]
                         * dot2(
                             &[used[i].1.output[row], -x.x, -x.y, -x.z, -1.0],
                             &[1.0, p[0], p[1], p[2], p[3]],
@@ -287,6 +426,7 @@ pub fn fit_triad(
                 .collect();
             p += solve(&residual);
         }
+        let mut cov = Matrix4::zeros();
         for m in 0..4 {
             let inv_s2 = 1.0 / (s[m] * s[m]);
             for j in 0..4 {
@@ -295,58 +435,27 @@ pub fn fit_triad(
                 }
             }
         }
-        // Back to the unnormalised weights for the covariance.
-        cov /= max_weight;
-        for j in 0..3 {
-            k[(row, j)] = p[j];
-        }
-        bias[row] = p[3];
-        row_cov[row] = cov;
-        // Conditioning as the SPEC quotes it: cond(X) unweighted and unscaled, cond(XWXᵀ).
-        let x = Mat::<f64>::from_fn(r, 4, design);
-        condition_number = condition_number.max(condition(&x));
-        condition_weighted_normal = condition_weighted_normal.max(condition(&a).powi(2));
+        Ok(RowSolution {
+            parameters: p,
+            covariance: cov,
+        })
     }
-    let residuals: Vec<(String, Vector3<f64>)> = used
-        .iter()
+}
+
+/// Per-run residuals `ȳ_r − K x̄_r − b` (output units), labelled.
+pub fn triad_residuals(
+    k: &Matrix3<f64>,
+    bias: &Vector3<f64>,
+    used: &[(&Observation, &TriadObservation)],
+) -> Vec<(String, Vector3<f64>)> {
+    used.iter()
         .map(|(o, part)| {
             let fitted = Vector3::from_fn(|row, _| {
                 k.row(row).dot(&part.input_per_sensor[row].transpose()) + bias[row]
             });
             (o.label.clone(), part.output - fitted)
         })
-        .collect();
-    let dof = r.saturating_sub(4);
-    let variance_scale = match noise_density {
-        Some(_) => Some(Vector3::repeat(1.0)),
-        None if dof > 0 => Some(Vector3::from_fn(|row, _| {
-            used.iter()
-                .zip(&residuals)
-                .map(|((o, _), (_, res))| weight(o) * res[row] * res[row])
-                .sum::<f64>()
-                / dof as f64
-        })),
-        None => None,
-    };
-    let covariance = variance_scale.map(|scale| parameter_covariance(&k, &row_cov, &scale));
-    let mut warnings = Vec::new();
-    if condition_weighted_normal > CONDITION_WARNING {
-        warnings.push(format!(
-            "{} design is ill-conditioned: cond(XWXᵀ) = {condition_weighted_normal:.3e} > {CONDITION_WARNING:e}",
-            triad.name()
-        ));
-    }
-    Ok(TriadFit {
-        k,
-        bias,
-        rank,
-        condition_number,
-        condition_weighted_normal,
-        residuals,
-        dof,
-        covariance,
-        warnings,
-    })
+        .collect()
 }
 
 /// The bias of a triad whose `K` is known: the weighted mean of `ȳ_r − K x̄_r` (SPEC §5.1, §5.3:

@@ -345,18 +345,12 @@ fn a_temperature_session_gives_a_sorted_node_table_at_sensor_temperatures() {
         &SolveOptions::default(),
     )
     .unwrap();
-    let temps: Vec<f64> = table.nodes.iter().map(|n| n.temperature_c).collect();
+    let temps: Vec<f64> = table.nodes.iter().map(|n| n.node.temperature.0).collect();
     // Mean sensor temperature of the runs, not the chamber set point, sorted.
     for (t, expected) in temps.iter().zip([2.15, 32.15, 52.15]) {
         assert!((t - expected).abs() < 1e-9, "{temps:?}");
     }
-    assert_within_t2(
-        "node",
-        max_errors(
-            &sins_model::ImuModel::new(table.nodes[0].gyro, table.nodes[0].accel),
-            &truth,
-        ),
-    );
+    assert_within_t2("node", max_errors(&table.nodes[0].node.model, &truth));
     let json = table.to_json();
     let back = NodeTable::from_json(&json).unwrap();
     assert_eq!(back, table);

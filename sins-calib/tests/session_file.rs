@@ -69,10 +69,10 @@ fn session_file_calibrates_points_from_means_and_from_csv() {
     std::fs::write(&path, serde_json::to_string_pretty(&session).unwrap()).unwrap();
     let table = SessionFile::read(&path).unwrap().calibrate(&dir).unwrap();
     assert_eq!(table.nodes.len(), 2);
-    assert_eq!(table.nodes[0].temperature_c, 32.0);
-    assert!((table.nodes[1].temperature_c - 33.0).abs() < 1e-12);
+    assert_eq!(table.nodes[0].node.temperature.0, 32.0);
+    assert!((table.nodes[1].node.temperature.0 - 33.0).abs() < 1e-12);
     for node in &table.nodes {
-        let m = sins_model::ImuModel::new(node.gyro, node.accel);
+        let m = node.node.model;
         let [sg, eg, bg, sa, ea, ba] = max_errors(&m, &truth);
         assert!(
             sg < 1e-11 && eg < 1e-12 && bg < 1e-13 && sa < 1e-11 && ea < 1e-12 && ba < 1e-11,
@@ -80,8 +80,13 @@ fn session_file_calibrates_points_from_means_and_from_csv() {
             max_errors(&m, &truth)
         );
     }
-    // The output has the documented layout.
+    // The output has the documented layout, and reads back to the same table, bit for bit.
     let v: serde_json::Value = serde_json::from_str(&table.to_json()).unwrap();
+    assert_eq!(v["schema_version"], 1);
+    assert_eq!(
+        sins_calib::NodeTable::from_json(&table.to_json()).unwrap(),
+        table
+    );
     for key in ["temperature_c", "gyro", "accel", "report"] {
         assert!(v["nodes"][1].get(key).is_some(), "missing {key}");
     }

@@ -207,13 +207,7 @@ fn t4_instantaneous_values() {
 #[test]
 fn t5_three_directions_are_rank_deficient() {
     let site = site();
-    let plan = Plan::rotating(
-        "three",
-        &[UpAxis::PlusX, UpAxis::PlusY, UpAxis::PlusZ],
-        RATE,
-        25.0,
-    )
-    .unwrap();
+    let plan = Plan::rotating(&[UpAxis::PlusX, UpAxis::PlusY, UpAxis::PlusZ], RATE, 25.0).unwrap();
     let model = spec_example_imu();
     let means: Vec<_> = plan
         .runs

@@ -1,4 +1,5 @@
-//! Per-sample flags of a real-time compensator.
+//! Per-sample flags of the real-time path: what a compensator noticed ([`CompensationFlags`]) and
+//! what a mechanization did with a sample ([`NavFlags`]).
 
 use core::fmt;
 use core::ops::{BitOr, BitOrAssign};
@@ -126,5 +127,141 @@ impl fmt::Debug for CompensationFlags {
             }
         }
         write!(f, ")")
+    }
+}
+
+/// What a mechanization did with one sample besides integrating it (see [`crate::NavStep`]).
+/// Empty means the sample was used as it came.
+///
+/// ```
+/// use sins_model::NavFlags as F;
+/// let f = F::GAP_BRIDGED | F::NON_FINITE_SAMPLE;
+/// assert!(f.contains(F::GAP_BRIDGED) && !f.is_rejected());
+/// assert_eq!(format!("{f:?}"), "NavFlags(GAP_BRIDGED | NON_FINITE_SAMPLE)");
+/// ```
+#[derive(Clone, Copy, Default, PartialEq, Eq, Hash)]
+pub struct NavFlags(u16);
+
+impl NavFlags {
+    /// The sample's time stamp is not after the previous one: it was rejected and nothing
+    /// changed (the next sample is judged against the same previous time).
+    pub const TIME_NOT_INCREASING: Self = Self(1);
+    /// Time was missing before the sample (dropped samples): the gap was bridged by holding the
+    /// last good angular rate and specific force.
+    pub const GAP_BRIDGED: Self = Self(1 << 1);
+    /// The sample's own increments were unusable (non-finite or absurd) and were replaced by the
+    /// last good rates held over its interval.
+    pub const SAMPLE_REPLACED: Self = Self(1 << 2);
+    /// A gyro or accelerometer increment is NaN or infinite (the sample was replaced).
+    pub const NON_FINITE_SAMPLE: Self = Self(1 << 3);
+    /// An increment exceeds the configured angular-rate or specific-force limit (the sample was
+    /// replaced).
+    pub const ABSURD_SAMPLE: Self = Self(1 << 4);
+    /// The sample's interval is zero, negative or longer than the time since the previous
+    /// sample; the time since the previous sample was used instead.
+    pub const BAD_INTERVAL: Self = Self(1 << 5);
+    /// The time since the previous sample exceeds the longest gap the navigator bridges: the
+    /// time base was restarted at this sample **without** propagating position, velocity or
+    /// attitude across the gap. Treat the state as lost.
+    pub const GAP_TOO_LONG: Self = Self(1 << 6);
+    /// The update would have left the valid domain (a non-finite state, or a latitude beyond
+    /// the mechanization's limit near a pole): it was refused and the state is unchanged.
+    pub const STATE_INVALID: Self = Self(1 << 7);
+
+    const NAMES: [(Self, &'static str); 8] = [
+        (Self::TIME_NOT_INCREASING, "TIME_NOT_INCREASING"),
+        (Self::GAP_BRIDGED, "GAP_BRIDGED"),
+        (Self::SAMPLE_REPLACED, "SAMPLE_REPLACED"),
+        (Self::NON_FINITE_SAMPLE, "NON_FINITE_SAMPLE"),
+        (Self::ABSURD_SAMPLE, "ABSURD_SAMPLE"),
+        (Self::BAD_INTERVAL, "BAD_INTERVAL"),
+        (Self::GAP_TOO_LONG, "GAP_TOO_LONG"),
+        (Self::STATE_INVALID, "STATE_INVALID"),
+    ];
+
+    /// No flag set.
+    #[inline]
+    pub const fn empty() -> Self {
+        Self(0)
+    }
+    /// True when no flag is set.
+    #[inline]
+    pub const fn is_empty(self) -> bool {
+        self.0 == 0
+    }
+    /// True when every flag of `other` is set in `self`.
+    #[inline]
+    pub const fn contains(self, other: Self) -> bool {
+        self.0 & other.0 == other.0
+    }
+    /// True when `self` and `other` share a flag.
+    #[inline]
+    pub const fn intersects(self, other: Self) -> bool {
+        self.0 & other.0 != 0
+    }
+    /// Sets the flags of `other`.
+    #[inline]
+    pub fn insert(&mut self, other: Self) {
+        self.0 |= other.0;
+    }
+    /// The raw bits.
+    #[inline]
+    pub const fn bits(self) -> u16 {
+        self.0
+    }
+    /// True when the sample was not integrated at all (time not increasing, or state invalid).
+    #[inline]
+    pub const fn is_rejected(self) -> bool {
+        self.intersects(Self(Self::TIME_NOT_INCREASING.0 | Self::STATE_INVALID.0))
+    }
+    /// True when the state can no longer be trusted to the mechanization's accuracy: the time
+    /// base restarted over a gap it did not bridge, or an update was refused.
+    #[inline]
+    pub const fn state_lost(self) -> bool {
+        self.intersects(Self(Self::GAP_TOO_LONG.0 | Self::STATE_INVALID.0))
+    }
+}
+
+impl BitOr for NavFlags {
+    type Output = Self;
+    #[inline]
+    fn bitor(self, rhs: Self) -> Self {
+        Self(self.0 | rhs.0)
+    }
+}
+
+impl BitOrAssign for NavFlags {
+    #[inline]
+    fn bitor_assign(&mut self, rhs: Self) {
+        self.0 |= rhs.0;
+    }
+}
+
+impl fmt::Debug for NavFlags {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "NavFlags(")?;
+        let mut first = true;
+        for (flag, name) in Self::NAMES {
+            if self.contains(flag) {
+                if !first {
+                    write!(f, " | ")?;
+                }
+                write!(f, "{name}")?;
+                first = false;
+            }
+        }
+        write!(f, ")")
+    }
+}
+
+impl fmt::Display for NavFlags {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        fmt::Debug::fmt(self, f)
+    }
+}
+
+impl fmt::Display for CompensationFlags {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        fmt::Debug::fmt(self, f)
     }
 }

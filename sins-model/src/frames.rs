@@ -39,37 +39,97 @@ pub trait Frame: Copy + Default + fmt::Debug + 'static {
 
 /// A local-level navigation frame tag (NED or ENU).
 pub trait NavigationFrame: Frame {}
-/// A body frame tag (FRD or RFU).
-pub trait BodyFrame: Frame {}
+
+/// A body frame tag (FRD or RFU), with its exact relation to RFU.
+///
+/// Axis `i` of the frame is `sign · e_j` of RFU for `(j, sign) = RFU_AXES[i]`: a permutation with
+/// sign changes, so converting a vector (or a sample) between body frames is exact in floating
+/// point.
+pub trait BodyFrame: Frame {
+    /// For each axis of this frame, the RFU axis it lies along and the sign.
+    const RFU_AXES: [(usize, f64); 3];
+
+    /// A vector in this frame's axes, in RFU axes (exact).
+    #[inline]
+    fn to_rfu(v: &Vector3<f64>) -> Vector3<f64> {
+        let mut out = Vector3::zeros();
+        for (i, (j, sign)) in Self::RFU_AXES.into_iter().enumerate() {
+            out[j] = sign * v[i];
+        }
+        out
+    }
+
+    /// A vector in RFU axes, in this frame's axes (exact).
+    #[inline]
+    fn from_rfu(v: &Vector3<f64>) -> Vector3<f64> {
+        Vector3::from_fn(|i, _| {
+            let (j, sign) = Self::RFU_AXES[i];
+            sign * v[j]
+        })
+    }
+
+    /// A vector in this frame's axes, in the axes of body frame `B` (exact).
+    #[inline]
+    fn convert<B: BodyFrame>(v: &Vector3<f64>) -> Vector3<f64> {
+        B::from_rfu(&Self::to_rfu(v))
+    }
+}
 
 macro_rules! frame {
-    ($(#[$doc:meta])* $name:ident, $label:literal, $kind:ident) => {
+    ($(#[$doc:meta])* $name:ident, $label:literal) => {
         $(#[$doc])*
         #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
         pub struct $name;
         impl Frame for $name {
             const NAME: &'static str = $label;
         }
-        impl $kind for $name {}
     };
 }
 
 frame!(
     /// North-East-Down local-level navigation axes.
-    Ned, "NED", NavigationFrame
+    Ned, "NED"
 );
 frame!(
     /// East-North-Up local-level navigation axes.
-    Enu, "ENU", NavigationFrame
+    Enu, "ENU"
 );
 frame!(
     /// Body axes forward-right-down (the NED convention's body frame).
-    Frd, "FRD", BodyFrame
+    Frd, "FRD"
 );
 frame!(
     /// Body axes right-forward-up (the ENU convention's body frame, PSINS' "X-right, Y-forward, Z-up").
-    Rfu, "RFU", BodyFrame
+    Rfu, "RFU"
 );
+
+impl NavigationFrame for Ned {}
+impl NavigationFrame for Enu {}
+
+impl BodyFrame for Rfu {
+    const RFU_AXES: [(usize, f64); 3] = [(0, 1.0), (1, 1.0), (2, 1.0)];
+    #[inline]
+    fn to_rfu(v: &Vector3<f64>) -> Vector3<f64> {
+        *v
+    }
+    #[inline]
+    fn from_rfu(v: &Vector3<f64>) -> Vector3<f64> {
+        *v
+    }
+}
+
+/// Forward = RFU y, right = RFU x, down = −RFU z.
+impl BodyFrame for Frd {
+    const RFU_AXES: [(usize, f64); 3] = [(1, 1.0), (0, 1.0), (2, -1.0)];
+    #[inline]
+    fn to_rfu(v: &Vector3<f64>) -> Vector3<f64> {
+        Vector3::new(v.y, v.x, -v.z)
+    }
+    #[inline]
+    fn from_rfu(v: &Vector3<f64>) -> Vector3<f64> {
+        Vector3::new(v.y, v.x, -v.z)
+    }
+}
 
 /// A 3-vector resolved in frame `F`.
 pub struct Vector<F: Frame> {

@@ -74,7 +74,10 @@
 //!
 //! * [`SensorModel`]: forward (truth -> measured) and inverse (measured -> truth).
 //! * [`Compensator`]: the real-time step, raw sample + temperature -> compensated sample +
-//!   [`CompensationFlags`]; no allocation, no panic, no `dyn`.
+//!   [`CompensationFlags`]; no allocation, no panic, no `dyn`. [`Corrected`] follows one with a
+//!   residual-error correction (an alignment's or a filter's bias estimates).
+//! * [`Mechanization`]: compensated increments in a typed body frame ([`BodySample`]) ->
+//!   navigation state, with a [`NavStep`] and [`NavFlags`] saying what happened to each sample.
 //!
 //! ## Features
 //!
@@ -88,7 +91,9 @@
 
 #![cfg_attr(not(feature = "std"), no_std)]
 
+mod body_sample;
 pub mod convention;
+mod correction;
 pub mod display;
 pub mod earth;
 mod error;
@@ -99,6 +104,7 @@ mod imu_model;
 #[cfg(feature = "std")]
 pub mod io;
 pub mod math;
+mod node;
 #[cfg(feature = "sim")]
 pub mod noise;
 #[cfg(feature = "proptest-support")]
@@ -112,17 +118,20 @@ mod traits;
 mod triad;
 pub mod units;
 
+pub use body_sample::BodySample;
 pub use convention::{EnuRfu, LocalLevel, NedFrd};
+pub use correction::{Corrected, Inverse};
 pub use error::{Error, Result};
 pub use euler::EulerAngles;
-pub use flags::CompensationFlags;
+pub use flags::{CompensationFlags, NavFlags};
 pub use imu_model::{ImuModel, TriadRepr};
+pub use node::{NODE_TABLE_SCHEMA_VERSION, TemperatureNode};
 pub use quantizer::PulseQuantizer;
 pub use sample::{
     ImuSample, IncrementSample, Increments, RateSample, Rates, SampleKind, SensorTemperature,
 };
 pub use temperature::{Celsius, TemperatureDelta};
-pub use traits::{Compensated, Compensator, SensorModel};
+pub use traits::{Compensated, Compensator, Mechanization, NavStep, SensorModel};
 pub use triad::{OFF_DIAGONAL, TRIAD_PARAM_NAMES, TriadModel};
 
 /// The workspace README's Rust examples, compiled and run as doctests.

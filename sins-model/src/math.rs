@@ -55,6 +55,19 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     }
 }
 
+/// `√(x² + y²)` without undue overflow or underflow.
+#[inline]
+pub fn hypot(x: f64, y: f64) -> f64 {
+    #[cfg(feature = "std")]
+    {
+        x.hypot(y)
+    }
+    #[cfg(not(feature = "std"))]
+    {
+        libm::hypot(x, y)
+    }
+}
+
 /// Four-quadrant arc tangent of `y/x`, in `(-π, π]`.
 #[inline]
 pub fn atan2(y: f64, x: f64) -> f64 {

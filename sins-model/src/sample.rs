@@ -36,7 +36,9 @@ mod sealed {
 }
 
 /// What the vectors of an [`ImuSample`] are: mean rates or increments over the interval.
-pub trait SampleKind: sealed::Sealed + Copy + Default + core::fmt::Debug + 'static {
+pub trait SampleKind:
+    sealed::Sealed + Copy + Default + PartialEq + core::fmt::Debug + 'static
+{
     /// A short name, `"rates"` or `"increments"`.
     const NAME: &'static str;
     /// The factor that multiplies a bias given in output units per second: 1 for rates, the

@@ -8,10 +8,16 @@
 //!   as a NaN temperature is a flag, and the output is then not finite, never a finite wrong
 //!   number.
 //!
-//! Both are generic over the sample kind ([`crate::Rates`] or [`crate::Increments`]) and used by
-//! static dispatch; they are not meant to be `dyn`.
+//! * [`Mechanization`]: the navigation step, compensated increments in its body frame ->
+//!   navigation state, with a [`NavStep`] saying what happened. A mechanization never stops on a
+//!   bad sample: it bridges, replaces or rejects it and says so.
+//!
+//! All are used by static dispatch (generic over the sample kind, [`crate::Rates`] or
+//! [`crate::Increments`], where that applies); they are not meant to be `dyn`.
 
-use crate::flags::CompensationFlags;
+use crate::body_sample::BodySample;
+use crate::flags::{CompensationFlags, NavFlags};
+use crate::frames::BodyFrame;
 use crate::sample::{ImuSample, SampleKind};
 
 /// Forward and inverse of an IMU error model.
@@ -40,4 +46,43 @@ pub struct Compensated<K: SampleKind> {
 pub trait Compensator {
     /// Compensates one raw sample.
     fn compensate<K: SampleKind>(&mut self, raw: &ImuSample<K>) -> Compensated<K>;
+}
+
+/// What a [`Mechanization`] did with one sample.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct NavStep {
+    /// A navigation update completed with this sample (a two-sample algorithm completes one on
+    /// every second sample).
+    pub advanced: bool,
+    /// What was done besides integrating the sample as it came; empty for a clean sample.
+    pub flags: NavFlags,
+    /// Time integrated with held rates instead of measured increments \[ns\]: the bridged gap
+    /// before the sample plus, when the sample itself was replaced, its interval.
+    pub bridged_ns: i64,
+}
+
+impl NavStep {
+    /// True when the sample was integrated as it came (no gap, no replacement, no rejection).
+    #[inline]
+    pub const fn is_clean(&self) -> bool {
+        self.flags.is_empty()
+    }
+}
+
+/// A strapdown mechanization: compensated increments in body frame [`Self::Body`] in, a
+/// navigation state out. A POS can swap implementations.
+///
+/// `push` never fails and never panics: a sample with a time stamp that does not increase is
+/// rejected (nothing changes), a gap or an unusable sample is bridged with the last good rates,
+/// an update that would leave the valid domain is refused, and each case is reported in the
+/// returned [`NavStep`]. Implementations document their policy and limits.
+pub trait Mechanization {
+    /// The body frame of the increments.
+    type Body: BodyFrame;
+    /// The navigation state.
+    type State;
+    /// Feeds one compensated increment sample.
+    fn push(&mut self, sample: &BodySample<Self::Body>) -> NavStep;
+    /// The latest state.
+    fn state(&self) -> &Self::State;
 }

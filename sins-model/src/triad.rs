@@ -161,6 +161,13 @@ impl TriadModel {
         p
     }
 
+    /// The triad of `y = self(inner(x))`: `K = K_self K_inner`, `b = K_self b_inner + b_self`
+    /// (a model of the residual errors of data already described by `self`, see
+    /// [`crate::Corrected`]). Validated like any other triad.
+    pub fn compose(&self, inner: &TriadModel) -> Result<Self> {
+        Self::from_k(&(self.k * inner.k), self.k * inner.bias + self.bias)
+    }
+
     /// The same triad with another bias (validated).
     pub fn with_bias(&self, bias: Vector3<f64>) -> Result<Self> {
         check_finite("bias", bias.iter())?;

@@ -10,13 +10,13 @@
 //! the inertial-frame coarse alignment refined by the Kalman fine alignment: the analytic method
 //! takes the sway for Earth rate.
 
-use sins_model::EnuRfu;
-use sins_model::frames::Vector;
+use sins_model::frames::Rfu;
 use sins_model::io::psins::read_psins_imu;
 use sins_model::units::{DEG, NAUTICAL_MILE};
+use sins_model::{BodySample, Mechanization};
 use sins_nav::{
-    Alignment, Config, Earth, FineAlignmentConfig, Mechanization, NavErrors, NavState, Strapdown,
-    VerticalChannel, coarse_analytic, coarse_inertial, fine_alignment,
+    Alignment, Config, Earth, FineAlignmentConfig, NavErrors, Position, Strapdown, VerticalChannel,
+    coarse_analytic, coarse_inertial, fine_alignment,
 };
 
 fn json(a: &Alignment) -> serde_json::Value {
@@ -81,14 +81,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("{}", serde_json::to_string_pretty(&out)?);
 
     // 600 s of free inertial navigation from the recommended attitude, zero velocity.
-    let start = NavState::from_euler::<EnuRfu>(
-        window[n - 1].time_ns,
-        h.lat_rad,
-        h.lon_rad,
-        h.height_m,
-        Vector::zeros(),
-        fine.euler,
-    )?;
+    let start = fine.initial_state(&Position::new(h.lat_rad, h.lon_rad, h.height_m)?)?;
     let truth = start;
     let mut config = Config::at_rate(1.0 / log.interval_s());
     config.vertical = VerticalChannel::Hold {
@@ -97,9 +90,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut nav = Strapdown::new(config, start)?;
     let end = (n + (600.0 / log.interval_s()).round() as usize).min(log.samples.len());
     for s in &log.samples[n..end] {
-        nav.push(s)?;
+        nav.push(&BodySample::<Rfu>::new(*s));
     }
-    let secs = (nav.state().time_ns - start.time_ns) as f64 * 1e-9;
+    let secs = (nav.state().time_ns() - start.time_ns()) as f64 * 1e-9;
     let e = NavErrors::between(nav.state(), &truth, secs);
     eprintln!(
         "free inertial for {secs:.0} s from the fine alignment: north {:.1} m, east {:.1} m, horizontal {:.3} nmi ({:.2} nmi/h), speed {:.3} m/s",
@@ -107,7 +100,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         e.east_m,
         e.horizontal_m() / NAUTICAL_MILE,
         e.horizontal_m() / NAUTICAL_MILE / (secs / 3600.0),
-        nav.state().vel_enu_mps.norm()
+        nav.state().ground_speed_mps()
     );
     Ok(())
 }

@@ -80,8 +80,8 @@ fn main() -> ExitCode {
             },
         )?;
         let file = std::fs::File::create(&out).map_err(|e| format!("{out}: {e}"))?;
-        write_trajectory(std::io::BufWriter::new(file), &rows, frame)?;
-        Ok(rows.len())
+        write_trajectory(std::io::BufWriter::new(file), &rows.rows, frame)?;
+        Ok(rows.rows.len())
     };
     match run() {
         Ok(n) => {

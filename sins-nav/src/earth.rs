@@ -13,6 +13,7 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 pub use sins_model::earth::GravityModel;
 use sins_model::earth::{EARTH_RATE, WGS84_A, WGS84_E2, normal_gravity, normal_gravity_from_sin2};
+use sins_model::math;
 
 /// The Earth model: gravity formula and rotation.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -83,7 +84,7 @@ impl Earth {
     /// `ω_ie^n` in ENU.
     #[inline]
     pub fn earth_rate_enu(&self, lat_rad: f64) -> Vector3<f64> {
-        let (s, c) = lat_rad.sin_cos();
+        let (s, c) = math::sin_cos(lat_rad);
         Vector3::new(0.0, self.rotation_rad_s * c, self.rotation_rad_s * s)
     }
 
@@ -96,9 +97,9 @@ impl Earth {
         height_m: f64,
         vel_enu: &Vector3<f64>,
     ) -> EarthQuantities {
-        let (s, c) = lat_rad.sin_cos();
+        let (s, c) = math::sin_cos(lat_rad);
         let d = 1.0 - WGS84_E2 * s * s;
-        let w = d.sqrt();
+        let w = math::sqrt(d);
         let r_n = WGS84_A / w;
         let r_m = WGS84_A * (1.0 - WGS84_E2) / (d * w);
         let (rmh, rnh) = (r_m + height_m, r_n + height_m);

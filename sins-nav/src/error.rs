@@ -4,7 +4,7 @@
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
-    /// A sample whose time stamp is not after the last one; the state is unchanged.
+    /// A sample whose time stamp is not after the last one (an aligner refuses it).
     #[error("time stamp {time_ns} ns is not after the previous {previous_ns} ns")]
     NonIncreasingTime {
         /// The previous time stamp.
@@ -12,15 +12,17 @@ pub enum Error {
         /// The offending one.
         time_ns: i64,
     },
-    /// A sample interval far from the nominal one (a gap or a glitch); the state is unchanged.
-    #[error("sample interval {interval_ns} ns is far from the nominal {nominal_ns} ns")]
+    /// A sample interval that is not positive (an aligner refuses it).
+    #[error(
+        "sample interval {interval_ns} ns is not usable (time since the previous sample {nominal_ns} ns)"
+    )]
     BadInterval {
         /// The sample's interval (time since the previous sample).
         interval_ns: i64,
         /// The nominal interval.
         nominal_ns: i64,
     },
-    /// A NaN or infinite increment; the state is unchanged.
+    /// A NaN or infinite increment (an aligner refuses it).
     #[error("non-finite increment at {time_ns} ns")]
     NonFiniteIncrement {
         /// The sample's time stamp.
@@ -51,6 +53,26 @@ pub enum Error {
     Unobservable {
         /// Why.
         reason: &'static str,
+    },
+    /// The alignment window shows motion: the vehicle was not at rest.
+    #[error(
+        "the alignment window is not at rest: {statistic} = {value:e} exceeds the limit {limit:e}"
+    )]
+    MotionDetected {
+        /// Which statistic.
+        statistic: &'static str,
+        /// Its value.
+        value: f64,
+        /// The limit.
+        limit: f64,
+    },
+    /// A replay or filter whose navigator rejected a sample or lost its state.
+    #[error("navigation stopped at {time_ns} ns: {flags}")]
+    StateLost {
+        /// The sample's time stamp.
+        time_ns: i64,
+        /// What the navigator reported.
+        flags: sins_model::NavFlags,
     },
     /// An error from the model crate (a reader, a JSON document).
     #[error(transparent)]

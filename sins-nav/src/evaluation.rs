@@ -6,8 +6,10 @@
 //! * Attitude: `φ` with `C_b^{n̂} = (I − [φ×]) C_b^n`, ENU; the heading error (clockwise) is
 //!   `≈ +φ_U`.
 
+use alloc::vec::Vec;
 use serde::Serialize;
 use sins_model::earth::{meridian_radius, prime_vertical_radius};
+use sins_model::math;
 use sins_model::rotation::rotation_vector_from_quat;
 use sins_model::units::NAUTICAL_MILE;
 
@@ -36,7 +38,7 @@ impl NavErrors {
         let (lat, h) = (truth.lat_rad, truth.height_m);
         let north_m = (estimate.lat_rad - lat) * (meridian_radius(lat) + h);
         let east_m =
-            (estimate.lon_rad - truth.lon_rad) * lat.cos() * (prime_vertical_radius(lat) + h);
+            (estimate.lon_rad - truth.lon_rad) * math::cos(lat) * (prime_vertical_radius(lat) + h);
         // C_b^{n̂} C_n^b = I − [φ×]: the rotation from n to n̂ is −φ.
         let q = estimate.q_b_n * truth.q_b_n.inverse();
         let phi = -rotation_vector_from_quat(&q);
@@ -52,7 +54,7 @@ impl NavErrors {
 
     /// Horizontal position error \[m\].
     pub fn horizontal_m(&self) -> f64 {
-        self.north_m.hypot(self.east_m)
+        math::hypot(self.north_m, self.east_m)
     }
 
     /// |north error| \[nmi\] (the paper's "latitude error").

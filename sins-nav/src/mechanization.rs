@@ -21,87 +21,33 @@
 //!
 //! Everything runs in ENU with RFU body axes; [`crate::Navigator`] converts the NED/FRD
 //! convention at its edges with the exact permutation of `sins_model::convention`.
+//!
+//! ## Bad samples and gaps: the policy
+//!
+//! [`Strapdown`] never stops on a sample. With `dt` the time since the previous accepted sample:
+//!
+//! | condition | what happens | flag |
+//! |---|---|---|
+//! | `dt ≤ 0` (time stamp repeated or going back) | sample rejected, nothing changes | `TIME_NOT_INCREASING` |
+//! | `dt` > `max_bridge_ns` + nominal | time base restarted at the sample, state **not** propagated | `GAP_TOO_LONG` |
+//! | interval field ≤ 0 or longer than `dt` (beyond tolerance) | the sample is taken to cover `dt` (or one nominal interval when `dt` is a gap) | `BAD_INTERVAL` |
+//! | `dt` − interval > tolerance × nominal (dropped samples) | the gap is integrated with the last good rates held, then the sample | `GAP_BRIDGED` |
+//! | an increment non-finite, or beyond [`crate::SampleLimits`] | the sample is replaced by the last good rates held over its interval | `SAMPLE_REPLACED` + `NON_FINITE_SAMPLE` / `ABSURD_SAMPLE` |
+//! | the updated state non-finite or beyond [`crate::MAX_LATITUDE_RAD`] | the update is refused (state kept, its time moved on) | `STATE_INVALID` |
+//!
+//! Before the first good sample the held rates are those of rest (Earth rate and gravity in the
+//! body axes of the current attitude). The step reports the bridged time
+//! ([`sins_model::NavStep::bridged_ns`]); a rejected sample never changes what the next one is
+//! judged against, so one bad sample cannot wedge the navigator.
 
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
-use sins_model::IncrementSample;
+use sins_model::frames::Rfu;
 use sins_model::rotation::{quat_from_rotation_vector, skew};
+use sins_model::{BodySample, Mechanization, NavFlags, NavStep, math};
 
-use crate::earth::Earth;
-use crate::error::{Error, Result};
+use crate::config::{Algorithm, Config, VerticalChannel};
+use crate::error::Result;
 use crate::state::NavState;
-
-/// The update algorithm.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum Algorithm {
-    /// Two samples per update, coning and sculling from the pair (SPEC §4.4). The default.
-    #[default]
-    TwoSample,
-    /// One sample per update, coning and sculling from the previous sample.
-    OneSample,
-}
-
-/// The vertical channel (SPEC §4.5).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub enum VerticalChannel {
-    /// Free inertial height (diverges with a time constant of about 570 s).
-    #[default]
-    Free,
-    /// Height held at a reference and vertical velocity zeroed after every update.
-    Hold {
-        /// The reference height \[m\].
-        height_m: f64,
-    },
-    /// Second-order damping towards an external height (baro, reference) given with
-    /// [`Strapdown::set_external_height`]: critically damped with time constant `time_constant_s`,
-    /// the Schuler-like instability `2g/R` cancelled.
-    Damped {
-        /// The loop's time constant \[s\].
-        time_constant_s: f64,
-    },
-}
-
-/// Mechanization settings.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Config {
-    /// The Earth model (the generator must use the same).
-    pub earth: Earth,
-    /// Two-sample or one-sample updates.
-    pub algorithm: Algorithm,
-    /// The vertical channel.
-    pub vertical: VerticalChannel,
-    /// The nominal sample interval \[ns\].
-    pub nominal_interval_ns: i64,
-    /// The largest accepted relative departure of a sample interval from the nominal one.
-    pub interval_tolerance: f64,
-    /// Extrapolate velocity, latitude and height to mid-interval for the Earth quantities (on
-    /// by default); off uses the values at the start of the update.
-    pub midpoint_extrapolation: bool,
-}
-
-impl Config {
-    /// Defaults for an IMU at `rate_hz`: WGS-84, two-sample, free vertical, 10% interval
-    /// tolerance, mid-interval extrapolation.
-    pub fn at_rate(rate_hz: f64) -> Self {
-        Self {
-            earth: Earth::wgs84(),
-            algorithm: Algorithm::TwoSample,
-            vertical: VerticalChannel::Free,
-            nominal_interval_ns: (1e9 / rate_hz).round() as i64,
-            interval_tolerance: 0.1,
-            midpoint_extrapolation: true,
-        }
-    }
-}
-
-/// A mechanization: increments in, navigation state out. A POS can swap implementations.
-pub trait Mechanization {
-    /// Feeds one compensated increment sample (ENU/RFU body axes). Returns whether the state
-    /// advanced (a two-sample algorithm advances on every second sample). On `Err` nothing
-    /// changed.
-    fn push(&mut self, sample: &IncrementSample) -> Result<bool>;
-    /// The latest state.
-    fn state(&self) -> &NavState;
-}
 
 /// The strapdown navigator of this crate (see the module docs).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -114,35 +60,16 @@ pub struct Strapdown {
     held: Option<(Vector3<f64>, Vector3<f64>)>,
     /// Time of the last accepted sample.
     last_time_ns: i64,
+    /// The last good angular rate \[rad/s\] and specific force \[m/s²\], body axes, for bridging.
+    held_rates: Option<(Vector3<f64>, Vector3<f64>)>,
     external_height_m: Option<f64>,
 }
 
 impl Strapdown {
     /// A navigator starting at `initial`.
     pub fn new(config: Config, initial: NavState) -> Result<Self> {
-        if config.nominal_interval_ns <= 0 {
-            return Err(Error::InvalidParameter {
-                what: "nominal interval",
-                value: config.nominal_interval_ns as f64,
-                reason: "must be positive",
-            });
-        }
-        if !(config.interval_tolerance.is_finite() && config.interval_tolerance >= 0.0) {
-            return Err(Error::InvalidParameter {
-                what: "interval tolerance",
-                value: config.interval_tolerance,
-                reason: "must be >= 0",
-            });
-        }
-        if let VerticalChannel::Damped { time_constant_s } = config.vertical
-            && !(time_constant_s.is_finite() && time_constant_s > 0.0)
-        {
-            return Err(Error::InvalidParameter {
-                what: "vertical time constant",
-                value: time_constant_s,
-                reason: "must be positive",
-            });
-        }
+        config.validate()?;
+        initial.validate()?;
         let mut state = initial;
         if let VerticalChannel::Hold { height_m } = config.vertical {
             state.height_m = height_m;
@@ -154,6 +81,7 @@ impl Strapdown {
             previous: (state.vel_enu_mps, state.lat_rad, state.height_m),
             held: None,
             last_time_ns: initial.time_ns,
+            held_rates: None,
             external_height_m: None,
         })
     }
@@ -165,9 +93,10 @@ impl Strapdown {
 
     /// One-sample algorithm: the sample before the start, for the first update's corrections
     /// (for example the first row of a log, whose own increment precedes the initial time).
-    pub fn seed_previous(&mut self, sample: &IncrementSample) {
-        if self.config.algorithm == Algorithm::OneSample && sample.is_finite() {
-            self.held = Some((sample.gyro, sample.accel));
+    pub fn seed_previous(&mut self, sample: &BodySample<Rfu>) {
+        let s = sample.sample();
+        if self.config.algorithm == Algorithm::OneSample && s.is_finite() {
+            self.held = Some((s.gyro, s.accel));
         }
     }
 
@@ -178,40 +107,146 @@ impl Strapdown {
         }
     }
 
-    /// Replaces the state (a fine alignment's correction); the extrapolation history restarts.
+    /// Replaces the state (a fine alignment's or a filter's correction); the extrapolation
+    /// history restarts. A state whose time is not the navigator's leaves the half-built pair of
+    /// the two-sample algorithm behind.
     pub fn reset_state(&mut self, state: NavState) {
+        if state.time_ns != self.state.time_ns || self.config.algorithm == Algorithm::OneSample {
+            self.last_time_ns = state.time_ns;
+        }
+        if state.time_ns != self.state.time_ns && self.config.algorithm == Algorithm::TwoSample {
+            self.held = None;
+        }
         self.state = state;
         self.previous = (state.vel_enu_mps, state.lat_rad, state.height_m);
-        self.last_time_ns = state.time_ns;
-        if self.config.algorithm == Algorithm::TwoSample {
-            self.held = None;
+    }
+
+    /// Corrects the state in place without touching the pair being built or the time base (the
+    /// closed-loop feedback of a filter between samples). `f` receives the state and may change
+    /// anything but the time.
+    pub fn correct_state(&mut self, f: impl FnOnce(&mut NavState)) {
+        let time = self.state.time_ns;
+        let mut s = self.state;
+        f(&mut s);
+        s.time_ns = time;
+        if s.is_valid() {
+            self.state = s;
+            self.previous = (s.vel_enu_mps, s.lat_rad, s.height_m);
         }
     }
 
-    /// Checks a sample against the last one; nothing changes on error.
+    /// True when a two-sample pair is half built (the state lags the last sample by one).
+    pub fn pair_pending(&self) -> bool {
+        self.config.algorithm == Algorithm::TwoSample && self.held.is_some()
+    }
+
+    /// The time of the last accepted sample \[ns\] (the state's time, or one sample later while a
+    /// two-sample pair is half built).
+    pub fn last_sample_time_ns(&self) -> i64 {
+        self.last_time_ns
+    }
+
+    /// The rates of rest in body axes: Earth rate and the specific force of gravity.
+    fn rest_rates(&self) -> (Vector3<f64>, Vector3<f64>) {
+        let s = &self.state;
+        let earth = &self.config.earth;
+        let c_n_b = s.q_b_n.inverse();
+        let w = c_n_b * earth.earth_rate_enu(s.lat_rad);
+        let f = c_n_b * Vector3::new(0.0, 0.0, earth.gravity_magnitude(s.lat_rad, s.height_m));
+        (w, f)
+    }
+
+    /// True when the increments over `interval_ns` are finite and within the limits; sets flags.
     #[inline]
-    fn check(&self, sample: &IncrementSample) -> Result<i64> {
-        let dt_ns = sample.time_ns - self.last_time_ns;
-        if sample.time_ns <= self.last_time_ns {
-            return Err(Error::NonIncreasingTime {
-                previous_ns: self.last_time_ns,
-                time_ns: sample.time_ns,
-            });
+    fn plausible(
+        &self,
+        dtheta: &Vector3<f64>,
+        dv: &Vector3<f64>,
+        interval_ns: i64,
+        flags: &mut NavFlags,
+    ) -> bool {
+        let (a, b) = (dtheta.norm_squared(), dv.norm_squared());
+        if !(a.is_finite() && b.is_finite()) {
+            *flags |= NavFlags::NON_FINITE_SAMPLE | NavFlags::SAMPLE_REPLACED;
+            return false;
         }
+        let dt = interval_ns as f64 * 1e-9;
+        let limits = &self.config.limits;
+        let (ra, rb) = (
+            limits.max_rate_rad_s * dt,
+            limits.max_specific_force_mps2 * dt,
+        );
+        if a > ra * ra || b > rb * rb {
+            *flags |= NavFlags::ABSURD_SAMPLE | NavFlags::SAMPLE_REPLACED;
+            return false;
+        }
+        true
+    }
+
+    /// Integrates held rates from the last sample time to `end_ns`, in pieces of at most the
+    /// nominal interval.
+    fn bridge(&mut self, end_ns: i64, step: &mut NavStep) {
+        let (w, f) = self.held_rates.unwrap_or_else(|| self.rest_rates());
         let nominal = self.config.nominal_interval_ns;
-        if ((dt_ns - nominal) as f64).abs() > self.config.interval_tolerance * nominal as f64 {
-            return Err(Error::BadInterval {
-                interval_ns: dt_ns,
-                nominal_ns: nominal,
-            });
+        while self.last_time_ns < end_ns {
+            let piece_end = end_ns.min(self.last_time_ns.saturating_add(nominal));
+            let dt = (piece_end - self.last_time_ns) as f64 * 1e-9;
+            step.bridged_ns += piece_end - self.last_time_ns;
+            self.integrate(w * dt, f * dt, piece_end, step);
         }
-        let sum = sample.gyro.sum() + sample.accel.sum();
-        if !sum.is_finite() {
-            return Err(Error::NonFiniteIncrement {
-                time_ns: sample.time_ns,
-            });
+    }
+
+    /// Feeds one increment ending at `end_ns` through the algorithm (the sample is known good).
+    #[inline]
+    fn integrate(&mut self, dth: Vector3<f64>, dv: Vector3<f64>, end_ns: i64, step: &mut NavStep) {
+        match self.config.algorithm {
+            Algorithm::TwoSample => match self.held.take() {
+                None => {
+                    self.held = Some((dth, dv));
+                }
+                Some((dth1, dv1)) => {
+                    let dth_sum = dth1 + dth;
+                    let dv_sum = dv1 + dv;
+                    let phi = dth_sum + dth1.cross(&dth) * (2.0 / 3.0);
+                    let dv_b = dv_sum
+                        + dth_sum.cross(&dv_sum) * 0.5
+                        + (dth1.cross(&dv) + dv1.cross(&dth)) * (2.0 / 3.0);
+                    let t_s = (end_ns - self.state.time_ns) as f64 * 1e-9;
+                    self.advance_checked(&phi, &dv_b, t_s, end_ns, step);
+                }
+            },
+            Algorithm::OneSample => {
+                let (dth0, dv0) = self.held.unwrap_or((Vector3::zeros(), Vector3::zeros()));
+                let phi = dth + dth0.cross(&dth) * (1.0 / 12.0);
+                let dv_b =
+                    dv + dth.cross(&dv) * 0.5 + (dth0.cross(&dv) + dv0.cross(&dth)) * (1.0 / 12.0);
+                let t_s = (end_ns - self.state.time_ns) as f64 * 1e-9;
+                self.advance_checked(&phi, &dv_b, t_s, end_ns, step);
+                self.held = Some((dth, dv));
+            }
         }
-        Ok(dt_ns)
+        self.last_time_ns = end_ns;
+    }
+
+    /// [`Self::advance`], refused when the new state would be invalid.
+    #[inline]
+    fn advance_checked(
+        &mut self,
+        phi: &Vector3<f64>,
+        dv_b: &Vector3<f64>,
+        t_s: f64,
+        end_ns: i64,
+        step: &mut NavStep,
+    ) {
+        let before = (self.state, self.previous);
+        self.advance(phi, dv_b, t_s, end_ns);
+        if self.state.is_valid() {
+            step.advanced = true;
+        } else {
+            (self.state, self.previous) = before;
+            self.state.time_ns = end_ns;
+            step.flags |= NavFlags::STATE_INVALID;
+        }
     }
 
     /// Steps 3–7 of the update with the body-frame rotation vector `phi` and velocity increment
@@ -247,7 +282,7 @@ impl Strapdown {
                 if let Some(h_ext) = self.external_height_m {
                     let err = h_new - h_ext;
                     let k1 = 2.0 / time_constant_s;
-                    let schuler2 = -2.0 * eq.g.z / (eq.r_m * eq.r_n).sqrt();
+                    let schuler2 = -2.0 * eq.g.z / math::sqrt(eq.r_m * eq.r_n);
                     let k2 = 1.0 / (time_constant_s * time_constant_s) + schuler2;
                     h_new -= k1 * err * t_s;
                     v_new.z -= k2 * err * t_s;
@@ -257,7 +292,7 @@ impl Strapdown {
         let v_bar = (s.vel_enu_mps + v_new) * 0.5;
         let lat_new = s.lat_rad + t_s * v_bar.y / (eq.r_m + h_mid);
         let lat_half = 0.5 * (s.lat_rad + lat_new);
-        let lon_new = s.lon_rad + t_s * v_bar.x / ((eq.r_n + h_mid) * lat_half.cos());
+        let lon_new = s.lon_rad + t_s * v_bar.x / ((eq.r_n + h_mid) * math::cos(lat_half));
         let q_new =
             quat_from_rotation_vector(&(-w_in * t_s)) * s.q_b_n * quat_from_rotation_vector(phi);
         self.previous = (s.vel_enu_mps, s.lat_rad, s.height_m);
@@ -273,41 +308,74 @@ impl Strapdown {
 }
 
 impl Mechanization for Strapdown {
+    type Body = Rfu;
+    type State = NavState;
+
     #[inline]
-    fn push(&mut self, sample: &IncrementSample) -> Result<bool> {
-        let dt_ns = self.check(sample)?;
-        let (dth, dv) = (sample.gyro, sample.accel);
-        match self.config.algorithm {
-            Algorithm::TwoSample => match self.held.take() {
-                None => {
-                    self.held = Some((dth, dv));
-                    self.last_time_ns = sample.time_ns;
-                    Ok(false)
-                }
-                Some((dth1, dv1)) => {
-                    let dth_sum = dth1 + dth;
-                    let dv_sum = dv1 + dv;
-                    let phi = dth_sum + dth1.cross(&dth) * (2.0 / 3.0);
-                    let dv_b = dv_sum
-                        + dth_sum.cross(&dv_sum) * 0.5
-                        + (dth1.cross(&dv) + dv1.cross(&dth)) * (2.0 / 3.0);
-                    let t_s = (sample.time_ns - self.state.time_ns) as f64 * 1e-9;
-                    self.advance(&phi, &dv_b, t_s, sample.time_ns);
-                    self.last_time_ns = sample.time_ns;
-                    Ok(true)
-                }
-            },
-            Algorithm::OneSample => {
-                let (dth0, dv0) = self.held.unwrap_or((Vector3::zeros(), Vector3::zeros()));
-                let phi = dth + dth0.cross(&dth) * (1.0 / 12.0);
-                let dv_b =
-                    dv + dth.cross(&dv) * 0.5 + (dth0.cross(&dv) + dv0.cross(&dth)) * (1.0 / 12.0);
-                self.advance(&phi, &dv_b, dt_ns as f64 * 1e-9, sample.time_ns);
-                self.held = Some((dth, dv));
-                self.last_time_ns = sample.time_ns;
-                Ok(true)
+    fn push(&mut self, sample: &BodySample<Rfu>) -> NavStep {
+        let s = sample.sample();
+        let mut step = NavStep::default();
+        let dt_ns = match s.time_ns.checked_sub(self.last_time_ns) {
+            Some(dt) if dt > 0 => dt,
+            Some(_) => {
+                step.flags |= NavFlags::TIME_NOT_INCREASING;
+                return step;
             }
+            // Overflow: only a time stamp far beyond the previous one does that.
+            None if s.time_ns > self.last_time_ns => i64::MAX,
+            None => {
+                step.flags |= NavFlags::TIME_NOT_INCREASING;
+                return step;
+            }
+        };
+        let nominal = self.config.nominal_interval_ns;
+        if dt_ns > self.config.gaps.max_bridge_ns.saturating_add(nominal) {
+            // Not bridged: restart the time base here (the state is not propagated).
+            step.flags |= NavFlags::GAP_TOO_LONG;
+            self.state.time_ns = s.time_ns;
+            self.last_time_ns = s.time_ns;
+            self.previous = (
+                self.state.vel_enu_mps,
+                self.state.lat_rad,
+                self.state.height_m,
+            );
+            if self.config.algorithm == Algorithm::TwoSample {
+                self.held = None;
+            }
+            return step;
         }
+        let tolerance_ns = (self.config.interval_tolerance * nominal as f64) as i64;
+        let covered_ns = if s.interval_ns > 0 && s.interval_ns <= dt_ns.saturating_add(tolerance_ns)
+        {
+            s.interval_ns.min(dt_ns)
+        } else {
+            step.flags |= NavFlags::BAD_INTERVAL;
+            if dt_ns <= nominal.saturating_add(tolerance_ns) {
+                dt_ns
+            } else {
+                nominal
+            }
+        };
+        let gap_ns = dt_ns - covered_ns;
+        // Within the tolerance the sample simply covers the whole dt (time-stamp jitter).
+        let sample_ns = if gap_ns > tolerance_ns {
+            step.flags |= NavFlags::GAP_BRIDGED;
+            self.bridge(s.time_ns - covered_ns, &mut step);
+            covered_ns
+        } else {
+            dt_ns
+        };
+        if self.plausible(&s.gyro, &s.accel, sample_ns, &mut step.flags) {
+            let dt = sample_ns as f64 * 1e-9;
+            self.held_rates = Some((s.gyro / dt, s.accel / dt));
+            self.integrate(s.gyro, s.accel, s.time_ns, &mut step);
+        } else {
+            let (w, f) = self.held_rates.unwrap_or_else(|| self.rest_rates());
+            let dt = sample_ns as f64 * 1e-9;
+            step.bridged_ns += sample_ns;
+            self.integrate(w * dt, f * dt, s.time_ns, &mut step);
+        }
+        step
     }
 
     #[inline]

@@ -13,11 +13,12 @@ use serde::Deserialize;
 use sins_model::frames::Vector;
 use sins_model::io::csv::format_ns_as_seconds;
 use sins_model::units::{DEG, s_to_ns};
-use sins_model::{EnuRfu, EulerAngles, IncrementSample, LocalLevel, NedFrd};
+use sins_model::{BodySample, EnuRfu, EulerAngles, IncrementSample, LocalLevel, NavFlags, NedFrd};
 
+use crate::config::{Algorithm, Config, VerticalChannel};
 use crate::earth::{Earth, GravityModel};
 use crate::error::{Error, Result};
-use crate::mechanization::{Algorithm, Config, Strapdown, VerticalChannel};
+use crate::mechanization::Strapdown;
 use crate::navigator::Navigator;
 use crate::state::NavState;
 
@@ -74,12 +75,28 @@ pub struct TrajectoryRow {
     pub state: NavState,
 }
 
-/// Navigates `samples` (body axes of `options.frame`) from `init`; returns one row per update.
+/// A replayed log: the trajectory and what the navigator had to do with the data.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Replay {
+    /// One row per navigation update.
+    pub rows: Vec<TrajectoryRow>,
+    /// Samples after a gap that was bridged with held rates.
+    pub bridged_gaps: usize,
+    /// Samples whose increments were unusable and replaced by held rates.
+    pub replaced_samples: usize,
+    /// Total time integrated with held rates \[ns\].
+    pub bridged_ns: i64,
+}
+
+/// Navigates `samples` (body axes of `options.frame`) from `init`. Gaps and unusable samples are
+/// bridged and counted; a sample the navigator had to reject or a state it lost (time going
+/// backwards, a gap too long to bridge, an update leaving the valid domain) is an error naming
+/// its time, never a trajectory that continues silently wrong.
 pub fn replay(
     samples: &[IncrementSample],
     init: &InitialConditions,
     options: &ReplayOptions,
-) -> Result<Vec<TrajectoryRow>> {
+) -> Result<Replay> {
     match options.frame {
         Frame::Ned => replay_in::<NedFrd>(samples, init, options),
         Frame::Enu => replay_in::<EnuRfu>(samples, init, options),
@@ -90,7 +107,7 @@ fn replay_in<C: LocalLevel>(
     samples: &[IncrementSample],
     init: &InitialConditions,
     options: &ReplayOptions,
-) -> Result<Vec<TrajectoryRow>> {
+) -> Result<Replay> {
     if samples.len() < 3 {
         return Err(Error::TooFewSamples {
             what: "a replay",
@@ -110,7 +127,7 @@ fn replay_in<C: LocalLevel>(
             reason: "must be the first row's time (within 1 µs)",
         });
     }
-    let nominal = samples[2].time_ns - samples[1].time_ns;
+    let nominal = samples[1].interval_ns;
     let euler = EulerAngles::from_degrees(init.roll_deg, init.pitch_deg, init.heading_deg);
     let start = NavState::from_euler::<C>(
         samples[0].time_ns,
@@ -129,27 +146,37 @@ fn replay_in<C: LocalLevel>(
             VerticalChannel::Free
         },
         nominal_interval_ns: nominal,
-        interval_tolerance: 0.1,
-        midpoint_extrapolation: true,
+        ..Config::at_rate(1.0)
     };
     let mut strapdown = Strapdown::new(config, start)?;
     // The first row precedes the start; it seeds the one-sample corrections.
-    let first = &samples[0];
-    strapdown.seed_previous(&first.with_values(
-        C::vector_to_enu(&first.gyro),
-        C::vector_to_enu(&first.accel),
-    ));
+    strapdown.seed_previous(&BodySample::<C::Body>::new(samples[0]).to_frame());
     let mut nav: Navigator<C> = Navigator::new(strapdown);
-    let mut rows = Vec::with_capacity(samples.len());
+    let mut out = Replay {
+        rows: Vec::with_capacity(samples.len() / 2 + 1),
+        bridged_gaps: 0,
+        replaced_samples: 0,
+        bridged_ns: 0,
+    };
     for s in &samples[1..] {
-        if nav.push(s)? {
-            rows.push(TrajectoryRow {
+        let step = nav.push(&BodySample::<C::Body>::new(*s));
+        if step.flags.is_rejected() || step.flags.state_lost() {
+            return Err(Error::StateLost {
+                time_ns: s.time_ns,
+                flags: step.flags,
+            });
+        }
+        out.bridged_gaps += step.flags.contains(NavFlags::GAP_BRIDGED) as usize;
+        out.replaced_samples += step.flags.contains(NavFlags::SAMPLE_REPLACED) as usize;
+        out.bridged_ns += step.bridged_ns;
+        if step.advanced {
+            out.rows.push(TrajectoryRow {
                 time_ns: s.time_ns,
                 state: *nav.state(),
             });
         }
     }
-    Ok(rows)
+    Ok(out)
 }
 
 /// Writes rows as the trajectory CSV in the convention `frame`.

@@ -16,8 +16,11 @@
 //! Coning and sculling are not in the increments' definition: they are what the navigator
 //! reconstructs. The generator and the navigator must share the [`Earth`] model.
 
+use alloc::vec;
+use alloc::vec::Vec;
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
+use sins_model::math;
 use sins_model::rotation::quat_wxyz;
 use sins_model::units::ns_to_s;
 use sins_model::{IncrementSample, SensorTemperature};
@@ -79,15 +82,18 @@ fn ramp_profile(tau: f64, ramp: f64, hold: f64) -> (f64, f64) {
     use core::f64::consts::PI;
     if ramp > 0.0 && tau < ramp {
         let x = PI * tau / ramp;
-        ((1.0 - x.cos()) * 0.5, 0.5 * (tau - ramp / PI * x.sin()))
+        (
+            (1.0 - math::cos(x)) * 0.5,
+            0.5 * (tau - ramp / PI * math::sin(x)),
+        )
     } else if tau < ramp + hold {
         (1.0, 0.5 * ramp + (tau - ramp))
     } else if ramp > 0.0 {
         let t2 = (tau - ramp - hold).min(ramp);
         let x = PI * t2 / ramp;
         (
-            (1.0 + x.cos()) * 0.5,
-            0.5 * ramp + hold + 0.5 * (t2 + ramp / PI * x.sin()),
+            (1.0 + math::cos(x)) * 0.5,
+            0.5 * ramp + hold + 0.5 * (t2 + ramp / PI * math::sin(x)),
         )
     } else {
         (0.0, hold)
@@ -302,9 +308,9 @@ impl TrajectoryGenerator {
             });
         }
         let pieces = profile.pieces()?;
-        let interval_ns = (1e9 / rate_hz).round() as i64;
+        let interval_ns = math::round(1e9 / rate_hz) as i64;
         let duration = pieces.last().map_or(0.0, |p| p.start_s + p.duration_s);
-        let samples = (duration / ns_to_s(interval_ns)).floor() as usize;
+        let samples = math::floor(duration / ns_to_s(interval_ns)) as usize;
         Ok(Self {
             earth,
             pieces,
@@ -368,7 +374,7 @@ impl TrajectoryGenerator {
     }
 
     fn velocity(kin: &Kinematics) -> Vector3<f64> {
-        let (s, c) = kin.heading.sin_cos();
+        let (s, c) = math::sin_cos(kin.heading);
         Vector3::new(kin.speed * s, kin.speed * c, 0.0)
     }
 
@@ -377,14 +383,14 @@ impl TrajectoryGenerator {
         let q = self.earth.quantities(lat, self.height, v);
         (
             v.y / (q.r_m + self.height),
-            v.x / ((q.r_n + self.height) * lat.cos()),
+            v.x / ((q.r_n + self.height) * math::cos(lat)),
         )
     }
 
     /// `(ω_ib^b, f^b)` at one instant.
     fn body_inputs(&self, lat: f64, kin: &Kinematics) -> (Vector3<f64>, Vector3<f64>) {
         let v = Self::velocity(kin);
-        let (s, c) = kin.heading.sin_cos();
+        let (s, c) = math::sin_cos(kin.heading);
         let vdot = Vector3::new(
             kin.accel * s + kin.speed * kin.heading_rate * c,
             kin.accel * c - kin.speed * kin.heading_rate * s,
@@ -406,7 +412,7 @@ impl TrajectoryGenerator {
             lon_rad: self.lon,
             height_m: self.height,
             vel_enu_mps: Self::velocity(kin),
-            q_b_n: quat_wxyz(half.cos(), 0.0, 0.0, half.sin()),
+            q_b_n: quat_wxyz(math::cos(half), 0.0, 0.0, math::sin(half)),
         }
     }
 }

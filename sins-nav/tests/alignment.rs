@@ -1,12 +1,14 @@
 //! Alignment: base sway (simulated) and the real RLG log of a parked vehicle.
 
 use nalgebra::Vector3;
+use sins_model::frames::Rotation;
 use sins_model::io::psins::read_psins_imu;
 use sins_model::rotation::{dcm_from_quat, quat_from_dcm, rotation_vector_from_quat};
 use sins_model::units::DEG;
-use sins_model::{EulerAngles, IncrementSample};
+use sins_model::{EnuRfu, EulerAngles, IncrementSample};
 use sins_nav::{
-    Earth, FineAlignmentConfig, NavState, coarse_analytic, coarse_inertial, fine_alignment,
+    Alignment, Earth, FineAlignmentConfig, Position, coarse_analytic, coarse_inertial,
+    fine_alignment,
 };
 
 const LASERGYRO: &str = concat!(
@@ -73,22 +75,10 @@ fn swaying_vehicle(
     (out, body(seconds).0)
 }
 
-fn heading_error_deg(
-    estimate: &nalgebra::UnitQuaternion<f64>,
-    truth: &nalgebra::UnitQuaternion<f64>,
-) -> f64 {
-    let t = NavState {
-        time_ns: 0,
-        lat_rad: 0.7,
-        lon_rad: 2.0,
-        height_m: 0.0,
-        vel_enu_mps: Vector3::zeros(),
-        q_b_n: *truth,
-    };
-    let e = NavState {
-        q_b_n: *estimate,
-        ..t
-    };
+fn heading_error_deg(estimate: &Alignment, truth: &nalgebra::UnitQuaternion<f64>) -> f64 {
+    let position = Position::new(0.7, 2.0, 0.0).unwrap();
+    let e = estimate.initial_state(&position).unwrap();
+    let t = e.with_attitude::<EnuRfu>(Rotation::from_quaternion(*truth));
     sins_nav::NavErrors::between(&e, &t, 0.0).heading_rad() / DEG
 }
 
@@ -110,9 +100,9 @@ fn inertial_frame_alignment_holds_heading_under_sway_and_the_analytic_does_not()
     )
     .unwrap();
     let (ea, ei, ef) = (
-        heading_error_deg(&analytic.q_b_n, &truth),
-        heading_error_deg(&inertial.q_b_n, &truth),
-        heading_error_deg(&fine.q_b_n, &truth),
+        heading_error_deg(&analytic, &truth),
+        heading_error_deg(&inertial, &truth),
+        heading_error_deg(&fine, &truth),
     );
     eprintln!(
         "sway: heading error analytic {ea:.3}° (σ {:.3}°), inertial-frame {ei:.4}° (σ {:.4}°), fine {ef:.4}° (σ {:.4}°)",

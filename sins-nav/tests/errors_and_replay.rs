@@ -109,6 +109,102 @@ fn too_few_samples_and_unobservable() {
 }
 
 #[test]
+fn aligners_refuse_bad_samples_and_motion() {
+    use sins_model::BodySample;
+    use sins_model::frames::Rfu;
+    use sins_nav::{AnalyticAligner, MotionLimits};
+    let earth = Earth::wgs84();
+    let lat: f64 = 0.7;
+    let w = earth.earth_rate_enu(lat) * 0.01;
+    let f = nalgebra::Vector3::new(0.0, 0.0, earth.gravity_magnitude(lat, 0.0)) * 0.01;
+    let sample =
+        |k: i64| IncrementSample::new(k * 10_000_000, 10_000_000, w, f, Default::default());
+    let mut a = AnalyticAligner::new(300, MotionLimits::default()).unwrap();
+    a.push(&BodySample::<Rfu>::new(sample(1))).unwrap();
+    assert!(matches!(
+        a.push(&BodySample::<Rfu>::new(sample(1))),
+        Err(Error::NonIncreasingTime { .. })
+    ));
+    let nan = sample(2).with_values(nalgebra::Vector3::repeat(f64::NAN), f);
+    assert!(matches!(
+        a.push(&BodySample::<Rfu>::new(nan)),
+        Err(Error::NonFiniteIncrement { .. })
+    ));
+    let mut zero_interval = sample(2);
+    zero_interval.interval_ns = 0;
+    assert!(matches!(
+        a.push(&BodySample::<Rfu>::new(zero_interval)),
+        Err(Error::BadInterval { .. })
+    ));
+    // The refused samples left the aligner as it was: the window still completes.
+    for k in 2..=300 {
+        a.push(&BodySample::<Rfu>::new(sample(k))).unwrap();
+    }
+    assert!(a.finish().is_ok());
+    // A vehicle accelerating at 0.5 m/s² for one second in three is not at rest.
+    let moving: Vec<IncrementSample> = (1..=3000)
+        .map(|k| {
+            let push = if (k / 100) % 3 == 0 { 0.005 } else { 0.0 };
+            IncrementSample::new(
+                k * 10_000_000,
+                10_000_000,
+                w,
+                f + nalgebra::Vector3::new(0.0, push, 0.0),
+                Default::default(),
+            )
+        })
+        .collect();
+    assert!(matches!(
+        coarse_analytic(&moving),
+        Err(Error::MotionDetected { .. })
+    ));
+    assert!(matches!(
+        coarse_inertial(&moving, lat, 0.0, &earth),
+        Err(Error::MotionDetected { .. })
+    ));
+}
+
+#[test]
+fn replay_refuses_a_lost_state() {
+    let init = InitialConditions {
+        time_s: 0.0,
+        lat_deg: 40.0,
+        lon_deg: 116.0,
+        h_m: 0.0,
+        vel_mps: [0.0; 3],
+        roll_deg: 0.0,
+        pitch_deg: 0.0,
+        heading_deg: 0.0,
+    };
+    let earth = Earth::wgs84();
+    let lat = 40f64.to_radians();
+    let w = earth.earth_rate_enu(lat) * 0.01;
+    let f = nalgebra::Vector3::new(0.0, 0.0, earth.gravity_magnitude(lat, 0.0)) * 0.01;
+    // Time stamps that jump by 1e6 s: not a gap the navigator bridges.
+    let s: Vec<_> = (0..6i64)
+        .map(|k| {
+            let t = if k < 4 {
+                k * 10_000_000
+            } else {
+                1_000_000_000_000_000 + k * 10_000_000
+            };
+            IncrementSample::new(t, 10_000_000, w, f, Default::default())
+        })
+        .collect();
+    let opts = ReplayOptions {
+        frame: Frame::Enu,
+        gravity: GravityModel::Somigliana,
+        hold_height: true,
+        algorithm: Algorithm::TwoSample,
+    };
+    let err = replay(&s, &init, &opts).unwrap_err();
+    assert!(
+        matches!(err, Error::StateLost { time_ns, flags } if time_ns == s[4].time_ns && flags.contains(sins_model::NavFlags::GAP_TOO_LONG)),
+        "{err}"
+    );
+}
+
+#[test]
 fn model_errors_pass_through() {
     let err: Error = sins_model::Error::TooShort {
         what: "x",
@@ -146,12 +242,12 @@ fn replay_generated<C: LocalLevel>(
     let mut csv = Vec::new();
     write_increments_csv(&mut csv, &body, false).unwrap();
     let read = parse_increments_csv(csv.as_slice(), "mem").unwrap();
-    let v0 = C::vector_from_enu(&start.vel_enu_mps);
+    let v0 = *start.velocity::<C>().raw();
     let e = start.euler();
     let init = InitialConditions {
         time_s: 0.0,
-        lat_deg: start.lat_rad.to_degrees(),
-        lon_deg: start.lon_rad.to_degrees(),
+        lat_deg: start.lat_rad().to_degrees(),
+        lon_deg: start.lon_rad().to_degrees(),
         h_m: 0.0,
         vel_mps: v0.into(),
         roll_deg: e.roll_rad.to_degrees(),
@@ -169,7 +265,8 @@ fn replay_generated<C: LocalLevel>(
         },
     )
     .unwrap();
-    (rows, generated.iter().map(|g| g.truth).collect())
+    assert_eq!((rows.bridged_gaps, rows.replaced_samples), (0, 0));
+    (rows.rows, generated.iter().map(|g| g.truth).collect())
 }
 
 #[test]
@@ -185,7 +282,7 @@ fn navigate_engine_replays_a_log_in_both_conventions() {
             );
         }
         let last = ned.last().unwrap();
-        let t = truth.iter().find(|t| t.time_ns == last.time_ns).unwrap();
+        let t = truth.iter().find(|t| t.time_ns() == last.time_ns).unwrap();
         let e = sins_nav::NavErrors::between(&last.state, t, 120.0);
         assert!(
             e.horizontal_m() < 0.01,

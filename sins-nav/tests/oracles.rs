@@ -4,8 +4,9 @@ mod common;
 
 use common::*;
 use nalgebra::Vector3;
+use sins_model::frames::Vector;
 use sins_model::units::{ARCMIN, ARCSEC, DEG_PER_H, MICRO_G};
-use sins_model::{EulerAngles, IncrementSample};
+use sins_model::{EnuRfu, EulerAngles, IncrementSample};
 use sins_nav::{Algorithm, Earth, NavState, VerticalChannel, coarse_analytic};
 
 const TIMES: [f64; 4] = [900.0, 1800.0, 2700.0, 3600.0];
@@ -63,8 +64,9 @@ fn check_table(name: &str, got: &[f64], expected: &[f64; 4], tol_m: f64) {
 #[test]
 fn o2_schuler_from_a_north_velocity_error() {
     let truth = level();
-    let mut start = truth;
-    start.vel_enu_mps.y = 0.1;
+    let start = truth
+        .with_velocity::<EnuRfu>(Vector::new(0.0, 0.1, 0.0))
+        .unwrap();
     let north = |earth: Earth| -> Vec<f64> {
         run_static(
             earth,
@@ -86,8 +88,8 @@ fn o2_schuler_from_a_north_velocity_error() {
     eprintln!("O2 non-rotating: {got:.3?}");
     check_table("O2", &got, &reference, 0.1);
     // Earth rate on: within 2% of the Schuler amplitude of the prediction.
-    let g = Earth::wgs84().gravity_magnitude(truth.lat_rad, 0.0);
-    let ws = (g / sins_model::earth::meridian_radius(truth.lat_rad)).sqrt();
+    let g = Earth::wgs84().gravity_magnitude(truth.lat_rad(), 0.0);
+    let ws = (g / sins_model::earth::meridian_radius(truth.lat_rad())).sqrt();
     let amplitude = 0.1 / ws;
     let got = north(Earth::wgs84());
     eprintln!("O2 rotating: {got:.3?}");
@@ -140,8 +142,8 @@ fn o4_east_gyro_bias() {
     eprintln!("O4 non-rotating: {got:.3?}");
     check_table("O4", &got, &[-54.24, -359.41, -884.54, -1351.53], 0.1);
     // With Earth rate, within 1.2% of the prediction −R_M ε_E (t − sin(ω_s t)/ω_s).
-    let rm = sins_model::earth::meridian_radius(truth.lat_rad);
-    let ws = (Earth::wgs84().gravity_magnitude(truth.lat_rad, 0.0) / rm).sqrt();
+    let rm = sins_model::earth::meridian_radius(truth.lat_rad());
+    let ws = (Earth::wgs84().gravity_magnitude(truth.lat_rad(), 0.0) / rm).sqrt();
     let e = run_static(
         Earth::wgs84(),
         &truth,
@@ -197,10 +199,10 @@ fn o5_initial_tilt() {
 fn o6_alignment_errors() {
     let truth = static_truth(EulerAngles::from_degrees(-2.0, 1.0, 30.0));
     let earth = Earth::wgs84();
-    let lat = truth.lat_rad;
+    let lat = truth.lat_rad();
     let g = earth.gravity_magnitude(lat, 0.0);
     let align = |eps_e: f64, nabla_e: f64| -> Vector3<f64> {
-        let c_n_b = sins_model::rotation::dcm_from_quat(&truth.q_b_n).transpose();
+        let c_n_b = truth.attitude_enu().dcm().transpose();
         let dt = 0.01;
         let w = c_n_b * (earth.earth_rate_enu(lat) + Vector3::new(eps_e, 0.0, 0.0)) * dt;
         let f = c_n_b * Vector3::new(nabla_e, 0.0, g) * dt;
@@ -208,10 +210,7 @@ fn o6_alignment_errors() {
             .map(|k| IncrementSample::new(k * 10_000_000, 10_000_000, w, f, Default::default()))
             .collect();
         let a = coarse_analytic(&samples).unwrap();
-        let est = NavState {
-            q_b_n: a.q_b_n,
-            ..truth
-        };
+        let est = truth.with_attitude::<EnuRfu>(a.attitude::<EnuRfu>());
         Vector3::from(sins_nav::NavErrors::between(&est, &truth, 300.0).attitude_enu_rad)
     };
     let phi = align(0.01 * DEG_PER_H, 50.0 * MICRO_G);
@@ -243,8 +242,10 @@ fn o6_alignment_errors() {
 /// uncorrected algorithms of the SPEC table for comparison.
 #[test]
 fn o7_classical_coning() {
+    use sins_model::frames::{Rfu, Rotation};
     use sins_model::rotation::{quat_from_rotation_vector, quat_wxyz, rotation_vector_from_quat};
-    use sins_nav::{Config, Mechanization, Strapdown};
+    use sins_model::{BodySample, Mechanization};
+    use sins_nav::{Config, Strapdown};
     let alpha = 1f64.to_radians();
     let wc = 2.0 * std::f64::consts::PI * 2.0;
     let h = 0.01;
@@ -274,19 +275,16 @@ fn o7_classical_coning() {
         config.earth = Earth::wgs84().non_rotating();
         config.algorithm = algorithm;
         config.vertical = hold();
-        let start = NavState {
-            q_b_n: truth_q(0.0),
-            ..level()
-        };
+        let start = level().with_attitude::<EnuRfu>(Rotation::from_quaternion(truth_q(0.0)));
         let mut nav = Strapdown::new(config, start).unwrap();
         // The sample before the start, for the one-sample corrections.
-        nav.seed_previous(&IncrementSample::new(
+        nav.seed_previous(&BodySample::<Rfu>::new(IncrementSample::new(
             0,
             10_000_000,
             increment(-h),
             Vector3::zeros(),
             Default::default(),
-        ));
+        )));
         for k in 0..n {
             let s = IncrementSample::new(
                 (k + 1) * 10_000_000,
@@ -295,9 +293,9 @@ fn o7_classical_coning() {
                 Vector3::zeros(),
                 Default::default(),
             );
-            sins_nav::Mechanization::push(&mut nav, &s).unwrap();
+            assert!(nav.push(&BodySample::<Rfu>::new(s)).is_clean());
         }
-        drift_of(nav.state().q_b_n)
+        drift_of(*nav.state().attitude_enu().quaternion())
     };
     let uncorrected = |per_update: i64| -> f64 {
         let mut q = truth_q(0.0);

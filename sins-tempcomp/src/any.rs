@@ -1,19 +1,22 @@
 //! Choosing a temperature model at configuration time: an enum that implements the trait by
 //! `match`, so the per-sample path stays statically dispatched (no `dyn`).
 
+use crate::compensator::ThermalCompensator;
 use crate::error::Result;
 use crate::linear::LinearFit;
-use crate::model::{CHUNK, LocalPolynomial, TemperatureModel};
+use crate::model::{CHUNK, ChunkKernel, LocalPolynomial, ModelBasis, ModelInfo, TemperatureModel};
+use crate::params::PAPER_LAYOUT;
 use crate::pchip::Pchip;
 use crate::poly::PolynomialFit;
 use crate::pwl::PiecewiseLinear;
+use crate::range::OutOfRange;
 use crate::rbf::RbfNetwork;
 use crate::real::Real;
 use crate::segments::SegmentCursor;
 use crate::table::NodeTable;
 
 /// Which temperature model to build.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum ModelSpec {
     /// The paper's baseline: a least-squares line (SPEC §3.4).
     Linear,
@@ -69,6 +72,18 @@ impl ModelSpec {
     }
 }
 
+impl ModelSpec {
+    /// The real-time compensator of the paper's layout ([`crate::PAPER_LAYOUT`]) with this model
+    /// fitted on `table`, and `policy` outside the node range.
+    pub fn compensator(
+        &self,
+        table: &NodeTable,
+        policy: OutOfRange,
+    ) -> Result<ThermalCompensator<AnyModel<9>, 9>> {
+        ThermalCompensator::new(self.build(table, &PAPER_LAYOUT)?, policy)
+    }
+}
+
 /// Any of the temperature models.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum AnyModel<const P: usize, F: Real = f64> {
@@ -101,23 +116,14 @@ impl<const P: usize, F: Real> TemperatureModel<P> for AnyModel<P, F> {
     type Scalar = F;
     type Cursor = SegmentCursor<F>;
 
-    fn name(&self) -> &'static str {
+    #[inline]
+    fn basis(&self) -> &ModelBasis<P> {
         match self {
-            AnyModel::Linear(m) => m.name(),
-            AnyModel::Pwl(m) => m.name(),
-            AnyModel::Poly(m) => m.name(),
-            AnyModel::Rbf(m) => m.name(),
-            AnyModel::Pchip(m) => m.name(),
-        }
-    }
-
-    fn node_range_c(&self) -> (f64, f64) {
-        match self {
-            AnyModel::Linear(m) => m.node_range_c(),
-            AnyModel::Pwl(m) => m.node_range_c(),
-            AnyModel::Poly(m) => m.node_range_c(),
-            AnyModel::Rbf(m) => m.node_range_c(),
-            AnyModel::Pchip(m) => m.node_range_c(),
+            AnyModel::Linear(m) => m.basis(),
+            AnyModel::Pwl(m) => m.basis(),
+            AnyModel::Poly(m) => m.basis(),
+            AnyModel::Rbf(m) => m.basis(),
+            AnyModel::Pchip(m) => m.basis(),
         }
     }
 
@@ -131,7 +137,9 @@ impl<const P: usize, F: Real> TemperatureModel<P> for AnyModel<P, F> {
             AnyModel::Pchip(m) => m.evaluate(cursor, t, out),
         }
     }
+}
 
+impl<const P: usize, F: Real> ChunkKernel<P> for AnyModel<P, F> {
     #[inline(always)]
     fn evaluate_chunk(&self, cursor: &mut SegmentCursor<F>, t: &[F], out: &mut [[F; CHUNK]; P]) {
         match self {
@@ -155,6 +163,18 @@ impl<const P: usize, F: Real> TemperatureModel<P> for AnyModel<P, F> {
             AnyModel::Poly(m) => m.local_polynomial(&mut (), t),
             AnyModel::Rbf(m) => m.local_polynomial(&mut (), t),
             AnyModel::Pchip(m) => m.local_polynomial(cursor, t),
+        }
+    }
+}
+
+impl<const P: usize, F: Real> ModelInfo for AnyModel<P, F> {
+    fn name(&self) -> &'static str {
+        match self {
+            AnyModel::Linear(m) => m.name(),
+            AnyModel::Pwl(m) => m.name(),
+            AnyModel::Poly(m) => m.name(),
+            AnyModel::Rbf(m) => m.name(),
+            AnyModel::Pchip(m) => m.name(),
         }
     }
 

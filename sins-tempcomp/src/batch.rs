@@ -5,15 +5,17 @@
 //! fit: [`crate::LocalPolynomial`]), a single fused loop evaluates the parameters by Horner's rule
 //! and applies the fast kernel, with loop-invariant coefficients and matrices, which the compiler
 //! vectorises. Otherwise chunks of [`CHUNK`] go through the general path: the out-of-range policy
-//! per sample, the model into a scratch block (`params[j][i]`), then the kernel. The arithmetic is the per-sample path's, operation for
-//! operation, so an `f64` batch is **bit-identical** to compensating the samples one by one. One
-//! IMU temperature per sample (per-sensor temperatures go through the per-sample path).
+//! per sample, the model into a caller-owned scratch block ([`BatchScratch`], `params[j][i]`),
+//! then the kernel. The arithmetic is the per-sample path's, operation for operation, so an `f64`
+//! batch is **bit-identical** to compensating the samples one by one, and every path raises the
+//! same flags for the same sample ([`crate::compensator::sample_flags`]). One IMU temperature per
+//! sample (per-sensor temperatures go through the per-sample path).
 
 use sins_model::CompensationFlags;
 
-use crate::compensator::{ThermalCompensator, fast_kernel};
+use crate::compensator::{ThermalCompensator, fast_kernel, sample_flags};
 use crate::error::{Error, Result};
-use crate::model::{CHUNK, LocalPolynomial, TemperatureModel};
+use crate::model::{CHUNK, ChunkKernel, LocalPolynomial, MAX_DEGREE, TemperatureModel};
 use crate::real::Real;
 
 /// What multiplies the bias: the interval `Δt` \[s\] for increments, 1 for rates.
@@ -49,48 +51,60 @@ pub struct BatchOutput<'a, F> {
     pub flags: &'a mut [CompensationFlags],
 }
 
-/// The fast kernel over one chunk, written so that every slice has the chunk's length (no bounds
-/// checks in the loop) and the compiler vectorises across samples.
-#[inline(always)]
-fn fast_chunk<F: Real, const P: usize>(
-    kg: &crate::compensator::M3<F>,
-    mi: &crate::compensator::M3<F>,
-    params: &[[F; CHUNK]; P],
-    ins: [&[F]; 6],
-    outs: [&mut [F]; 6],
-    weight: impl Fn(usize) -> F,
-    len: usize,
-) {
-    let p: [&[F]; 9] = core::array::from_fn(|j| &params[j][..len]);
-    let x: [&[F]; 6] = ins.map(|s| &s[..len]);
-    let [o0, o1, o2, o3, o4, o5] = outs;
-    let (o0, o1, o2, o3, o4, o5) = (
-        &mut o0[..len],
-        &mut o1[..len],
-        &mut o2[..len],
-        &mut o3[..len],
-        &mut o4[..len],
-        &mut o5[..len],
-    );
-    for i in 0..len {
-        let v = [
-            p[0][i], p[1][i], p[2][i], p[3][i], p[4][i], p[5][i], p[6][i], p[7][i], p[8][i],
-        ];
-        let (g, a) = fast_kernel(
-            kg,
-            mi,
-            v,
-            [x[0][i], x[1][i], x[2][i]],
-            [x[3][i], x[4][i], x[5][i]],
-            weight(i),
-        );
-        o0[i] = g[0];
-        o1[i] = g[1];
-        o2[i] = g[2];
-        o3[i] = a[0];
-        o4[i] = a[1];
-        o5[i] = a[2];
+/// The working memory of the general batch path (about 5 KiB for the paper's layout in `f64`),
+/// owned by the caller so that the compensator holds no per-call state and a batch never
+/// allocates (the shape of RustFFT's `process_with_scratch`).
+#[derive(Clone, Debug)]
+pub struct BatchScratch<F: Real, const P: usize> {
+    /// A chunk's temperatures after the out-of-range policy.
+    temperatures: [F; CHUNK],
+    /// A chunk's parameters, `params[j][i]`.
+    params: [[F; CHUNK]; P],
+}
+
+impl<F: Real, const P: usize> Default for BatchScratch<F, P> {
+    fn default() -> Self {
+        Self {
+            temperatures: [F::ZERO; CHUNK],
+            params: [[F::ZERO; CHUNK]; P],
+        }
     }
+}
+
+impl<F: Real, const P: usize> BatchScratch<F, P> {
+    /// Fresh scratch.
+    pub fn new() -> Self {
+        Self::default()
+    }
+}
+
+/// The six input slices over `range`.
+#[inline(always)]
+fn input_slices<'a, F>(input: &BatchInput<'a, F>, range: core::ops::Range<usize>) -> [&'a [F]; 6] {
+    let [gx, gy, gz] = input.gyro;
+    let [ax, ay, az] = input.accel;
+    [gx, gy, gz, ax, ay, az].map(|s| &s[range.clone()])
+}
+
+/// The six output slices over `range`, and the flags.
+#[inline(always)]
+fn output_slices<'o, F>(
+    output: &'o mut BatchOutput<'_, F>,
+    range: core::ops::Range<usize>,
+) -> ([&'o mut [F]; 6], &'o mut [CompensationFlags]) {
+    let [gx, gy, gz] = &mut output.gyro;
+    let [ax, ay, az] = &mut output.accel;
+    (
+        [
+            &mut gx[range.clone()],
+            &mut gy[range.clone()],
+            &mut gz[range.clone()],
+            &mut ax[range.clone()],
+            &mut ay[range.clone()],
+            &mut az[range.clone()],
+        ],
+        &mut output.flags[range],
+    )
 }
 
 /// Samples per block of the fused path (no scratch memory, so it can be long: the per-block
@@ -109,14 +123,26 @@ fn check(what: &'static str, found: usize, expected: usize) -> Result<()> {
     }
 }
 
-impl<M: TemperatureModel<P>, const P: usize> ThermalCompensator<M, P> {
-    /// Compensates a batch; returns the union of the flags. Slices of different lengths are an
-    /// error (nothing is written then). The general path (not the paper's layout) runs sample
-    /// by sample in `f64`.
+impl<M: ChunkKernel<P>, const P: usize> ThermalCompensator<M, P> {
+    /// Compensates a batch with scratch on the stack; see
+    /// [`ThermalCompensator::compensate_batch_with_scratch`].
     pub fn compensate_batch(
         &mut self,
         input: &BatchInput<'_, M::Scalar>,
         output: &mut BatchOutput<'_, M::Scalar>,
+    ) -> Result<CompensationFlags> {
+        let mut scratch = BatchScratch::default();
+        self.compensate_batch_with_scratch(input, output, &mut scratch)
+    }
+
+    /// Compensates a batch; returns the union of the flags. Slices of different lengths are an
+    /// error (nothing is written then). The general path (not the paper's layout) runs sample
+    /// by sample in `f64`. No allocation: the general path works in `scratch`.
+    pub fn compensate_batch_with_scratch(
+        &mut self,
+        input: &BatchInput<'_, M::Scalar>,
+        output: &mut BatchOutput<'_, M::Scalar>,
+        scratch: &mut BatchScratch<M::Scalar, P>,
     ) -> Result<CompensationFlags> {
         let n = input.temperature_c.len();
         for (name, len) in [
@@ -144,6 +170,7 @@ impl<M: TemperatureModel<P>, const P: usize> ThermalCompensator<M, P> {
         // FMA contraction happens (Rust never fuses a*b+c), so every path gives the same bits.
         Ok(pulp::Arch::new().dispatch(BatchOp {
             comp: self,
+            scratch,
             input,
             output,
             n,
@@ -163,8 +190,7 @@ impl<M: TemperatureModel<P>, const P: usize> ThermalCompensator<M, P> {
         if !self.fast {
             return None;
         }
-        let range = start..start + len;
-        let t = &input.temperature_c[range];
+        let t = &input.temperature_c[start..start + len];
         let (lo, hi) = self.guard.node_range();
         // Counting (an integer sum) rather than and-ing booleans lets the compiler vectorise.
         let in_range = t
@@ -189,15 +215,17 @@ impl<M: TemperatureModel<P>, const P: usize> ThermalCompensator<M, P> {
     #[inline(always)]
     fn chunk(
         &mut self,
+        scratch: &mut BatchScratch<M::Scalar, P>,
         input: &BatchInput<'_, M::Scalar>,
         output: &mut BatchOutput<'_, M::Scalar>,
         start: usize,
         len: usize,
     ) -> CompensationFlags {
         let range = start..start + len;
-        let flags = &mut output.flags[range.clone()];
         let guard = self.guard;
-        for ((slot, flag), &raw) in self.scratch_t[..len]
+        let x = input_slices(input, range.clone());
+        let (outs, flags) = output_slices(output, range.clone());
+        for ((slot, flag), &raw) in scratch.temperatures[..len]
             .iter_mut()
             .zip(flags.iter_mut())
             .zip(&input.temperature_c[range.clone()])
@@ -208,70 +236,49 @@ impl<M: TemperatureModel<P>, const P: usize> ThermalCompensator<M, P> {
         }
         self.model.evaluate_chunk(
             &mut self.cursors[0],
-            &self.scratch_t[..len],
-            &mut self.scratch_params,
+            &scratch.temperatures[..len],
+            &mut scratch.params,
         );
-        let params = &self.scratch_params;
-        let [gx, gy, gz] = input.gyro.map(|s| &s[range.clone()]);
-        let [ax, ay, az] = input.accel.map(|s| &s[range.clone()]);
+        let params = &scratch.params;
         let weight = |i: usize| match input.bias_weight {
             BiasWeight::Constant(w) => w,
             BiasWeight::PerSample(w) => w[start + i],
         };
-        if self.fast {
-            let (kg, mi) = (self.kg_inv, self.m_inv);
-            let [ogx, ogy, ogz] = &mut output.gyro;
-            let [oax, oay, oaz] = &mut output.accel;
-            let outs = [
-                &mut ogx[range.clone()],
-                &mut ogy[range.clone()],
-                &mut ogz[range.clone()],
-                &mut oax[range.clone()],
-                &mut oay[range.clone()],
-                &mut oaz[range.clone()],
-            ];
-            let ins = [gx, gy, gz, ax, ay, az];
-            match input.bias_weight {
-                BiasWeight::Constant(w) => fast_chunk(&kg, &mi, params, ins, outs, |_| w, len),
-                BiasWeight::PerSample(w) => {
-                    let w = &w[range.clone()];
-                    fast_chunk(&kg, &mi, params, ins, outs, |i| w[i], len)
-                }
-            }
-        } else {
-            for i in 0..len {
-                let v: [M::Scalar; P] = core::array::from_fn(|j| params[j][i]);
-                let f = |x: M::Scalar| x.to_f64();
-                let out = self.general_kernel(
-                    &v,
-                    [f(gx[i]), f(gy[i]), f(gz[i])],
-                    [f(ax[i]), f(ay[i]), f(az[i])],
-                    f(weight(i)),
-                );
-                let (g, a) = out.unwrap_or_else(|| {
-                    flags[i] |= CompensationFlags::INVALID_PARAMETERS;
-                    ([f64::NAN; 3], [f64::NAN; 3])
-                });
-                for axis in 0..3 {
-                    output.gyro[axis][start + i] = M::Scalar::from_f64(g[axis]);
-                    output.accel[axis][start + i] = M::Scalar::from_f64(a[axis]);
-                }
-            }
-        }
-        // One finiteness test per sample: a NaN or an infinity anywhere makes the sum non-finite.
+        let [o0, o1, o2, o3, o4, o5] = outs;
+        let (o0, o1, o2, o3, o4, o5) = (
+            &mut o0[..len],
+            &mut o1[..len],
+            &mut o2[..len],
+            &mut o3[..len],
+            &mut o4[..len],
+            &mut o5[..len],
+        );
+        let flags = &mut flags[..len];
         let mut union = CompensationFlags::empty();
         for i in 0..len {
-            let sum = gx[i] + gy[i] + gz[i] + ax[i] + ay[i] + az[i];
-            flags[i].set_if(CompensationFlags::NON_FINITE_INPUT, !sum.is_finite());
+            let v: [M::Scalar; P] = core::array::from_fn(|j| params[j][i]);
+            let (gyro, accel) = ([x[0][i], x[1][i], x[2][i]], [x[3][i], x[4][i], x[5][i]]);
+            let w = weight(i);
+            let (g, a) = if self.fast {
+                let v9: [M::Scalar; 9] = core::array::from_fn(|j| v[j % P]);
+                fast_kernel(&self.kg_inv, &self.m_inv, v9, gyro, accel, w)
+            } else {
+                let f = |x: M::Scalar| x.to_f64();
+                let back = |y: [f64; 3]| y.map(M::Scalar::from_f64);
+                self.general_kernel(&v, gyro.map(f), accel.map(f), f(w))
+                    .map(|(g, a)| (back(g), back(a)))
+                    .unwrap_or(([M::Scalar::NAN; 3], [M::Scalar::NAN; 3]))
+            };
+            (o0[i], o1[i], o2[i]) = (g[0], g[1], g[2]);
+            (o3[i], o4[i], o5[i]) = (a[0], a[1], a[2]);
+            flags[i] = sample_flags(flags[i], gyro, accel, w, g, a);
             union |= flags[i];
         }
         union
     }
-}
 
-impl<M: TemperatureModel<P>, const P: usize> ThermalCompensator<M, P> {
-    /// Parameters by Horner's rule of degree `D`, the fast kernel and the finiteness flag, in one
-    /// loop over the chunk (fast path only, so `P = 9`).
+    /// Parameters by Horner's rule of degree `D`, the fast kernel and the flags, in one loop over
+    /// the block (fast path only, so `P = 9`).
     #[inline(always)]
     fn fused<const D: usize>(
         &self,
@@ -282,85 +289,46 @@ impl<M: TemperatureModel<P>, const P: usize> ThermalCompensator<M, P> {
         len: usize,
     ) -> CompensationFlags {
         let range = start..start + len;
-        let split = |c: &[[M::Scalar; crate::poly::MAX_DEGREE + 1]; P]| -> ([[M::Scalar; D]; 9], [M::Scalar; 9]) {
-            (core::array::from_fn(|j| core::array::from_fn(|m| c[j % P][m])), core::array::from_fn(|j| c[j % P][D]))
-        };
+        let split =
+            |c: &[[M::Scalar; MAX_DEGREE + 1]; P]| -> ([[M::Scalar; D]; 9], [M::Scalar; 9]) {
+                (
+                    core::array::from_fn(|j| core::array::from_fn(|m| c[j % P][m])),
+                    core::array::from_fn(|j| c[j % P][D]),
+                )
+            };
         let (c, top) = split(&poly.coefficients);
-        let (center, scale) = (poly.center, poly.scale);
         let (kg, mi) = (self.kg_inv, self.m_inv);
-        let t = &input.temperature_c[range.clone()];
-        let x: [&[M::Scalar]; 6] = [
-            input.gyro[0],
-            input.gyro[1],
-            input.gyro[2],
-            input.accel[0],
-            input.accel[1],
-            input.accel[2],
-        ]
-        .map(|s| &s[range.clone()]);
-        let [ogx, ogy, ogz] = &mut output.gyro;
-        let [oax, oay, oaz] = &mut output.accel;
-        let (o0, o1, o2) = (
-            &mut ogx[range.clone()],
-            &mut ogy[range.clone()],
-            &mut ogz[range.clone()],
-        );
-        let (o3, o4, o5) = (
-            &mut oax[range.clone()],
-            &mut oay[range.clone()],
-            &mut oaz[range.clone()],
-        );
-        let flags = &mut output.flags[range.clone()];
-        let outs = [o0, o1, o2, o3, o4, o5];
-        let coefficients = FusedCoefficients {
+        let lower = FusedCoefficients {
             c,
             top,
-            center,
-            scale,
+            center: poly.center,
+            scale: poly.scale,
             kg,
             mi,
         };
-        match (poly.upper, input.bias_weight) {
-            (None, BiasWeight::Constant(w)) => {
-                fused_loop(&coefficients, None, t, x, outs, flags, |_| w)
-            }
-            (None, BiasWeight::PerSample(w)) => {
-                let w = &w[range.clone()];
-                fused_loop(&coefficients, None, t, x, outs, flags, |i| w[i])
-            }
-            (Some(upper), weight) => {
-                let (c, top) = split(&upper.coefficients);
-                let second = FusedCoefficients {
+        let upper = poly.upper.map(|u| {
+            let (c, top) = split(&u.coefficients);
+            (
+                u.from,
+                FusedCoefficients {
                     c,
                     top,
-                    center: upper.center,
-                    scale,
+                    center: u.center,
+                    scale: poly.scale,
                     kg,
                     mi,
-                };
-                match weight {
-                    BiasWeight::Constant(w) => fused_loop(
-                        &coefficients,
-                        Some((upper.from, &second)),
-                        t,
-                        x,
-                        outs,
-                        flags,
-                        |_| w,
-                    ),
-                    BiasWeight::PerSample(w) => {
-                        let w = &w[range.clone()];
-                        fused_loop(
-                            &coefficients,
-                            Some((upper.from, &second)),
-                            t,
-                            x,
-                            outs,
-                            flags,
-                            |i| w[i],
-                        )
-                    }
-                }
+                },
+            )
+        });
+        let t = &input.temperature_c[range.clone()];
+        let x = input_slices(input, range.clone());
+        let (outs, flags) = output_slices(output, range.clone());
+        let upper = upper.as_ref().map(|(from, k)| (*from, k));
+        match input.bias_weight {
+            BiasWeight::Constant(w) => fused_loop(&lower, upper, t, x, outs, flags, |_| w),
+            BiasWeight::PerSample(w) => {
+                let w = &w[range];
+                fused_loop(&lower, upper, t, x, outs, flags, |i| w[i])
             }
         }
     }
@@ -376,7 +344,7 @@ struct FusedCoefficients<F: Real, const D: usize> {
     mi: crate::compensator::M3<F>,
 }
 
-/// The fused loop: every slice has the chunk's length, so there are no bounds checks and the
+/// The fused loop: every slice has the block's length, so there are no bounds checks and the
 /// compiler vectorises across samples.
 #[inline(always)]
 fn fused_loop<F: Real, const D: usize>(
@@ -400,7 +368,7 @@ fn fused_loop<F: Real, const D: usize>(
         &mut o5[..len],
     );
     let flags = &mut flags[..len];
-    let mut union = 0u8;
+    let mut union = CompensationFlags::empty();
     // Without a second piece it never applies (the threshold is +∞ and the selects fold away).
     let (from, k2) = upper.unwrap_or((F::INFINITY, k));
     for i in 0..len {
@@ -415,37 +383,28 @@ fn fused_loop<F: Real, const D: usize>(
             }
             p
         });
-        let (g, a) = fast_kernel(
-            &k.kg,
-            &k.mi,
-            v,
-            [x[0][i], x[1][i], x[2][i]],
-            [x[3][i], x[4][i], x[5][i]],
-            weight(i),
-        );
-        o0[i] = g[0];
-        o1[i] = g[1];
-        o2[i] = g[2];
-        o3[i] = a[0];
-        o4[i] = a[1];
-        o5[i] = a[2];
-        let sum = x[0][i] + x[1][i] + x[2][i] + x[3][i] + x[4][i] + x[5][i];
-        let bad = (!sum.is_finite()) as u8 * CompensationFlags::NON_FINITE_INPUT.bits();
-        flags[i] = CompensationFlags::from_bits(bad);
-        union |= bad;
+        let gyro = [x[0][i], x[1][i], x[2][i]];
+        let accel = [x[3][i], x[4][i], x[5][i]];
+        let w = weight(i);
+        let (g, a) = fast_kernel(&k.kg, &k.mi, v, gyro, accel, w);
+        (o0[i], o1[i], o2[i]) = (g[0], g[1], g[2]);
+        (o3[i], o4[i], o5[i]) = (a[0], a[1], a[2]);
+        flags[i] = sample_flags(CompensationFlags::empty(), gyro, accel, w, g, a);
+        union |= flags[i];
     }
-    CompensationFlags::from_bits(union)
+    union
 }
 
 /// The whole batch as one operation for [`pulp::Arch::dispatch`].
-struct BatchOp<'c, 'i, 'b, 'o, 'p, M: TemperatureModel<P>, const P: usize> {
+struct BatchOp<'c, 's, 'i, 'b, 'o, 'p, M: TemperatureModel<P>, const P: usize> {
     comp: &'c mut ThermalCompensator<M, P>,
+    scratch: &'s mut BatchScratch<M::Scalar, P>,
     input: &'i BatchInput<'b, M::Scalar>,
     output: &'o mut BatchOutput<'p, M::Scalar>,
     n: usize,
 }
 
-impl<M: TemperatureModel<P>, const P: usize> pulp::WithSimd for BatchOp<'_, '_, '_, '_, '_, M, P> {
+impl<M: ChunkKernel<P>, const P: usize> pulp::WithSimd for BatchOp<'_, '_, '_, '_, '_, '_, M, P> {
     type Output = CompensationFlags;
 
     #[inline(always)]
@@ -466,7 +425,10 @@ impl<M: TemperatureModel<P>, const P: usize> pulp::WithSimd for BatchOp<'_, '_, 
                     all |= self
                         .comp
                         .try_fused(self.input, self.output, start, len)
-                        .unwrap_or_else(|| self.comp.chunk(self.input, self.output, start, len));
+                        .unwrap_or_else(|| {
+                            self.comp
+                                .chunk(self.scratch, self.input, self.output, start, len)
+                        });
                     start += len;
                 }
             }

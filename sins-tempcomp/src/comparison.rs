@@ -11,7 +11,7 @@ use sins_model::units::{DEG_PER_H, MICRO_G, PPM};
 
 use crate::any::ModelSpec;
 use crate::error::Result;
-use crate::model::TemperatureModel;
+use crate::model::{ModelInfo, TemperatureModel};
 use crate::params::PAPER_LAYOUT;
 use crate::range::{OutOfRange, RangeGuard};
 use crate::segments::SegmentCursor;

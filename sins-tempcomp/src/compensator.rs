@@ -23,11 +23,10 @@ use sins_model::{
 };
 
 use crate::error::Result;
-use crate::model::{CHUNK, TemperatureModel};
+use crate::model::TemperatureModel;
 use crate::params::{PAPER_LAYOUT, PARAM_SENSOR};
 use crate::range::{OutOfRange, RangeGuard};
 use crate::real::Real;
-use crate::table::NodeTable;
 
 /// A 3×3 matrix in the compensator's scalar type, row-major.
 pub(crate) type M3<F> = [[F; 3]; 3];
@@ -41,11 +40,18 @@ pub(crate) fn mat_vec<F: Real>(m: &M3<F>, v: [F; 3]) -> [F; 3] {
     ]
 }
 
+/// The longest interval a sample may have \[s\] (one hour): a longer one, or one that is not
+/// positive, is flagged [`CompensationFlags::BAD_INTERVAL`] (it is not an IMU sample; in the
+/// batch path the bias weight of an increment is its interval).
+pub const MAX_INTERVAL_S: f64 = 3600.0;
+
 /// The fast-path compensation of one sample: `v = [G_b(3), A_b(3), S_a(3)]`, `w` the bias weight
 /// (`Δt` for increments, 1 for rates).
 ///
 /// The three divisions by `S_a,i` share one: `1/S_x = S_y S_z / (S_x S_y S_z)` and so on
-/// (a few ulps, like the divisions themselves; one division is a third of the latency).
+/// (a few ulps, like the divisions themselves; one division is a third of the latency). A scale
+/// factor that is not positive (a wild extrapolation) makes the accelerometer output NaN, which
+/// [`sample_flags`] reports as [`CompensationFlags::INVALID_PARAMETERS`].
 #[inline(always)]
 pub(crate) fn fast_kernel<F: Real>(
     kg_inv: &M3<F>,
@@ -58,13 +64,50 @@ pub(crate) fn fast_kernel<F: Real>(
     let ug = [gyro[0] - v[0] * w, gyro[1] - v[1] * w, gyro[2] - v[2] * w];
     let (sx, sy, sz) = (v[6], v[7], v[8]);
     let syz = sy * sz;
-    let r = F::ONE / (sx * syz);
+    let positive = (sx > F::ZERO) & (sy > F::ZERO) & (sz > F::ZERO);
+    let r = if positive {
+        F::ONE / (sx * syz)
+    } else {
+        F::NAN
+    };
     let ua = [
         (accel[0] - v[3] * w) * (syz * r),
         (accel[1] - v[4] * w) * (sx * sz * r),
         (accel[2] - v[5] * w) * (sx * sy * r),
     ];
     (mat_vec(kg_inv, ug), mat_vec(m_inv, ua))
+}
+
+/// The flags of one compensated sample, the same on every path (per sample, batch, fused):
+/// the range flags of its temperature, plus
+/// * [`CompensationFlags::NON_FINITE_INPUT`] when an input is NaN or infinite (or so large that
+///   their sum overflows);
+/// * [`CompensationFlags::BAD_INTERVAL`] when the bias weight `w` is not in `(0, MAX_INTERVAL_S]`
+///   (for increments the weight is the interval);
+/// * [`CompensationFlags::INVALID_PARAMETERS`] when the output is not finite although the input
+///   and the temperature are (parameters that do not form a usable model there).
+#[inline(always)]
+pub(crate) fn sample_flags<F: Real>(
+    range: CompensationFlags,
+    gyro: [F; 3],
+    accel: [F; 3],
+    w: F,
+    g: [F; 3],
+    a: [F; 3],
+) -> CompensationFlags {
+    let input_sum = gyro[0] + gyro[1] + gyro[2] + accel[0] + accel[1] + accel[2];
+    let output_sum = g[0] + g[1] + g[2] + a[0] + a[1] + a[2];
+    let bad_input = !input_sum.is_finite();
+    let bad_weight = !((w > F::ZERO) & (w <= F::from_f64(MAX_INTERVAL_S)));
+    let bad_temperature = range.intersects(
+        CompensationFlags::NON_FINITE_TEMPERATURE | CompensationFlags::MISSING_TEMPERATURE,
+    );
+    let invalid = !output_sum.is_finite() & !bad_input & !bad_temperature;
+    let bits = range.bits()
+        | (bad_input as u8 * CompensationFlags::NON_FINITE_INPUT.bits())
+        | (bad_weight as u8 * CompensationFlags::BAD_INTERVAL.bits())
+        | (invalid as u8 * CompensationFlags::INVALID_PARAMETERS.bits());
+    CompensationFlags::from_bits(bits)
 }
 
 /// `[S(I+E)]⁻¹` from the 12 triad parameters, by cofactors; `None` when singular or non-finite.
@@ -108,7 +151,11 @@ pub(crate) fn inverse3(m: &[[f64; 3]; 3]) -> Option<[[f64; 3]; 3]> {
 }
 
 /// Temperature-table compensation of a raw IMU sample, over any [`TemperatureModel`].
-#[derive(Clone, Copy, Debug)]
+///
+/// Built from the model alone ([`ThermalCompensator::new`]): the model carries the layout, the
+/// constant parameters and the node range it was fitted on ([`crate::ModelBasis`]). Not `Copy`:
+/// it holds the cached table segments of its temperature streams, which a copy would fork.
+#[derive(Clone, Debug)]
 pub struct ThermalCompensator<M: TemperatureModel<P>, const P: usize> {
     pub(crate) model: M,
     pub(crate) guard: RangeGuard<M::Scalar>,
@@ -121,24 +168,16 @@ pub struct ThermalCompensator<M: TemperatureModel<P>, const P: usize> {
     pub(crate) m_inv: M3<M::Scalar>,
     /// Cursor 0 serves the IMU temperature, 1..=6 the per-sensor temperatures.
     pub(crate) cursors: [M::Cursor; 7],
-    /// Batch scratch: the chunk's temperatures after the policy, and its parameters.
-    pub(crate) scratch_t: [M::Scalar; CHUNK],
-    pub(crate) scratch_params: [[M::Scalar; CHUNK]; P],
 }
 
 impl<M: TemperatureModel<P>, const P: usize> ThermalCompensator<M, P> {
-    /// A compensator over `model`, which must have been built from `table` with `layout`.
-    pub fn new(
-        model: M,
-        table: &NodeTable,
-        layout: &[usize; P],
-        policy: OutOfRange,
-    ) -> Result<Self> {
-        let (lo, hi) = table.range_c();
+    /// A compensator over `model`, with `policy` outside the node range.
+    pub fn new(model: M, policy: OutOfRange) -> Result<Self> {
+        let basis = *model.basis();
+        let (lo, hi) = basis.range_c;
         let guard = RangeGuard::new(policy, lo, hi)?;
-        let n = table.len() as f64;
-        let constants: [f64; 24] =
-            core::array::from_fn(|i| (0..table.len()).map(|k| table.params(k)[i]).sum::<f64>() / n);
+        let constants = basis.constants;
+        let layout = basis.layout;
         // The constant model must be valid (positive scale factors, invertible K).
         let gyro = TriadModel::from_params(&core::array::from_fn(|i| constants[i]))?;
         let accel = TriadModel::from_params(&core::array::from_fn(|i| constants[12 + i]))?;
@@ -159,15 +198,13 @@ impl<M: TemperatureModel<P>, const P: usize> ThermalCompensator<M, P> {
         Ok(Self {
             model,
             guard,
-            layout: *layout,
-            sensor_of_slot: core::array::from_fn(|j| PARAM_SENSOR[layout[j]]),
+            layout,
+            sensor_of_slot: core::array::from_fn(|j| PARAM_SENSOR[layout[j] % 24]),
             fast,
             constants,
             kg_inv,
             m_inv,
             cursors: [M::Cursor::default(); 7],
-            scratch_t: [M::Scalar::ZERO; CHUNK],
-            scratch_params: [[M::Scalar::ZERO; CHUNK]; P],
         })
     }
 
@@ -238,6 +275,13 @@ impl<M: TemperatureModel<P>, const P: usize> ThermalCompensator<M, P> {
         for j in 0..P {
             p[self.layout[j]] = v[j].to_f64();
         }
+        // A scale factor that is not positive is not a sensor (a wild extrapolation).
+        if [p[0], p[1], p[2], p[12], p[13], p[14]]
+            .iter()
+            .any(|s| !(*s > 0.0))
+        {
+            return None;
+        }
         let kg_inv: M3<f64> = k_inverse(&p[..12])?;
         let ka_inv: M3<f64> = k_inverse(&p[12..])?;
         let ug = [gyro[0] - p[9] * w, gyro[1] - p[10] * w, gyro[2] - p[11] * w];
@@ -256,33 +300,20 @@ impl<M: TemperatureModel<P, Scalar = f64>, const P: usize> Compensator
     #[inline]
     fn compensate<K: SampleKind>(&mut self, raw: &ImuSample<K>) -> Compensated<K> {
         let w = K::bias_weight(raw.interval_s());
-        let (v, mut flags) = self.parameters_for(&raw.temperature);
-        // One finiteness test: a NaN or an infinity anywhere makes the sum non-finite.
-        let input_sum =
-            raw.gyro.x + raw.gyro.y + raw.gyro.z + raw.accel.x + raw.accel.y + raw.accel.z;
-        flags.set_if(CompensationFlags::NON_FINITE_INPUT, !input_sum.is_finite());
-        flags.set_if(CompensationFlags::BAD_INTERVAL, raw.interval_ns <= 0);
+        let (v, mut range_flags) = self.parameters_for(&raw.temperature);
+        let interval_ok = raw.interval_ns > 0 && (raw.interval_ns as f64) * 1e-9 <= MAX_INTERVAL_S;
+        range_flags.set_if(CompensationFlags::BAD_INTERVAL, !interval_ok);
         let gyro = [raw.gyro.x, raw.gyro.y, raw.gyro.z];
         let accel = [raw.accel.x, raw.accel.y, raw.accel.z];
-        let result = if self.fast {
-            let v9: [f64; 9] = core::array::from_fn(|j| v[j]);
-            Some(fast_kernel(&self.kg_inv, &self.m_inv, v9, gyro, accel, w))
+        let (g, a) = if self.fast {
+            let v9: [f64; 9] = core::array::from_fn(|j| v[j % P]);
+            fast_kernel(&self.kg_inv, &self.m_inv, v9, gyro, accel, w)
         } else {
             self.general_kernel(&v, gyro, accel, w)
+                .unwrap_or(([f64::NAN; 3], [f64::NAN; 3]))
         };
-        let (g, a) = match result {
-            Some(out) => out,
-            None => {
-                flags |= CompensationFlags::INVALID_PARAMETERS;
-                ([f64::NAN; 3], [f64::NAN; 3])
-            }
-        };
-        // A finite input and temperature must never give a silently non-finite output either.
-        let output_sum = g[0] + g[1] + g[2] + a[0] + a[1] + a[2];
-        flags.set_if(
-            CompensationFlags::INVALID_PARAMETERS,
-            !flags.output_invalid() && !output_sum.is_finite(),
-        );
+        // For rates the weight is 1: the interval test above covers them.
+        let flags = sample_flags(range_flags, gyro, accel, w, g, a);
         let sample = raw.with_values(nalgebra::Vector3::from(g), nalgebra::Vector3::from(a));
         Compensated { sample, flags }
     }

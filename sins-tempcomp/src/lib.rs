@@ -29,18 +29,18 @@
 //!
 //! ```
 //! use sins_model::reference::ThermalTruth;
-//! use sins_model::{Compensator, IncrementSample, SensorModel, SensorTemperature, Celsius};
-//! use sins_tempcomp::{CloseNodes, Node, NodeTable, OutOfRange, ParameterSet, PiecewiseLinear, ThermalCompensator, PAPER_LAYOUT};
+//! use sins_model::{Celsius, Compensator, IncrementSample, SensorModel, SensorTemperature, TemperatureNode};
+//! use sins_tempcomp::{CloseNodes, NodeTable, OutOfRange, ParameterSet, PiecewiseLinear, ThermalCompensator, PAPER_LAYOUT};
 //!
 //! // Nodes at the SPEC §3.2 sensor temperatures, from the SPEC §6.1 truth sensor.
 //! let truth = ThermalTruth::new(2.0);
-//! let nodes: Vec<Node> = [-13.0, 2.0, 17.0, 32.0, 42.0, 52.0]
+//! let nodes: Vec<TemperatureNode> = [-13.0, 2.0, 17.0, 32.0, 42.0, 52.0]
 //!     .iter()
-//!     .map(|&t| Node { temperature_c: t, model: truth.model_at(t).unwrap() })
+//!     .map(|&t| TemperatureNode::new(Celsius(t), truth.model_at(t).unwrap()))
 //!     .collect();
 //! let table = NodeTable::new(&nodes, ParameterSet::PAPER, CloseNodes::Merge)?;
 //! let pwl = PiecewiseLinear::new(&table, &PAPER_LAYOUT)?;
-//! let mut comp = ThermalCompensator::new(pwl, &table, &PAPER_LAYOUT, OutOfRange::default())?;
+//! let mut comp = ThermalCompensator::new(pwl, OutOfRange::default())?;
 //!
 //! let at_node = SensorTemperature::Imu(Celsius(32.0));
 //! let ideal = IncrementSample::new(10_000_000, 10_000_000, [0.0, 7.3e-7, 4.7e-7].into(), [0.0, 0.0, 0.098].into(), at_node);
@@ -80,17 +80,20 @@ pub mod segments;
 mod table;
 
 pub use any::{AnyModel, ModelSpec};
-pub use batch::{BatchInput, BatchOutput, BiasWeight};
-pub use compensator::ThermalCompensator;
+pub use batch::{BatchInput, BatchOutput, BatchScratch, BiasWeight};
+pub use compensator::{MAX_INTERVAL_S, ThermalCompensator};
 pub use error::{Error, Result};
 pub use linear::LinearFit;
-pub use model::{CHUNK, LocalPolynomial, TemperatureModel, UpperPiece};
+pub use model::{
+    CHUNK, ChunkKernel, LocalPolynomial, MAX_DEGREE, ModelBasis, ModelInfo, TemperatureModel,
+    UpperPiece,
+};
 pub use params::{FULL_LAYOUT, PAPER_LAYOUT, PARAM_NAMES, PARAM_SENSOR, ParameterSet};
 pub use pchip::Pchip;
-pub use poly::{MAX_DEGREE, PolynomialFit};
+pub use poly::PolynomialFit;
 pub use pwl::PiecewiseLinear;
 pub use range::{OutOfRange, RangeGuard};
 pub use rbf::{DEFAULT_RIDGE, RbfNetwork};
 pub use real::Real;
 pub use segments::{Breakpoints, SegmentCursor};
-pub use table::{CloseNodes, MAX_NODES, MIN_NODE_SPACING_C, Node, NodeTable};
+pub use table::{CloseNodes, MAX_NODES, MIN_NODE_SPACING_C, NodeTable};

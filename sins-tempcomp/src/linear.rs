@@ -3,8 +3,9 @@
 //! `c_0 = p̄ − c_1 τ̄`, evaluated in the equivalent centred form `p̄ + c_1 (T − τ̄)`.
 
 use crate::error::Result;
-use crate::model::{CHUNK, LocalPolynomial, TemperatureModel};
-use crate::poly::MAX_DEGREE;
+use crate::model::{
+    CHUNK, ChunkKernel, LocalPolynomial, MAX_DEGREE, ModelBasis, ModelInfo, TemperatureModel,
+};
 use crate::real::Real;
 use crate::table::NodeTable;
 
@@ -14,7 +15,7 @@ pub struct LinearFit<const P: usize, F: Real = f64> {
     mean_t: F,
     mean: [F; P],
     slope: [F; P],
-    range_c: (f64, f64),
+    basis: ModelBasis<P>,
 }
 
 impl<const P: usize> LinearFit<P, f64> {
@@ -38,7 +39,7 @@ impl<const P: usize> LinearFit<P, f64> {
             mean_t,
             mean,
             slope,
-            range_c: table.range_c(),
+            basis: ModelBasis::new(table, layout),
         })
     }
 }
@@ -51,7 +52,7 @@ impl<const P: usize, F: Real> LinearFit<P, F> {
             mean_t: c(self.mean_t),
             mean: self.mean.map(c),
             slope: self.slope.map(c),
-            range_c: self.range_c,
+            basis: self.basis,
         }
     }
 }
@@ -60,12 +61,9 @@ impl<const P: usize, F: Real> TemperatureModel<P> for LinearFit<P, F> {
     type Scalar = F;
     type Cursor = ();
 
-    fn name(&self) -> &'static str {
-        "linear"
-    }
-
-    fn node_range_c(&self) -> (f64, f64) {
-        self.range_c
+    #[inline]
+    fn basis(&self) -> &ModelBasis<P> {
+        &self.basis
     }
 
     #[inline(always)]
@@ -75,7 +73,9 @@ impl<const P: usize, F: Real> TemperatureModel<P> for LinearFit<P, F> {
             out[j] = self.mean[j] + self.slope[j] * dt;
         }
     }
+}
 
+impl<const P: usize, F: Real> ChunkKernel<P> for LinearFit<P, F> {
     #[inline(always)]
     fn evaluate_chunk(&self, _: &mut (), t: &[F], out: &mut [[F; CHUNK]; P]) {
         let t = &t[..t.len().min(CHUNK)];
@@ -102,6 +102,12 @@ impl<const P: usize, F: Real> TemperatureModel<P> for LinearFit<P, F> {
             coefficients,
             upper: None,
         })
+    }
+}
+
+impl<const P: usize, F: Real> ModelInfo for LinearFit<P, F> {
+    fn name(&self) -> &'static str {
+        "linear"
     }
 
     fn flops_per_evaluation(&self) -> usize {

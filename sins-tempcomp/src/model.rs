@@ -1,7 +1,18 @@
-//! The trait every temperature model implements.
+//! The traits every temperature model implements, one role each:
+//!
+//! * [`TemperatureModel`]: evaluation, temperature -> the tabulated parameters, and the
+//!   [`ModelBasis`] the model was fitted on (layout, constant parameters, node range), so that a
+//!   compensator can be built from the model alone;
+//! * [`ChunkKernel`]: the batch path's hooks (a vectorisable chunk evaluation, one polynomial for a
+//!   block), with defaults built on evaluation;
+//! * [`ModelInfo`]: a name and a cost, for reports.
 
-use crate::poly::MAX_DEGREE;
+use crate::params::PARAM_NAMES;
 use crate::real::Real;
+use crate::table::NodeTable;
+
+/// The highest polynomial degree a model (or a [`LocalPolynomial`]) may have.
+pub const MAX_DEGREE: usize = 7;
 
 /// Samples evaluated together by [`TemperatureModel::evaluate_chunk`] (and by the batch path).
 pub const CHUNK: usize = 64;
@@ -35,6 +46,38 @@ pub struct UpperPiece<F: Real, const P: usize> {
     pub coefficients: [[F; MAX_DEGREE + 1]; P],
 }
 
+/// What a model knows of the table it was fitted on: which parameters it evaluates (the layout,
+/// indices into the 24 of [`sins_model::ImuModel::params`]), every parameter's mean over the
+/// nodes (the value of the constant ones), and the node range.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ModelBasis<const P: usize> {
+    /// The evaluated parameters, in output order.
+    pub layout: [usize; P],
+    /// All 24 parameters at their node means.
+    pub constants: [f64; 24],
+    /// The node range `[τ_1, τ_n]` \[°C\].
+    pub range_c: (f64, f64),
+}
+
+impl<const P: usize> ModelBasis<P> {
+    /// The basis of a model of `layout` fitted on `table`.
+    pub fn new(table: &NodeTable, layout: &[usize; P]) -> Self {
+        let n = table.len() as f64;
+        Self {
+            layout: *layout,
+            constants: core::array::from_fn(|i| {
+                (0..table.len()).map(|k| table.params(k)[i]).sum::<f64>() / n
+            }),
+            range_c: table.range_c(),
+        }
+    }
+
+    /// The name of output `j` (for example `"accel b_x"`).
+    pub fn parameter_name(&self, j: usize) -> &'static str {
+        PARAM_NAMES[self.layout[j] % 24]
+    }
+}
+
 /// A temperature model: temperature -> the `P` tabulated parameters, in the order of the layout
 /// it was built with (for example [`crate::PAPER_LAYOUT`]).
 ///
@@ -48,18 +91,19 @@ pub trait TemperatureModel<const P: usize> {
     /// Per-stream evaluation state.
     type Cursor: Copy + Default + core::fmt::Debug;
 
-    /// A short name (`"pwl"`, `"linear"`, …).
-    fn name(&self) -> &'static str;
-
-    /// The node range `[τ_1, τ_n]` \[°C\].
-    fn node_range_c(&self) -> (f64, f64);
+    /// The layout, constants and node range the model was fitted on.
+    fn basis(&self) -> &ModelBasis<P>;
 
     /// The parameters at temperature `t_c`.
     fn evaluate(&self, cursor: &mut Self::Cursor, t_c: Self::Scalar, out: &mut [Self::Scalar; P]);
+}
 
+/// The batch path's hooks. The defaults are correct for any model; models override them with
+/// forms the compiler can vectorise, which must give the same bits as
+/// [`TemperatureModel::evaluate`].
+pub trait ChunkKernel<const P: usize>: TemperatureModel<P> {
     /// The parameters at up to [`CHUNK`] temperatures, written as `out[j][i]` (parameter `j`,
-    /// sample `i`). The default calls [`Self::evaluate`] per sample; models override it with a
-    /// form the compiler can vectorise. Must give the same bits as `evaluate`.
+    /// sample `i`). The default calls [`TemperatureModel::evaluate`] per sample.
     #[inline(always)]
     fn evaluate_chunk(
         &self,
@@ -89,8 +133,13 @@ pub trait TemperatureModel<const P: usize> {
         let _ = (cursor, t_c);
         None
     }
+}
 
-    /// Floating-point operations per evaluation, counted as in SPEC §3.5 (an `exp` counts one),
-    /// for the cost comparison.
+/// A model's name and cost, for comparison reports.
+pub trait ModelInfo {
+    /// A short name (`"pwl"`, `"linear"`, …).
+    fn name(&self) -> &'static str;
+
+    /// Floating-point operations per evaluation, counted as in SPEC §3.5 (an `exp` counts one).
     fn flops_per_evaluation(&self) -> usize;
 }

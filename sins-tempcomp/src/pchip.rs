@@ -15,8 +15,9 @@
 //! derivative (no cubic run-away), as far as the out-of-range policy allows.
 
 use crate::error::Result;
-use crate::model::{LocalPolynomial, TemperatureModel};
-use crate::poly::MAX_DEGREE;
+use crate::model::{
+    ChunkKernel, LocalPolynomial, MAX_DEGREE, ModelBasis, ModelInfo, TemperatureModel,
+};
 use crate::real::Real;
 use crate::segments::{Breakpoints, SegmentCursor};
 use crate::table::{MAX_NODES, NodeTable};
@@ -28,7 +29,7 @@ pub struct Pchip<const P: usize, F: Real = f64> {
     /// `[p_k, m_k, c_2, c_3]` of segment `k` per parameter; the last segment is the linear
     /// extension above `τ_n`.
     coefficients: [[[F; 4]; P]; MAX_NODES],
-    range_c: (f64, f64),
+    basis: ModelBasis<P>,
 }
 
 fn end_derivative(h0: f64, h1: f64, d0: f64, d1: f64) -> f64 {
@@ -87,7 +88,7 @@ impl<const P: usize> Pchip<P, f64> {
         Ok(Self {
             nodes: Breakpoints::new(t),
             coefficients,
-            range_c: table.range_c(),
+            basis: ModelBasis::new(table, layout),
         })
     }
 }
@@ -100,7 +101,7 @@ impl<const P: usize, F: Real> Pchip<P, F> {
             coefficients: self
                 .coefficients
                 .map(|s| s.map(|c| c.map(|x| G::from_f64(x.to_f64())))),
-            range_c: self.range_c,
+            basis: self.basis,
         }
     }
 }
@@ -109,12 +110,9 @@ impl<const P: usize, F: Real> TemperatureModel<P> for Pchip<P, F> {
     type Scalar = F;
     type Cursor = SegmentCursor<F>;
 
-    fn name(&self) -> &'static str {
-        "pchip"
-    }
-
-    fn node_range_c(&self) -> (f64, f64) {
-        self.range_c
+    #[inline]
+    fn basis(&self) -> &ModelBasis<P> {
+        &self.basis
     }
 
     #[inline(always)]
@@ -132,7 +130,9 @@ impl<const P: usize, F: Real> TemperatureModel<P> for Pchip<P, F> {
             };
         }
     }
+}
 
+impl<const P: usize, F: Real> ChunkKernel<P> for Pchip<P, F> {
     /// Horner `((c_3 d + c_2) d + m) d + p` is `p + d(m + d(c_2 + d c_3))` operation for
     /// operation (IEEE addition and multiplication commute exactly).
     #[inline(always)]
@@ -165,6 +165,12 @@ impl<const P: usize, F: Real> TemperatureModel<P> for Pchip<P, F> {
             coefficients,
             upper: None,
         })
+    }
+}
+
+impl<const P: usize, F: Real> ModelInfo for Pchip<P, F> {
+    fn name(&self) -> &'static str {
+        "pchip"
     }
 
     fn flops_per_evaluation(&self) -> usize {

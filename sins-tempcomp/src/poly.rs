@@ -7,12 +7,11 @@ use faer::Mat;
 use faer::linalg::solvers::SolveLstsq;
 
 use crate::error::{Error, Result};
-use crate::model::{CHUNK, LocalPolynomial, TemperatureModel};
+use crate::model::{
+    CHUNK, ChunkKernel, LocalPolynomial, MAX_DEGREE, ModelBasis, ModelInfo, TemperatureModel,
+};
 use crate::real::Real;
 use crate::table::NodeTable;
-
-/// The highest supported degree.
-pub const MAX_DEGREE: usize = 7;
 
 /// A least-squares polynomial fit of `P` parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -22,7 +21,7 @@ pub struct PolynomialFit<const P: usize, F: Real = f64> {
     inv_scale: F,
     /// `coefficients[j]\[m\]` multiplies `x^m`.
     coefficients: [[F; MAX_DEGREE + 1]; P],
-    range_c: (f64, f64),
+    basis: ModelBasis<P>,
 }
 
 impl<const P: usize> PolynomialFit<P, f64> {
@@ -61,7 +60,7 @@ impl<const P: usize> PolynomialFit<P, f64> {
             center,
             inv_scale: 1.0 / scale,
             coefficients,
-            range_c: (lo, hi),
+            basis: ModelBasis::new(table, layout),
         })
     }
 }
@@ -75,7 +74,7 @@ impl<const P: usize, F: Real> PolynomialFit<P, F> {
             center: c(self.center),
             inv_scale: c(self.inv_scale),
             coefficients: self.coefficients.map(|r| r.map(c)),
-            range_c: self.range_c,
+            basis: self.basis,
         }
     }
 
@@ -99,12 +98,9 @@ impl<const P: usize, F: Real> TemperatureModel<P> for PolynomialFit<P, F> {
     type Scalar = F;
     type Cursor = ();
 
-    fn name(&self) -> &'static str {
-        "poly"
-    }
-
-    fn node_range_c(&self) -> (f64, f64) {
-        self.range_c
+    #[inline]
+    fn basis(&self) -> &ModelBasis<P> {
+        &self.basis
     }
 
     #[inline(always)]
@@ -114,7 +110,9 @@ impl<const P: usize, F: Real> TemperatureModel<P> for PolynomialFit<P, F> {
             out[j] = self.horner(j, x);
         }
     }
+}
 
+impl<const P: usize, F: Real> ChunkKernel<P> for PolynomialFit<P, F> {
     #[inline(always)]
     fn evaluate_chunk(&self, _: &mut (), t: &[F], out: &mut [[F; CHUNK]; P]) {
         let t = &t[..t.len().min(CHUNK)];
@@ -141,6 +139,12 @@ impl<const P: usize, F: Real> TemperatureModel<P> for PolynomialFit<P, F> {
             coefficients: self.coefficients,
             upper: None,
         })
+    }
+}
+
+impl<const P: usize, F: Real> ModelInfo for PolynomialFit<P, F> {
+    fn name(&self) -> &'static str {
+        "poly"
     }
 
     fn flops_per_evaluation(&self) -> usize {

@@ -10,8 +10,10 @@
 //! binary search. Both give the same segment for every `T`, hence the same bits.
 
 use crate::error::Result;
-use crate::model::{CHUNK, LocalPolynomial, TemperatureModel, UpperPiece};
-use crate::poly::MAX_DEGREE;
+use crate::model::{
+    CHUNK, ChunkKernel, LocalPolynomial, MAX_DEGREE, ModelBasis, ModelInfo, TemperatureModel,
+    UpperPiece,
+};
 use crate::real::Real;
 use crate::segments::{Breakpoints, SegmentCursor};
 use crate::table::{MAX_NODES, NodeTable};
@@ -24,7 +26,7 @@ pub struct PiecewiseLinear<const P: usize, F: Real = f64> {
     values: [[F; P]; MAX_NODES],
     /// Slope of segment `k`; the last entry repeats the last interior slope (extension above τ_n).
     slopes: [[F; P]; MAX_NODES],
-    range_c: (f64, f64),
+    basis: ModelBasis<P>,
 }
 
 impl<const P: usize> PiecewiseLinear<P, f64> {
@@ -49,7 +51,7 @@ impl<const P: usize> PiecewiseLinear<P, f64> {
             nodes: Breakpoints::new(t),
             values,
             slopes,
-            range_c: table.range_c(),
+            basis: ModelBasis::new(table, layout),
         })
     }
 }
@@ -61,7 +63,7 @@ impl<const P: usize, F: Real> PiecewiseLinear<P, F> {
             nodes: self.nodes.cast(),
             values: self.values.map(|r| r.map(|x| G::from_f64(x.to_f64()))),
             slopes: self.slopes.map(|r| r.map(|x| G::from_f64(x.to_f64()))),
-            range_c: self.range_c,
+            basis: self.basis,
         }
     }
 
@@ -86,12 +88,9 @@ impl<const P: usize, F: Real> TemperatureModel<P> for PiecewiseLinear<P, F> {
     type Scalar = F;
     type Cursor = SegmentCursor<F>;
 
-    fn name(&self) -> &'static str {
-        "pwl"
-    }
-
-    fn node_range_c(&self) -> (f64, f64) {
-        self.range_c
+    #[inline]
+    fn basis(&self) -> &ModelBasis<P> {
+        &self.basis
     }
 
     #[inline(always)]
@@ -99,7 +98,9 @@ impl<const P: usize, F: Real> TemperatureModel<P> for PiecewiseLinear<P, F> {
         let k = self.nodes.segment_from(cursor, t);
         self.evaluate_in(k, t, out);
     }
+}
 
+impl<const P: usize, F: Real> ChunkKernel<P> for PiecewiseLinear<P, F> {
     #[inline(always)]
     fn evaluate_chunk(&self, cursor: &mut SegmentCursor<F>, t: &[F], out: &mut [[F; CHUNK]; P]) {
         let t = &t[..t.len().min(CHUNK)];
@@ -151,6 +152,7 @@ impl<const P: usize, F: Real> TemperatureModel<P> for PiecewiseLinear<P, F> {
     }
 
     /// One segment, or two adjacent ones split at their common node.
+
     #[inline(always)]
     fn local_polynomial(
         &self,
@@ -214,6 +216,12 @@ impl<const P: usize, F: Real> TemperatureModel<P> for PiecewiseLinear<P, F> {
                 coefficients: piece(b),
             }),
         })
+    }
+}
+
+impl<const P: usize, F: Real> ModelInfo for PiecewiseLinear<P, F> {
+    fn name(&self) -> &'static str {
+        "pwl"
     }
 
     fn flops_per_evaluation(&self) -> usize {

@@ -73,8 +73,8 @@ impl<F: Real> RangeGuard<F> {
         (self.lo, self.hi)
     }
 
-    /// The temperature the model evaluates, and the range flags. A NaN stays NaN (and is
-    /// flagged [`CompensationFlags::NON_FINITE_TEMPERATURE`]).
+    /// The temperature the model evaluates, and the range flags. A NaN or infinite reading gives
+    /// NaN, flagged [`CompensationFlags::NON_FINITE_TEMPERATURE`].
     #[inline(always)]
     pub fn apply(&self, t: F) -> (F, CompensationFlags) {
         // The common case in two comparisons; NaN and out-of-range values take the slow path.
@@ -84,11 +84,15 @@ impl<F: Real> RangeGuard<F> {
         self.apply_outside(t)
     }
 
-    /// [`Self::apply`] for a temperature outside the nodes, or NaN.
+    /// [`Self::apply`] for a temperature outside the nodes, or not finite. A NaN or infinite
+    /// reading gives NaN (so that the parameters and the output are NaN, never a finite number
+    /// from a clamped infinity) and only [`CompensationFlags::NON_FINITE_TEMPERATURE`].
     #[inline]
     pub fn apply_outside(&self, t: F) -> (F, CompensationFlags) {
+        if !t.is_finite() {
+            return (F::NAN, CompensationFlags::NON_FINITE_TEMPERATURE);
+        }
         let mut flags = CompensationFlags::empty();
-        flags.set_if(CompensationFlags::NON_FINITE_TEMPERATURE, !t.is_finite());
         flags.set_if(
             CompensationFlags::TEMPERATURE_OUT_OF_RANGE,
             t < self.lo || t > self.hi,

@@ -11,7 +11,7 @@ use faer::Mat;
 use faer::linalg::solvers::Solve;
 
 use crate::error::{Error, Result};
-use crate::model::TemperatureModel;
+use crate::model::{ChunkKernel, ModelBasis, ModelInfo, TemperatureModel};
 use crate::real::Real;
 use crate::table::{MAX_NODES, NodeTable};
 
@@ -27,7 +27,7 @@ pub struct RbfNetwork<const P: usize, F: Real = f64> {
     neg_inv_two_sigma2: F,
     w0: [F; P],
     weights: [[F; MAX_NODES]; P],
-    range_c: (f64, f64),
+    basis: ModelBasis<P>,
 }
 
 impl<const P: usize> RbfNetwork<P, f64> {
@@ -88,7 +88,7 @@ impl<const P: usize> RbfNetwork<P, f64> {
             neg_inv_two_sigma2: a,
             w0,
             weights,
-            range_c: (t[0], t[n - 1]),
+            basis: ModelBasis::new(table, layout),
         })
     }
 }
@@ -103,7 +103,7 @@ impl<const P: usize, F: Real> RbfNetwork<P, F> {
             neg_inv_two_sigma2: c(self.neg_inv_two_sigma2),
             w0: self.w0.map(c),
             weights: self.weights.map(|r| r.map(c)),
-            range_c: self.range_c,
+            basis: self.basis,
         }
     }
 }
@@ -112,12 +112,9 @@ impl<const P: usize, F: Real> TemperatureModel<P> for RbfNetwork<P, F> {
     type Scalar = F;
     type Cursor = ();
 
-    fn name(&self) -> &'static str {
-        "rbf"
-    }
-
-    fn node_range_c(&self) -> (f64, f64) {
-        self.range_c
+    #[inline]
+    fn basis(&self) -> &ModelBasis<P> {
+        &self.basis
     }
 
     #[inline]
@@ -134,6 +131,14 @@ impl<const P: usize, F: Real> TemperatureModel<P> for RbfNetwork<P, F> {
             }
             out[j] = p;
         }
+    }
+}
+
+impl<const P: usize, F: Real> ChunkKernel<P> for RbfNetwork<P, F> {}
+
+impl<const P: usize, F: Real> ModelInfo for RbfNetwork<P, F> {
+    fn name(&self) -> &'static str {
+        "rbf"
     }
 
     fn flops_per_evaluation(&self) -> usize {

@@ -4,7 +4,7 @@
 //! every model built from it live without allocation; only fitting the least-squares and RBF
 //! models allocates, once, at construction (through `alloc`, available without `std`).
 
-use sins_model::{ImuModel, TriadModel};
+use sins_model::{Celsius, ImuModel, TemperatureNode, TriadModel};
 
 use crate::error::{Error, Result};
 use crate::params::ParameterSet;
@@ -13,15 +13,6 @@ use crate::params::ParameterSet;
 pub const MAX_NODES: usize = 16;
 /// Nodes closer than this \[°C\] are merged (or refused): SPEC §3.1.
 pub const MIN_NODE_SPACING_C: f64 = 0.5;
-
-/// A node as given: the mean sensor temperature of the calibration runs and the model there.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Node {
-    /// Mean sensor temperature \[°C\] (not the chamber set point).
-    pub temperature_c: f64,
-    /// The IMU model calibrated at that temperature.
-    pub model: ImuModel,
-}
 
 /// What to do with nodes closer than [`MIN_NODE_SPACING_C`].
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -48,7 +39,11 @@ pub struct NodeTable {
 impl NodeTable {
     /// Builds the table. Errors: too few or too many nodes, a non-finite temperature, close nodes
     /// with [`CloseNodes::Refuse`]. The models are valid by construction (`ImuModel`).
-    pub fn new(nodes: &[Node], varying: ParameterSet, close: CloseNodes) -> Result<Self> {
+    pub fn new(
+        nodes: &[TemperatureNode],
+        varying: ParameterSet,
+        close: CloseNodes,
+    ) -> Result<Self> {
         if nodes.len() > MAX_NODES {
             return Err(Error::TooManyNodes {
                 max: MAX_NODES,
@@ -58,13 +53,11 @@ impl NodeTable {
         let mut temps = [0.0; MAX_NODES];
         let mut params = [[0.0; 24]; MAX_NODES];
         for (index, node) in nodes.iter().enumerate() {
-            if !node.temperature_c.is_finite() {
-                return Err(Error::NonFiniteTemperature {
-                    index,
-                    value: node.temperature_c,
-                });
+            let t = node.temperature.degrees();
+            if !t.is_finite() {
+                return Err(Error::NonFiniteTemperature { index, value: t });
             }
-            temps[index] = node.temperature_c;
+            temps[index] = t;
             params[index] = node.model.params();
         }
         // Insertion sort by temperature (at most 16 nodes; no allocation).
@@ -135,38 +128,76 @@ impl NodeTable {
         Ok(table)
     }
 
-    /// From the JSON node table written by `sins-calib` (`{"nodes": [{"temperature_c", "gyro",
-    /// "accel", …}]}`; other fields such as `"report"` are ignored).
+    /// From the JSON node table written by `sins-calib`:
+    /// `{"schema_version": 1, "nodes": [{"temperature_c", "gyro", "accel", "report"}, …]}` (the
+    /// `report` of each node is optional and not read; any other unknown field is an error).
     #[cfg(feature = "std")]
     pub fn from_json(json: &str, varying: ParameterSet, close: CloseNodes) -> Result<Self> {
         #[derive(serde::Deserialize)]
+        #[serde(deny_unknown_fields)]
         struct JsonNode {
             temperature_c: f64,
             gyro: TriadModel,
             accel: TriadModel,
+            #[serde(default)]
+            #[allow(dead_code)] // read past: the calibration's quality report
+            report: Option<serde::de::IgnoredAny>,
         }
         #[derive(serde::Deserialize)]
+        #[serde(deny_unknown_fields)]
         struct JsonTable {
+            schema_version: u64,
             nodes: std::vec::Vec<JsonNode>,
         }
         let parsed: JsonTable = serde_json::from_str(json)?;
+        if parsed.schema_version != sins_model::NODE_TABLE_SCHEMA_VERSION {
+            return Err(Error::UnsupportedSchemaVersion {
+                found: parsed.schema_version,
+                supported: sins_model::NODE_TABLE_SCHEMA_VERSION,
+            });
+        }
         if parsed.nodes.len() > MAX_NODES {
             return Err(Error::TooManyNodes {
                 max: MAX_NODES,
                 found: parsed.nodes.len(),
             });
         }
-        let mut nodes = [Node {
-            temperature_c: 0.0,
-            model: ImuModel::ideal(),
-        }; MAX_NODES];
+        let mut nodes = [TemperatureNode::default(); MAX_NODES];
         for (slot, n) in nodes.iter_mut().zip(&parsed.nodes) {
-            *slot = Node {
-                temperature_c: n.temperature_c,
-                model: ImuModel::new(n.gyro, n.accel),
-            };
+            *slot = TemperatureNode::new(Celsius(n.temperature_c), ImuModel::new(n.gyro, n.accel));
         }
         Self::new(&nodes[..parsed.nodes.len()], varying, close)
+    }
+
+    /// Reads a JSON node table file (see [`NodeTable::from_json`]); errors name the file.
+    #[cfg(feature = "std")]
+    pub fn read(
+        path: impl AsRef<std::path::Path>,
+        varying: ParameterSet,
+        close: CloseNodes,
+    ) -> Result<Self> {
+        use std::string::ToString;
+        let path = path.as_ref();
+        let name = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| {
+            Error::Model(sins_model::Error::Io {
+                path: name.clone(),
+                source,
+            })
+        })?;
+        Self::from_json(&text, varying, close).map_err(|e| Error::File {
+            path: name,
+            source: std::boxed::Box::new(e),
+        })
+    }
+
+    /// The nodes as tabulated (constant parameters at their mean).
+    pub fn nodes(&self) -> impl Iterator<Item = TemperatureNode> + '_ {
+        (0..self.len).filter_map(move |k| {
+            self.node_model(k)
+                .ok()
+                .map(|m| TemperatureNode::new(Celsius(self.temperatures_c[k]), m))
+        })
     }
 
     /// Number of nodes.
@@ -215,16 +246,10 @@ impl NodeTable {
     }
     /// The table without node `k` (for leave-one-out cross-validation).
     pub fn without(&self, k: usize) -> Result<Self> {
-        let mut nodes = [Node {
-            temperature_c: 0.0,
-            model: ImuModel::ideal(),
-        }; MAX_NODES];
+        let mut nodes = [TemperatureNode::default(); MAX_NODES];
         let mut n = 0;
         for j in (0..self.len).filter(|&j| j != k) {
-            nodes[n] = Node {
-                temperature_c: self.temperatures_c[j],
-                model: self.node_model(j)?,
-            };
+            nodes[n] = TemperatureNode::new(Celsius(self.temperatures_c[j]), self.node_model(j)?);
             n += 1;
         }
         Self::new(&nodes[..n], self.varying, CloseNodes::Refuse)

@@ -7,6 +7,7 @@ mod common;
 use common::*;
 use nalgebra::Vector3;
 use proptest::prelude::*;
+use sins_model::TemperatureNode;
 use sins_model::proptest_support::{check_compensator, increment_sample};
 use sins_model::reference::ThermalTruth;
 use sins_model::{
@@ -21,8 +22,6 @@ fn compensator(spec: ModelSpec) -> ThermalCompensator<AnyModel<9>, 9> {
     let table = truth_table();
     ThermalCompensator::new(
         spec.build(&table, &PAPER_LAYOUT).unwrap(),
-        &table,
-        &PAPER_LAYOUT,
         OutOfRange::default(),
     )
     .unwrap()
@@ -155,10 +154,7 @@ fn general_path_tabulating_everything_agrees_with_the_fast_path_on_paper_data() 
         let truth = ThermalTruth::new(2.0);
         let nodes: Vec<_> = NODES_C
             .iter()
-            .map(|&t| sins_tempcomp::Node {
-                temperature_c: t,
-                model: truth.model_at(t).unwrap(),
-            })
+            .map(|&t| TemperatureNode::new(Celsius(t), truth.model_at(t).unwrap()))
             .collect();
         sins_tempcomp::NodeTable::new(&nodes, ParameterSet::ALL, sins_tempcomp::CloseNodes::Merge)
             .unwrap()
@@ -166,18 +162,11 @@ fn general_path_tabulating_everything_agrees_with_the_fast_path_on_paper_data() 
     let fast_model = ModelSpec::PiecewiseLinear
         .build(&table, &PAPER_LAYOUT)
         .unwrap();
-    let mut fast =
-        ThermalCompensator::new(fast_model, &table, &PAPER_LAYOUT, OutOfRange::default()).unwrap();
+    let mut fast = ThermalCompensator::new(fast_model, OutOfRange::default()).unwrap();
     let general_model = ModelSpec::PiecewiseLinear
         .build(&full_table, &FULL_LAYOUT)
         .unwrap();
-    let mut general = ThermalCompensator::new(
-        general_model,
-        &full_table,
-        &FULL_LAYOUT,
-        OutOfRange::default(),
-    )
-    .unwrap();
+    let mut general = ThermalCompensator::new(general_model, OutOfRange::default()).unwrap();
     assert!(fast.is_fast_path() && !general.is_fast_path());
     for t in [-13.0, 0.0, 25.5, 52.0, 55.0] {
         let s = IncrementSample::new(
@@ -290,15 +279,9 @@ fn batch_f32_is_within_its_stated_tolerance() {
     let table = truth_table();
     for spec in ModelSpec::ALL {
         let model64 = spec.build(&table, &PAPER_LAYOUT).unwrap();
-        let mut c64 =
-            ThermalCompensator::new(model64, &table, &PAPER_LAYOUT, OutOfRange::default()).unwrap();
-        let mut c32 = ThermalCompensator::new(
-            model64.cast::<f32>(),
-            &table,
-            &PAPER_LAYOUT,
-            OutOfRange::default(),
-        )
-        .unwrap();
+        let mut c64 = ThermalCompensator::new(model64, OutOfRange::default()).unwrap();
+        let mut c32 =
+            ThermalCompensator::new(model64.cast::<f32>(), OutOfRange::default()).unwrap();
         let f32v = |v: &Vec<f64>| v.iter().map(|&x| x as f32).collect::<Vec<f32>>();
         let (g32, a32, t32) = (
             w.g.each_ref().map(f32v),

@@ -6,19 +6,17 @@ mod common;
 use common::*;
 use sins_model::ImuModel;
 use sins_model::reference::ThermalTruth;
+use sins_model::{Celsius, TemperatureNode};
 use sins_tempcomp::{
-    BiasWeight, CloseNodes, Error, MAX_NODES, Node, NodeTable, OutOfRange, PAPER_LAYOUT,
-    ParameterSet, PolynomialFit, RangeGuard, RbfNetwork, ThermalCompensator,
+    BiasWeight, CloseNodes, Error, MAX_NODES, NodeTable, OutOfRange, PAPER_LAYOUT, ParameterSet,
+    PolynomialFit, RangeGuard, RbfNetwork, ThermalCompensator,
 };
 
-fn nodes(temps: &[f64]) -> Vec<Node> {
+fn nodes(temps: &[f64]) -> Vec<TemperatureNode> {
     let truth = ThermalTruth::new(2.0);
     temps
         .iter()
-        .map(|&t| Node {
-            temperature_c: t,
-            model: truth.model_at(t.clamp(-40.0, 80.0)).unwrap(),
-        })
+        .map(|&t| TemperatureNode::new(Celsius(t), truth.model_at(t.clamp(-40.0, 80.0)).unwrap()))
         .collect()
 }
 
@@ -55,7 +53,7 @@ fn too_many_nodes() {
 #[test]
 fn non_finite_temperature() {
     let mut n = nodes(&[0.0, 10.0, 20.0]);
-    n[1].temperature_c = f64::NAN;
+    n[1].temperature = Celsius(f64::NAN);
     assert!(matches!(
         NodeTable::new(&n, ParameterSet::PAPER, CloseNodes::Merge),
         Err(Error::NonFiniteTemperature { index: 1, .. })
@@ -92,7 +90,7 @@ fn invalid_margin() {
     let model = sins_tempcomp::PiecewiseLinear::new(&table, &PAPER_LAYOUT).unwrap();
     let policy = OutOfRange::ExtrapolateLimited { margin_c: f64::NAN };
     assert!(matches!(
-        ThermalCompensator::new(model, &table, &PAPER_LAYOUT, policy),
+        ThermalCompensator::new(model, policy),
         Err(Error::InvalidMargin { .. })
     ));
 }
@@ -140,8 +138,7 @@ fn singular_fit() {
 fn length_mismatch() {
     let table = truth_table();
     let model = sins_tempcomp::PiecewiseLinear::new(&table, &PAPER_LAYOUT).unwrap();
-    let mut c =
-        ThermalCompensator::new(model, &table, &PAPER_LAYOUT, OutOfRange::default()).unwrap();
+    let mut c = ThermalCompensator::new(model, OutOfRange::default()).unwrap();
     let x = vec![0.0; 4];
     let mut o: [Vec<f64>; 6] = core::array::from_fn(|_| vec![0.0; 4]);
     let mut flags = vec![Default::default(); 3];
@@ -169,7 +166,7 @@ fn length_mismatch() {
 fn model_and_json_errors() {
     // Tabulating nothing keeps every parameter at its mean; a node set whose mean scale factor is
     // invalid cannot be built from valid ImuModels, so produce it through a bad JSON instead.
-    let json = r#"{"nodes": [{"temperature_c": 0, "gyro": {"scale": [1, 1, -1], "misalignment": [[0,0,0],[0,0,0],[0,0,0]], "bias": [0,0,0]},
+    let json = r#"{"schema_version": 1, "nodes": [{"temperature_c": 0, "gyro": {"scale": [1, 1, -1], "misalignment": [[0,0,0],[0,0,0],[0,0,0]], "bias": [0,0,0]},
                               "accel": {"scale": [1, 1, 1], "misalignment": [[0,0,0],[0,0,0],[0,0,0]], "bias": [0,0,0]}}]}"#;
     let err = NodeTable::from_json(json, ParameterSet::PAPER, CloseNodes::Merge).unwrap_err();
     assert!(matches!(err, Error::Json(_)), "{err:?}");
@@ -189,12 +186,36 @@ fn json_node_table_from_sins_calib_loads() {
         let m: ImuModel = truth.model_at(t).unwrap();
         serde_json::json!({"temperature_c": t, "gyro": m.gyro, "accel": m.accel, "report": {"method": "four-direction", "anything": 1}})
     };
-    let json =
-        serde_json::json!({"nodes": NODES_C.iter().rev().map(|&t| node(t)).collect::<Vec<_>>()})
-            .to_string();
+    let json = serde_json::json!({"schema_version": 1, "nodes": NODES_C.iter().rev().map(|&t| node(t)).collect::<Vec<_>>()})
+        .to_string();
     let table = NodeTable::from_json(&json, ParameterSet::PAPER, CloseNodes::Refuse).unwrap();
     assert_eq!(table.temperatures_c(), &NODES_C);
     assert_eq!(table, truth_table());
+    // Another schema version is refused, naming both versions.
+    let other = json.replace("\"schema_version\":1", "\"schema_version\":2");
+    assert!(matches!(
+        NodeTable::from_json(&other, ParameterSet::PAPER, CloseNodes::Refuse),
+        Err(Error::UnsupportedSchemaVersion {
+            found: 2,
+            supported: 1
+        })
+    ));
+    // From a file: errors name it.
+    let dir = std::env::temp_dir().join(format!("sins-tempcomp-table-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("nodes.json");
+    std::fs::write(&path, &json).unwrap();
+    assert_eq!(
+        NodeTable::read(&path, ParameterSet::PAPER, CloseNodes::Refuse).unwrap(),
+        table
+    );
+    std::fs::write(&path, &other).unwrap();
+    let err = NodeTable::read(&path, ParameterSet::PAPER, CloseNodes::Refuse).unwrap_err();
+    assert!(
+        matches!(err, Error::File { .. }) && err.to_string().contains("nodes.json"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
     assert!(matches!(
         NodeTable::from_json("{\"nodes\": 3}", ParameterSet::PAPER, CloseNodes::Merge),
         Err(Error::Json(_))

@@ -6,7 +6,7 @@ mod common;
 use common::*;
 use sins_model::CompensationFlags as F;
 use sins_tempcomp::{
-    ModelSpec, OutOfRange, PAPER_LAYOUT, Pchip, PiecewiseLinear, RangeGuard, RbfNetwork,
+    ModelInfo, ModelSpec, OutOfRange, PAPER_LAYOUT, Pchip, PiecewiseLinear, RangeGuard, RbfNetwork,
     SegmentCursor, TemperatureModel,
 };
 

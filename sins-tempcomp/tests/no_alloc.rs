@@ -32,8 +32,6 @@ fn zero_allocations_over_1e5_compensated_samples() {
         .map(|spec| {
             ThermalCompensator::new(
                 spec.build(&table, &PAPER_LAYOUT).unwrap(),
-                &table,
-                &PAPER_LAYOUT,
                 OutOfRange::default(),
             )
             .unwrap()

@@ -10,7 +10,11 @@ use std::collections::BTreeMap;
 use std::process::ExitCode;
 use std::time::Instant;
 
-use sins_benches::experiment::{ExperimentConfig, ExperimentResult, RunErrors, run};
+use sins_benches::experiment::{
+    ByScenario, CaseKey, Compensation, ExperimentConfig, ExperimentResult, PlanKind, RunErrors,
+    ScenarioKind, run,
+};
+use sins_tempcomp::ModelSpec;
 
 const USAGE: &str = "usage: table1 [--seeds N] [--nl X] [--noise-free] [--imu-rate-hz R] [--json PATH] [--plots DIR] [--threads N]";
 
@@ -71,10 +75,7 @@ fn row(label: &str, e: &RunErrors) -> String {
     )
 }
 
-fn print_table(
-    result: &ExperimentResult,
-    means: &BTreeMap<&'static str, BTreeMap<String, RunErrors>>,
-) {
+fn print_table(result: &ExperimentResult, means: &ByScenario<RunErrors>) {
     let c = &result.config;
     println!(
         "Table 1 in simulation: {} seed(s), NL = {}, {}, IMU {} Hz, {} s alignment + {} s navigation (height held)\n",
@@ -92,8 +93,7 @@ fn print_table(
         c.static_s,
         c.navigate_s
     );
-    let models = ["linear", "pwl", "poly", "rbf", "pchip", "truth"];
-    for scenario in ["vehicle", "static"] {
+    for scenario in ScenarioKind::ALL {
         println!(
             "### {scenario} run (seed mean; errors at the end of navigation, max over the run)\n"
         );
@@ -101,23 +101,23 @@ fn print_table(
             "| calibration + temperature model | lat [nmi] | lon [nmi] | pos [nmi] | max [nmi] |"
         );
         println!("|---|---:|---:|---:|---:|");
-        for cal in ["hybrid24", "four_direction"] {
-            for model in models {
-                if model == "truth" && cal == "hybrid24" {
+        for plan in [PlanKind::Hybrid24, PlanKind::FourDirection] {
+            for compensation in Compensation::ALL {
+                if compensation == Compensation::Truth && plan == PlanKind::Hybrid24 {
                     continue;
                 }
-                let key = format!("{cal}+{model}");
-                if let Some(e) = means[scenario].get(&key) {
-                    let label = if model == "truth" {
+                let key = CaseKey::new(plan, compensation);
+                if let Some(e) = means[&scenario].get(&key) {
+                    let label = if compensation == Compensation::Truth {
                         "truth (true curves)".to_string()
                     } else {
-                        key.clone()
+                        key.to_string()
                     };
                     println!("{}", row(&label, e));
                 }
             }
         }
-        if scenario == "vehicle" {
+        if scenario == ScenarioKind::Vehicle {
             println!(
                 "| *paper: 24-point + linear*   |     1.841 |     0.183 |     1.850 |         – |"
             );
@@ -125,13 +125,13 @@ fn print_table(
                 "| *paper: proposed*            |     0.408 |     0.431 |     0.594 |         – |"
             );
         }
-        for cal in ["hybrid24", "four_direction"] {
+        for plan in [PlanKind::Hybrid24, PlanKind::FourDirection] {
             let (l, p) = (
-                means[scenario][&format!("{cal}+linear")],
-                means[scenario][&format!("{cal}+pwl")],
+                means[&scenario][&CaseKey::model(plan, ModelSpec::Linear)],
+                means[&scenario][&CaseKey::model(plan, ModelSpec::PiecewiseLinear)],
             );
             println!(
-                "\n{cal}: linear / piecewise-linear position error = {:.2}",
+                "\n{plan}: linear / piecewise-linear position error = {:.2}",
                 l.pos_nmi / p.pos_nmi
             );
         }
@@ -139,19 +139,16 @@ fn print_table(
     }
     println!("Calibration time per temperature point (data + spin-up + handling; soak apart):");
     for (name, hours) in result.plan_hours {
-        let paper = if name == "hybrid24" {
+        let paper = if name == PlanKind::Hybrid24 {
             "paper: about 3 h"
         } else {
             "paper: about 1.5 h"
         };
-        println!("  {name:<15} {hours:.2} h   ({paper})");
+        println!("  {:<15} {hours:.2} h   ({paper})", name.name());
     }
 }
 
-fn json(
-    result: &ExperimentResult,
-    means: &BTreeMap<&'static str, BTreeMap<String, RunErrors>>,
-) -> serde_json::Value {
+fn json(result: &ExperimentResult, means: &ByScenario<RunErrors>) -> serde_json::Value {
     let per_seed: Vec<serde_json::Value> = result
         .seeds
         .iter()

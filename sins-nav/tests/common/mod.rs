@@ -2,12 +2,11 @@
 #![allow(dead_code)]
 
 use nalgebra::Vector3;
+use sins_model::frames::Rfu;
 use sins_model::frames::Vector;
-use sins_model::rotation::{dcm_from_quat, quat_from_rotation_vector};
-use sins_model::{EnuRfu, EulerAngles, IncrementSample};
-use sins_nav::{
-    Algorithm, Config, Earth, Mechanization, NavErrors, NavState, Strapdown, VerticalChannel,
-};
+use sins_model::rotation::quat_from_rotation_vector;
+use sins_model::{BodySample, EnuRfu, EulerAngles, IncrementSample, Mechanization};
+use sins_nav::{Algorithm, Config, Earth, NavErrors, NavState, Strapdown, VerticalChannel};
 
 pub const LAT_DEG: f64 = 40.0;
 pub const LON_DEG: f64 = 116.0;
@@ -40,13 +39,13 @@ pub fn run_static(
     accel_n: Vector3<f64>,
     times_s: &[f64],
 ) -> Vec<NavErrors> {
-    let lat = truth.lat_rad;
-    let c_n_b = dcm_from_quat(&truth.q_b_n).transpose();
+    let lat = truth.lat_rad();
+    let c_n_b = truth.attitude_enu().dcm().transpose();
     let dt_ns = (1e9 / rate_hz).round() as i64;
     let dt = dt_ns as f64 * 1e-9;
     let w = c_n_b * (earth.earth_rate_enu(lat) + gyro_n) * dt;
     let f = c_n_b
-        * (Vector3::new(0.0, 0.0, earth.gravity_magnitude(lat, truth.height_m)) + accel_n)
+        * (Vector3::new(0.0, 0.0, earth.gravity_magnitude(lat, truth.height_m())) + accel_n)
         * dt;
     let mut config = Config::at_rate(rate_hz);
     config.earth = earth;
@@ -58,19 +57,18 @@ pub fn run_static(
     let n = (last * rate_hz).round() as i64;
     let mut next = 0;
     for k in 1..=n {
-        let advanced = nav
-            .push(&IncrementSample::new(
-                k * dt_ns,
-                dt_ns,
-                w,
-                f,
-                Default::default(),
-            ))
-            .unwrap();
+        let step = nav.push(&BodySample::<Rfu>::new(IncrementSample::new(
+            k * dt_ns,
+            dt_ns,
+            w,
+            f,
+            Default::default(),
+        )));
+        assert!(step.is_clean(), "{step:?}");
+        let advanced = step.advanced;
         let t = k as f64 * dt;
         if advanced && next < times_s.len() && (t - times_s[next]).abs() < 0.5 * dt {
-            let mut truth_now = *truth;
-            truth_now.time_ns = k * dt_ns;
+            let truth_now = truth.at_time(k * dt_ns);
             out.push(NavErrors::between(nav.state(), &truth_now, t));
             next += 1;
         }
@@ -81,8 +79,6 @@ pub fn run_static(
 
 /// The estimate `start` equal to `truth` with an attitude error φ (ENU): `q̂ = q(−φ) ⊗ q`.
 pub fn with_attitude_error(truth: &NavState, phi: Vector3<f64>) -> NavState {
-    NavState {
-        q_b_n: quat_from_rotation_vector(&(-phi)) * truth.q_b_n,
-        ..*truth
-    }
+    let q = quat_from_rotation_vector(&(-phi)) * truth.attitude_enu().quaternion();
+    truth.with_attitude::<EnuRfu>(sins_model::frames::Rotation::from_quaternion(q))
 }

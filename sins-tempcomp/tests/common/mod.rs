@@ -2,7 +2,8 @@
 #![allow(dead_code)]
 
 use sins_model::reference::ThermalTruth;
-use sins_tempcomp::{CloseNodes, Node, NodeTable, ParameterSet};
+use sins_model::{Celsius, TemperatureNode};
+use sins_tempcomp::{CloseNodes, NodeTable, ParameterSet};
 
 /// The SPEC §3.2 node temperatures (chamber + 12 °C self-heating).
 pub const NODES_C: [f64; 6] = [-13.0, 2.0, 17.0, 32.0, 42.0, 52.0];
@@ -10,12 +11,9 @@ pub const NODES_C: [f64; 6] = [-13.0, 2.0, 17.0, 32.0, 42.0, 52.0];
 /// The node table of the SPEC §6.1 truth sensor (NL = 2), noise-free nodes.
 pub fn truth_table() -> NodeTable {
     let truth = ThermalTruth::new(2.0);
-    let nodes: Vec<Node> = NODES_C
+    let nodes: Vec<TemperatureNode> = NODES_C
         .iter()
-        .map(|&t| Node {
-            temperature_c: t,
-            model: truth.model_at(t).unwrap(),
-        })
+        .map(|&t| TemperatureNode::new(Celsius(t), truth.model_at(t).unwrap()))
         .collect();
     NodeTable::new(&nodes, ParameterSet::PAPER, CloseNodes::Merge).unwrap()
 }
@@ -44,7 +42,7 @@ impl Rng {
 
 /// Runs `compensator.compensate_batch` on triad slices and a temperature slice, writing into
 /// `out` (gyro x, y, z, accel x, y, z) and `flags`. Allocates nothing.
-pub fn run_batch<M: sins_tempcomp::TemperatureModel<9>>(
+pub fn run_batch<M: sins_tempcomp::ChunkKernel<9>>(
     compensator: &mut sins_tempcomp::ThermalCompensator<M, 9>,
     gyro: [&[M::Scalar]; 3],
     accel: [&[M::Scalar]; 3],

@@ -1,0 +1,233 @@
+//! The real-time chain of a POS as one type: raw sample -> compensation -> navigation.
+//!
+//! [`CompensatedNavigator`] owns any [`Compensator`] and any [`Mechanization`] seen through a
+//! local-level convention `C` ([`Navigator<C, M>`]). Raw samples arrive in the sensor's body frame
+//! `S` (the frame the calibration used); they are compensated in that frame, converted exactly to
+//! `C`'s body frame, and integrated. Each push returns a [`ChainStep`]: what the compensator
+//! flagged, whether a held temperature was used, and the mechanization's [`NavStep`] (advanced,
+//! bridged, replaced, rejected).
+//!
+//! **Temperature policy** ([`TemperatureFallback`]): a sample whose temperature is missing or not
+//! finite is compensated with the last good reading when it is recent enough (60 s by default);
+//! temperature changes slowly, so this costs far less than losing the sample. Without a recent
+//! reading the compensator's NaN output reaches the mechanization, which replaces the sample by
+//! held rates (see [`crate::mechanization`]): either way the chain keeps navigating and says so.
+//!
+//! ```
+//! use nalgebra::Vector3;
+//! use sins_model::frames::{Rfu, Vector};
+//! use sins_model::{BodySample, EnuRfu, EulerAngles, ImuModel, IncrementSample};
+//! use sins_nav::{CompensatedNavigator, Config, Earth, NavState, Navigator, Strapdown};
+//! let lat = 40f64.to_radians();
+//! let start = NavState::from_euler::<EnuRfu>(0, lat, 2.0, 0.0, Vector::zeros(), EulerAngles::default())?;
+//! let nav = Navigator::<EnuRfu>::new(Strapdown::new(Config::at_rate(100.0), start)?);
+//! let mut chain = CompensatedNavigator::new(ImuModel::ideal(), nav);
+//! let earth = Earth::wgs84();
+//! let (w, f) = (earth.earth_rate_enu(lat) * 0.01, Vector3::new(0.0, 0.0, earth.gravity_magnitude(lat, 0.0)) * 0.01);
+//! for k in 1..=100 {
+//!     let raw = IncrementSample::new(k * 10_000_000, 10_000_000, w, f, Default::default());
+//!     let step = chain.push(&BodySample::<Rfu>::new(raw));
+//!     assert!(step.is_clean());
+//! }
+//! assert!(chain.state().ground_speed_mps() < 1e-9);
+//! # Ok::<(), sins_nav::Error>(())
+//! ```
+
+use core::marker::PhantomData;
+
+use sins_model::frames::{BodyFrame, Rotation, Vector};
+use sins_model::{
+    BodySample, CompensationFlags, Compensator, LocalLevel, Mechanization, NavStep,
+    SensorTemperature,
+};
+
+use crate::mechanization::Strapdown;
+use crate::navigator::Navigator;
+use crate::state::NavState;
+
+/// What to do with a sample whose temperature reading is missing or not finite.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TemperatureFallback {
+    /// Compensate with the last good reading when it is at most `max_age_ns` old.
+    HoldLast {
+        /// The oldest reading used \[ns\].
+        max_age_ns: i64,
+    },
+    /// Never substitute: the compensator's (NaN) output goes to the mechanization, which
+    /// replaces the sample by held rates.
+    Never,
+}
+
+impl Default for TemperatureFallback {
+    /// Hold the last reading for up to 60 s.
+    fn default() -> Self {
+        TemperatureFallback::HoldLast {
+            max_age_ns: 60_000_000_000,
+        }
+    }
+}
+
+/// Which temperature compensated a sample.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum TemperatureUse {
+    /// The sample's own reading (or none was needed).
+    #[default]
+    Measured,
+    /// The sample's reading was missing or not finite; the last good one, `age_ns` old, was used.
+    Held {
+        /// Age of the reading used \[ns\].
+        age_ns: i64,
+    },
+    /// The sample's reading was missing or not finite and no recent one was available: the
+    /// output was not usable and the mechanization replaced the sample.
+    Missing,
+}
+
+/// What the chain did with one raw sample.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ChainStep {
+    /// The compensator's flags for the compensation that was used.
+    pub compensation: CompensationFlags,
+    /// Which temperature was used.
+    pub temperature: TemperatureUse,
+    /// What the mechanization did.
+    pub nav: NavStep,
+}
+
+impl ChainStep {
+    /// True when a navigation update completed.
+    #[inline]
+    pub fn advanced(&self) -> bool {
+        self.nav.advanced
+    }
+
+    /// True when nothing was flagged, held, bridged, replaced or rejected.
+    #[inline]
+    pub fn is_clean(&self) -> bool {
+        self.compensation.is_empty()
+            && self.temperature == TemperatureUse::Measured
+            && self.nav.is_clean()
+    }
+}
+
+/// Raw samples in body frame `S` -> compensator `Comp` -> mechanization `M` through convention
+/// `C` (see the module docs).
+#[derive(Clone, Debug)]
+pub struct CompensatedNavigator<
+    Comp,
+    C: LocalLevel,
+    M: Mechanization = Strapdown,
+    S: BodyFrame = <C as LocalLevel>::Body,
+> {
+    compensator: Comp,
+    navigator: Navigator<C, M>,
+    fallback: TemperatureFallback,
+    last_temperature: Option<(i64, SensorTemperature)>,
+    sensor_frame: PhantomData<fn() -> S>,
+}
+
+impl<Comp: Compensator, C: LocalLevel, M: Mechanization> CompensatedNavigator<Comp, C, M> {
+    /// The chain of `compensator` and `navigator` for raw samples in the navigator's body frame,
+    /// with the default temperature fallback.
+    pub fn new(compensator: Comp, navigator: Navigator<C, M>) -> Self {
+        Self::in_sensor_frame(compensator, navigator)
+    }
+}
+
+impl<Comp: Compensator, C: LocalLevel, M: Mechanization, S: BodyFrame>
+    CompensatedNavigator<Comp, C, M, S>
+{
+    /// The chain for raw samples in body frame `S` (the sensor's, in which the calibration was
+    /// made), converted exactly to the navigator's body frame after compensation.
+    pub fn in_sensor_frame(compensator: Comp, navigator: Navigator<C, M>) -> Self {
+        Self {
+            compensator,
+            navigator,
+            fallback: TemperatureFallback::default(),
+            last_temperature: None,
+            sensor_frame: PhantomData,
+        }
+    }
+
+    /// The same chain with another temperature fallback.
+    pub fn with_temperature_fallback(mut self, fallback: TemperatureFallback) -> Self {
+        self.fallback = fallback;
+        self
+    }
+
+    /// Compensates and integrates one raw sample (see the module docs). Never fails, never
+    /// allocates.
+    #[inline]
+    pub fn push(&mut self, raw: &BodySample<S>) -> ChainStep {
+        let s = raw.sample();
+        let mut out = self.compensator.compensate(s);
+        let mut temperature = TemperatureUse::Measured;
+        let unusable =
+            CompensationFlags::MISSING_TEMPERATURE | CompensationFlags::NON_FINITE_TEMPERATURE;
+        if out.flags.intersects(unusable) {
+            temperature = TemperatureUse::Missing;
+            if let (TemperatureFallback::HoldLast { max_age_ns }, Some((t_ns, reading))) =
+                (self.fallback, self.last_temperature)
+            {
+                let age_ns = s.time_ns.saturating_sub(t_ns);
+                if (0..=max_age_ns).contains(&age_ns) {
+                    out = self.compensator.compensate(&s.with_temperature(reading));
+                    temperature = TemperatureUse::Held { age_ns };
+                }
+            }
+        } else if s.temperature.is_finite() {
+            self.last_temperature = Some((s.time_ns, s.temperature));
+        }
+        let compensated = BodySample::<S>::new(out.sample).to_frame::<C::Body>();
+        ChainStep {
+            compensation: out.flags,
+            temperature,
+            nav: self.navigator.push(&compensated),
+        }
+    }
+
+    /// The navigation state.
+    #[inline]
+    pub fn state(&self) -> &M::State {
+        self.navigator.state()
+    }
+
+    /// The navigator.
+    pub fn navigator(&self) -> &Navigator<C, M> {
+        &self.navigator
+    }
+
+    /// The navigator, mutably (to reset or correct its state).
+    pub fn navigator_mut(&mut self) -> &mut Navigator<C, M> {
+        &mut self.navigator
+    }
+
+    /// The compensator.
+    pub fn compensator(&self) -> &Comp {
+        &self.compensator
+    }
+
+    /// The compensator, mutably (to refine a correction).
+    pub fn compensator_mut(&mut self) -> &mut Comp {
+        &mut self.compensator
+    }
+
+    /// The two halves.
+    pub fn into_parts(self) -> (Comp, Navigator<C, M>) {
+        (self.compensator, self.navigator)
+    }
+}
+
+impl<Comp: Compensator, C: LocalLevel, M: Mechanization<State = NavState>, S: BodyFrame>
+    CompensatedNavigator<Comp, C, M, S>
+{
+    /// The velocity in `C`'s navigation axes.
+    pub fn velocity(&self) -> Vector<C::Nav> {
+        self.navigator.velocity()
+    }
+
+    /// The attitude `C_b^n` in `C`.
+    pub fn attitude(&self) -> Rotation<C::Body, C::Nav> {
+        self.navigator.attitude()
+    }
+}
