@@ -144,6 +144,19 @@ fn chain(c: &mut Criterion) {
             BatchSize::SmallInput,
         )
     });
+    group.bench_function("by_hand", |b| {
+        b.iter_batched_ref(
+            || (compensator.clone(), strapdown(start, Algorithm::TwoSample)),
+            |(comp, nav)| {
+                for s in &raw {
+                    let c = comp.compensate(black_box(s.sample()));
+                    black_box(nav.push(&BodySample::new(c.sample)));
+                }
+                black_box(nav.state());
+            },
+            BatchSize::SmallInput,
+        )
+    });
     group.bench_function("chain", |b| {
         b.iter_batched_ref(
             || {

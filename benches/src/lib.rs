@@ -16,3 +16,9 @@ pub mod baseline;
 pub mod experiment;
 pub mod plots;
 pub mod workload;
+
+/// The workspace README's Rust examples, compiled and run as doctests (this crate depends on
+/// every other, so the README can show the whole chain).
+#[cfg(doctest)]
+#[doc = include_str!("../../README.md")]
+pub struct ReadmeDoctests;

@@ -182,7 +182,7 @@ pub fn fit_triad(
         // Back to the unnormalised weights for the covariance.
         row_cov[row] = solution.covariance / weights.max;
         // Conditioning as the SPEC quotes it: cond(X) unweighted and unscaled, cond(XWXᵀ).
-        condition_number = condition_number.max(condition(&design.unweighted()));
+        condition_number = condition_number.max(condition(design.unweighted()));
         condition_weighted_normal =
             condition_weighted_normal.max(condition(&design.weighted).powi(2));
     }
@@ -314,8 +314,9 @@ pub struct RowSolution {
 }
 
 impl RowDesign {
-    /// The weighted and equilibrated design of sensor row `row`.
-    fn new(
+    /// The weighted and equilibrated design of sensor row `row`, with the run weights normalised
+    /// by the largest.
+    pub fn new(
         used: &[(&Observation, &TriadObservation)],
         row: usize,
         normalised_weights: &[f64],
@@ -350,14 +351,14 @@ impl RowDesign {
     }
 
     /// The unweighted design `X` (for the condition number the SPEC quotes).
-    fn unweighted(&self) -> &Mat<f64> {
+    pub fn unweighted(&self) -> &Mat<f64> {
         &self.x
     }
 
     /// Solves the row by SVD: rank check naming the inseparable unknowns, `p = D⁻¹ V Σ⁻¹ Uᵀ (√w ȳ)`
     /// refined twice with residuals in twice the working precision, covariance
     /// `D⁻¹ V Σ⁻² Vᵀ D⁻¹`.
-    fn solve(
+    pub fn solve(
         &self,
         triad: Triad,
         used: &[(&Observation, &TriadObservation)],

@@ -133,8 +133,3 @@ pub use sample::{
 pub use temperature::{Celsius, TemperatureDelta};
 pub use traits::{Compensated, Compensator, Mechanization, NavStep, SensorModel};
 pub use triad::{OFF_DIAGONAL, TRIAD_PARAM_NAMES, TriadModel};
-
-/// The workspace README's Rust examples, compiled and run as doctests.
-#[cfg(doctest)]
-#[doc = include_str!("../../README.md")]
-pub struct ReadmeDoctests;

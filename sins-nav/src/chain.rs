@@ -37,10 +37,13 @@ use core::marker::PhantomData;
 
 use sins_model::frames::{BodyFrame, Rotation, Vector};
 use sins_model::{
-    BodySample, CompensationFlags, Compensator, LocalLevel, Mechanization, NavStep,
+    BodySample, CompensationFlags, Compensator, Corrected, LocalLevel, Mechanization, NavStep,
     SensorTemperature,
 };
 
+use crate::alignment::{Alignment, Position};
+use crate::config::Config;
+use crate::error::Result;
 use crate::mechanization::Strapdown;
 use crate::navigator::Navigator;
 use crate::state::NavState;
@@ -134,6 +137,25 @@ impl<Comp: Compensator, C: LocalLevel, M: Mechanization> CompensatedNavigator<Co
     }
 }
 
+impl<Comp: Compensator, C: LocalLevel> CompensatedNavigator<Corrected<Comp>, C> {
+    /// The hand-over from an alignment: the navigator starts at rest at `position` with the
+    /// alignment's attitude at the end of its window, and the alignment's bias estimates correct
+    /// the compensator's output ([`Alignment::bias_correction`], applied by [`Corrected`]).
+    pub fn from_alignment(
+        compensator: Comp,
+        alignment: &Alignment,
+        position: &Position,
+        config: Config,
+    ) -> Result<Self> {
+        let start = alignment.initial_state(position)?;
+        let navigator = Navigator::new(Strapdown::new(config, start)?);
+        Ok(Self::new(
+            Corrected::new(compensator, alignment.bias_correction()?),
+            navigator,
+        ))
+    }
+}
+
 impl<Comp: Compensator, C: LocalLevel, M: Mechanization, S: BodyFrame>
     CompensatedNavigator<Comp, C, M, S>
 {
@@ -175,7 +197,8 @@ impl<Comp: Compensator, C: LocalLevel, M: Mechanization, S: BodyFrame>
                     temperature = TemperatureUse::Held { age_ns };
                 }
             }
-        } else if s.temperature.is_finite() {
+        } else if !matches!(s.temperature, SensorTemperature::Unknown) {
+            // The compensator found this reading usable (or needed none).
             self.last_temperature = Some((s.time_ns, s.temperature));
         }
         let compensated = BodySample::<S>::new(out.sample).to_frame::<C::Body>();

@@ -45,6 +45,9 @@ pub enum VerticalChannel {
     },
 }
 
+/// The most nominal intervals one bridged gap may span (it integrates one piece per interval).
+pub const MAX_BRIDGED_PIECES: i64 = 1_000_000;
+
 /// What the navigator does with missing time (dropped samples).
 ///
 /// A gap is the part of the time since the previous sample that the sample's own interval does
@@ -121,7 +124,7 @@ impl Config {
             earth: Earth::wgs84(),
             algorithm: Algorithm::TwoSample,
             vertical: VerticalChannel::Free,
-            nominal_interval_ns: if interval.is_finite() && interval >= 1.0 && interval < 9e18 {
+            nominal_interval_ns: if (1.0..9e18).contains(&interval) {
                 sins_model::math::round(interval) as i64
             } else {
                 0
@@ -156,11 +159,13 @@ impl Config {
                 "must be finite and >= 0",
             );
         }
-        if self.gaps.max_bridge_ns < 0 {
+        if self.gaps.max_bridge_ns < 0
+            || self.gaps.max_bridge_ns / self.nominal_interval_ns > MAX_BRIDGED_PIECES
+        {
             return bad(
                 "longest bridged gap",
                 self.gaps.max_bridge_ns as f64,
-                "must be >= 0",
+                "must be >= 0 and at most 1e6 nominal intervals (a bridge integrates one piece per interval)",
             );
         }
         for (what, value) in [

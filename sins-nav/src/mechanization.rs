@@ -33,6 +33,13 @@
 //! | interval field ≤ 0 or longer than `dt` (beyond tolerance) | the sample is taken to cover `dt` (or one nominal interval when `dt` is a gap) | `BAD_INTERVAL` |
 //! | `dt` − interval > tolerance × nominal (dropped samples) | the gap is integrated with the last good rates held, then the sample | `GAP_BRIDGED` |
 //! | an increment non-finite, or beyond [`crate::SampleLimits`] | the sample is replaced by the last good rates held over its interval | `SAMPLE_REPLACED` + `NON_FINITE_SAMPLE` / `ABSURD_SAMPLE` |
+//!
+//! "Held rates": the specific force of the last good sample in the body, and its angular rate
+//! relative to the navigation frame (`ω_ib^b − C_n^b ω_in^n`, with `C_n^b ω_in^n` of the current
+//! state added back for each bridged piece), so that a gap in a turn does not also freeze the
+//! Earth rate's direction in the body. On the SPEC route at 100 Hz a dropped sample adds
+//! millimetres after an hour; 100 dropped samples (1 s) in a 3 °/s turn add
+//! a few metres ([`sins_model::NavStep::bridged_ns`] says how much time was bridged).
 //! | the updated state non-finite or beyond [`crate::MAX_LATITUDE_RAD`] | the update is refused (state kept, its time moved on) | `STATE_INVALID` |
 //!
 //! Before the first good sample the held rates are those of rest (Earth rate and gravity in the
@@ -60,8 +67,9 @@ pub struct Strapdown {
     held: Option<(Vector3<f64>, Vector3<f64>)>,
     /// Time of the last accepted sample.
     last_time_ns: i64,
-    /// The last good angular rate \[rad/s\] and specific force \[m/s²\], body axes, for bridging.
-    held_rates: Option<(Vector3<f64>, Vector3<f64>)>,
+    /// The last good angular rate \[rad/s\] and specific force \[m/s²\], body axes, and the
+    /// interval they were measured over \[ns\], for bridging.
+    held_rates: Option<(Vector3<f64>, Vector3<f64>, i64)>,
     external_height_m: Option<f64>,
 }
 
@@ -165,33 +173,63 @@ impl Strapdown {
         interval_ns: i64,
         flags: &mut NavFlags,
     ) -> bool {
-        let (a, b) = (dtheta.norm_squared(), dv.norm_squared());
-        if !(a.is_finite() && b.is_finite()) {
+        // One sum tells finite from not (a NaN or an infinity anywhere makes it non-finite;
+        // huge finite values that overflow it are told apart below).
+        let sum = dtheta.x + dtheta.y + dtheta.z + dv.x + dv.y + dv.z;
+        if !sum.is_finite() && !dtheta.iter().chain(dv.iter()).all(|v| v.is_finite()) {
             *flags |= NavFlags::NON_FINITE_SAMPLE | NavFlags::SAMPLE_REPLACED;
             return false;
         }
+        let (a, b) = (dtheta.norm_squared(), dv.norm_squared());
         let dt = interval_ns as f64 * 1e-9;
         let limits = &self.config.limits;
         let (ra, rb) = (
             limits.max_rate_rad_s * dt,
             limits.max_specific_force_mps2 * dt,
         );
-        if a > ra * ra || b > rb * rb {
+        // `!(x <= limit)` also catches a square that overflowed to infinity.
+        if !(a <= ra * ra && b <= rb * rb) {
             *flags |= NavFlags::ABSURD_SAMPLE | NavFlags::SAMPLE_REPLACED;
             return false;
         }
         true
     }
 
+    /// `C_n^b ω_in^n` at the current state: the navigation frame's rate seen in the body.
+    fn navigation_rate_in_body(&self) -> Vector3<f64> {
+        let s = &self.state;
+        let eq = self
+            .config
+            .earth
+            .quantities(s.lat_rad, s.height_m, &s.vel_enu_mps);
+        s.q_b_n.inverse() * eq.w_in()
+    }
+
     /// Integrates held rates from the last sample time to `end_ns`, in pieces of at most the
-    /// nominal interval.
+    /// nominal interval. The angular rate is held relative to the navigation frame (the last
+    /// good `ω_ib^b − C_n^b ω_in^n`, plus `C_n^b ω_in^n` of the current state for each piece), so
+    /// that the Earth and transport rates follow the attitude through a turn; the specific force
+    /// is held in the body.
     fn bridge(&mut self, end_ns: i64, step: &mut NavStep) {
-        let (w, f) = self.held_rates.unwrap_or_else(|| self.rest_rates());
+        let (w_held, f, held_ns) = self.held_rates.unwrap_or_else(|| {
+            let (w, f) = self.rest_rates();
+            (w, f, 0)
+        });
+        // The held rate is the mean over the last sample, i.e. at its middle, half a sample
+        // before the state: the navigation rate seen in the body there (a vector fixed in `n`
+        // turns in `b` at −ω_nb^b) is `w_in − ½ Δt_h ω_nb × w_in` back from the state's.
+        let w_in = self.navigation_rate_in_body();
+        let half_held = 0.5 * held_ns as f64 * 1e-9;
+        let mut w_relative = w_held - w_in;
+        w_relative = w_held - (w_in + w_relative.cross(&w_in) * half_held);
         let nominal = self.config.nominal_interval_ns;
         while self.last_time_ns < end_ns {
             let piece_end = end_ns.min(self.last_time_ns.saturating_add(nominal));
             let dt = (piece_end - self.last_time_ns) as f64 * 1e-9;
             step.bridged_ns += piece_end - self.last_time_ns;
+            // The navigation rate at the middle of the piece.
+            let w_in = self.navigation_rate_in_body();
+            let w = w_relative + w_in - w_relative.cross(&w_in) * (0.5 * dt);
             self.integrate(w * dt, f * dt, piece_end, step);
         }
     }
@@ -367,13 +405,11 @@ impl Mechanization for Strapdown {
         };
         if self.plausible(&s.gyro, &s.accel, sample_ns, &mut step.flags) {
             let dt = sample_ns as f64 * 1e-9;
-            self.held_rates = Some((s.gyro / dt, s.accel / dt));
+            self.held_rates = Some((s.gyro / dt, s.accel / dt, sample_ns));
             self.integrate(s.gyro, s.accel, s.time_ns, &mut step);
         } else {
-            let (w, f) = self.held_rates.unwrap_or_else(|| self.rest_rates());
-            let dt = sample_ns as f64 * 1e-9;
-            step.bridged_ns += sample_ns;
-            self.integrate(w * dt, f * dt, s.time_ns, &mut step);
+            // The unusable sample's own interval, bridged like a gap.
+            self.bridge(s.time_ns, &mut step);
         }
         step
     }

@@ -323,12 +323,37 @@ impl<M: ChunkKernel<P>, const P: usize> ThermalCompensator<M, P> {
         let t = &input.temperature_c[range.clone()];
         let x = input_slices(input, range.clone());
         let (outs, flags) = output_slices(output, range.clone());
-        let upper = upper.as_ref().map(|(from, k)| (*from, k));
-        match input.bias_weight {
-            BiasWeight::Constant(w) => fused_loop(&lower, upper, t, x, outs, flags, |_| w),
-            BiasWeight::PerSample(w) => {
+        // Two instantiations of the loop: one segment (no selects at all), or two pieces.
+        match (&upper, input.bias_weight) {
+            (None, BiasWeight::Constant(w)) => fused_loop::<_, D, false>(
+                &lower,
+                &lower,
+                M::Scalar::INFINITY,
+                t,
+                x,
+                outs,
+                flags,
+                |_| w,
+            ),
+            (None, BiasWeight::PerSample(w)) => {
                 let w = &w[range];
-                fused_loop(&lower, upper, t, x, outs, flags, |i| w[i])
+                fused_loop::<_, D, false>(
+                    &lower,
+                    &lower,
+                    M::Scalar::INFINITY,
+                    t,
+                    x,
+                    outs,
+                    flags,
+                    |i| w[i],
+                )
+            }
+            (Some((from, k2)), BiasWeight::Constant(w)) => {
+                fused_loop::<_, D, true>(&lower, k2, *from, t, x, outs, flags, |_| w)
+            }
+            (Some((from, k2)), BiasWeight::PerSample(w)) => {
+                let w = &w[range];
+                fused_loop::<_, D, true>(&lower, k2, *from, t, x, outs, flags, |i| w[i])
             }
         }
     }
@@ -345,11 +370,14 @@ struct FusedCoefficients<F: Real, const D: usize> {
 }
 
 /// The fused loop: every slice has the block's length, so there are no bounds checks and the
-/// compiler vectorises across samples.
+/// compiler vectorises across samples. With `TWO`, samples from `from` on use the second piece
+/// `k2` (branch-free selects); without, there is one piece and no select at all.
 #[inline(always)]
-fn fused_loop<F: Real, const D: usize>(
+#[allow(clippy::too_many_arguments)] // the loop's data, kept in locals for the vectoriser
+fn fused_loop<F: Real, const D: usize, const TWO: bool>(
     k: &FusedCoefficients<F, D>,
-    upper: Option<(F, &FusedCoefficients<F, D>)>,
+    k2: &FusedCoefficients<F, D>,
+    from: F,
     t: &[F],
     x: [&[F]; 6],
     outs: [&mut [F]; 6],
@@ -369,11 +397,8 @@ fn fused_loop<F: Real, const D: usize>(
     );
     let flags = &mut flags[..len];
     let mut union = CompensationFlags::empty();
-    // Without a second piece it never applies (the threshold is +∞ and the selects fold away).
-    let (from, k2) = upper.unwrap_or((F::INFINITY, k));
     for i in 0..len {
-        // Branch-free choice of the piece: the compiler emits blends.
-        let hi = t[i] >= from;
+        let hi = TWO && t[i] >= from;
         let center = if hi { k2.center } else { k.center };
         let u = (t[i] - center) * k.scale;
         let v: [F; 9] = core::array::from_fn(|j| {

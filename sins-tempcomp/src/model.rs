@@ -14,7 +14,7 @@ use crate::table::NodeTable;
 /// The highest polynomial degree a model (or a [`LocalPolynomial`]) may have.
 pub const MAX_DEGREE: usize = 7;
 
-/// Samples evaluated together by [`TemperatureModel::evaluate_chunk`] (and by the batch path).
+/// Samples evaluated together by [`ChunkKernel::evaluate_chunk`] (and by the batch path).
 pub const CHUNK: usize = 64;
 
 /// A model's parameters over a chunk of temperatures as one polynomial per parameter,

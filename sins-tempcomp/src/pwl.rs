@@ -152,7 +152,6 @@ impl<const P: usize, F: Real> ChunkKernel<P> for PiecewiseLinear<P, F> {
     }
 
     /// One segment, or two adjacent ones split at their common node.
-
     #[inline(always)]
     fn local_polynomial(
         &self,

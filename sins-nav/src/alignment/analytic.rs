@@ -111,7 +111,7 @@ impl AnalyticAligner {
         let b = self.count / per;
         if b < BATCHES {
             let batch = &mut self.batches[b];
-            if self.count % per == 0 {
+            if self.count.is_multiple_of(per) {
                 batch.start_ns = start;
             }
             batch.dth += s.gyro;

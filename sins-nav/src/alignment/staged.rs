@@ -39,7 +39,7 @@ impl StaticAlignerConfig {
             });
         }
         for (what, value) in [("coarse duration", coarse_s), ("fine duration", fine_s)] {
-            if !(value.is_finite() && value >= 0.0 && value < 1e6) {
+            if !(0.0..1e6).contains(&value) {
                 return Err(Error::InvalidParameter {
                     what,
                     value,
