@@ -21,7 +21,7 @@ impl NaiveCompensator {
     pub fn new(table: &NodeTable) -> Self {
         let temps = table.temperatures_c().to_vec();
         let values = (0..table.len())
-            .map(|k| core::array::from_fn(|j| table.params(k)[PAPER_LAYOUT[j]]))
+            .map(|k| core::array::from_fn(|j| table.params(k).unwrap()[PAPER_LAYOUT[j]]))
             .collect();
         let m = table
             .node_model(0)

@@ -5,6 +5,8 @@
 
 use std::path::Path;
 
+use sins_model::io::output::AtomicFile;
+
 use plotters::prelude::*;
 use sins_model::reference::ThermalTruth;
 use sins_model::units::{DEG_PER_H, MICRO_G, PPM};
@@ -71,7 +73,8 @@ fn truth_params(truth: &ThermalTruth, t: f64) -> [f64; 9] {
     [g.x, g.y, g.z, a.x, a.y, a.z, s.x, s.y, s.z]
 }
 
-/// Writes every plot into `dir`.
+/// Writes every plot into `dir`. All are rendered in memory first and then written through
+/// atomic files committed together: a failure leaves no new plot, never some of them.
 pub fn write_all(result: &ExperimentResult, dir: &Path) -> PlotResult {
     std::fs::create_dir_all(dir)?;
     let truth = ThermalTruth::new(result.config.nl);
@@ -79,23 +82,33 @@ pub fn write_all(result: &ExperimentResult, dir: &Path) -> PlotResult {
         return Ok(());
     };
     let table = &seed.calibration.tables[0].1;
+    let mut rendered: Vec<(String, String)> = Vec::new();
     for group in &GROUPS {
-        curves(&truth, table, group, &dir.join(group.file))?;
+        let mut svg = String::new();
+        curves(&truth, table, group, &mut svg)?;
+        rendered.push((group.file.to_string(), svg));
     }
-    errors(
-        result,
-        ScenarioKind::Vehicle,
-        &dir.join("position_error_vehicle.svg"),
-    )?;
-    errors(
-        result,
-        ScenarioKind::Static,
-        &dir.join("position_error_static.svg"),
-    )?;
+    for (scenario, file) in [
+        (ScenarioKind::Vehicle, "position_error_vehicle.svg"),
+        (ScenarioKind::Static, "position_error_static.svg"),
+    ] {
+        let mut svg = String::new();
+        errors(result, scenario, &mut svg)?;
+        rendered.push((file.to_string(), svg));
+    }
+    let mut files = Vec::with_capacity(rendered.len());
+    for (file, svg) in &rendered {
+        let mut f = AtomicFile::create(dir.join(file))?;
+        std::io::Write::write_all(&mut f, svg.as_bytes())?;
+        files.push(f);
+    }
+    for f in files {
+        f.commit()?;
+    }
     Ok(())
 }
 
-fn curves(truth: &ThermalTruth, table: &NodeTable, group: &Group, path: &Path) -> PlotResult {
+fn curves(truth: &ThermalTruth, table: &NodeTable, group: &Group, svg: &mut String) -> PlotResult {
     let (lo, hi) = (-20.0, 60.0);
     let grid: Vec<f64> = (0..=160).map(|k| lo + k as f64 * 0.5).collect();
     let linear = ModelSpec::Linear.build(table, &PAPER_LAYOUT)?;
@@ -120,7 +133,7 @@ fn curves(truth: &ThermalTruth, table: &NodeTable, group: &Group, path: &Path) -
         }
     }
     let pad = 0.08 * (ymax - ymin);
-    let root = SVGBackend::new(path, (900, 560)).into_drawing_area();
+    let root = SVGBackend::with_string(svg, (900, 560)).into_drawing_area();
     root.fill(&WHITE)?;
     let mut chart = ChartBuilder::on(&root)
         .caption(group.title, ("sans-serif", 20))
@@ -170,7 +183,7 @@ fn curves(truth: &ThermalTruth, table: &NodeTable, group: &Group, path: &Path) -
                 Circle::new(
                     (
                         t,
-                        (table.params(k)[PAPER_LAYOUT[slot]] - group.offset) / group.unit,
+                        (table.params(k).unwrap()[PAPER_LAYOUT[slot]] - group.offset) / group.unit,
                     ),
                     4,
                     color.filled(),
@@ -189,7 +202,7 @@ fn curves(truth: &ThermalTruth, table: &NodeTable, group: &Group, path: &Path) -
     Ok(())
 }
 
-fn errors(result: &ExperimentResult, scenario: ScenarioKind, path: &Path) -> PlotResult {
+fn errors(result: &ExperimentResult, scenario: ScenarioKind, svg: &mut String) -> PlotResult {
     let Some(seed) = result.seeds.first() else {
         return Ok(());
     };
@@ -208,7 +221,7 @@ fn errors(result: &ExperimentResult, scenario: ScenarioKind, path: &Path) -> Plo
         .flat_map(|k| series[*k].iter().map(|p| p.1))
         .fold(0.1, f64::max)
         * 1.08;
-    let root = SVGBackend::new(path, (900, 560)).into_drawing_area();
+    let root = SVGBackend::with_string(svg, (900, 560)).into_drawing_area();
     root.fill(&WHITE)?;
     let mut chart = ChartBuilder::on(&root)
         .caption(

@@ -11,9 +11,9 @@ use sins_model::{
     SensorModel, SensorTemperature, TemperatureNode,
 };
 use sins_nav::{
-    CompensatedNavigator, Config, Earth, GeneratedSample, MotionProfile, NavErrors, Navigator,
-    Position, StaticAligner, StaticAlignerConfig, Strapdown, TemperatureFallback, TemperatureUse,
-    TrajectoryGenerator, VerticalChannel,
+    Algorithm, CompensatedNavigator, Config, Earth, GeneratedSample, MotionProfile, NavErrors,
+    Navigator, Position, StaticAligner, StaticAlignerConfig, Strapdown, TemperatureFallback,
+    TemperatureUse, TrajectoryGenerator, VerticalChannel,
 };
 use sins_tempcomp::{CloseNodes, ModelSpec, NodeTable, OutOfRange, ParameterSet};
 
@@ -120,20 +120,21 @@ fn align_by_pushing_then_navigate_raw_samples() {
 /// Navigates the drive through a chain from the true start after the parked part, with `edit`
 /// applied to each raw sample; returns the final state and every step that was not clean.
 fn chain_run(
-    truth: &ThermalTruth,
+    algorithm: Algorithm,
     table: &NodeTable,
     generated: &[GeneratedSample],
     raw: &[IncrementSample],
     fallback: TemperatureFallback,
     edit: impl Fn(usize, &IncrementSample) -> Option<IncrementSample>,
 ) -> (sins_nav::NavState, Vec<(usize, sins_nav::ChainStep)>) {
-    let _ = truth;
     let n_align = (PARKED_S * RATE_HZ) as usize;
     let start = generated[n_align - 1].truth;
     let compensator = ModelSpec::PiecewiseLinear
         .compensator(table, OutOfRange::default())
         .unwrap();
-    let navigator = Navigator::<EnuRfu>::new(Strapdown::new(nav_config(), start).unwrap());
+    let mut config = nav_config();
+    config.algorithm = algorithm;
+    let navigator = Navigator::<EnuRfu>::new(Strapdown::new(config, start).unwrap());
     let mut chain =
         CompensatedNavigator::new(compensator, navigator).with_temperature_fallback(fallback);
     let mut flagged = Vec::new();
@@ -150,16 +151,24 @@ fn chain_run(
 
 #[test]
 fn bad_input_never_stops_the_chain() {
+    for algorithm in [Algorithm::TwoSample, Algorithm::OneSample] {
+        bad_input_in(algorithm);
+    }
+}
+
+fn bad_input_in(algorithm: Algorithm) {
     let truth = ThermalTruth::new(2.0);
     let table = table(&truth);
     let (generated, raw) = drive(&truth, 300.0);
     let fallback = TemperatureFallback::default();
-    let (clean, flagged) = chain_run(&truth, &table, &generated, &raw, fallback, |_, s| Some(*s));
+    let (clean, flagged) = chain_run(algorithm, &table, &generated, &raw, fallback, |_, s| {
+        Some(*s)
+    });
     assert!(flagged.is_empty());
     let start = (400.0 * RATE_HZ) as usize;
     let gap = |a: &sins_nav::NavState| NavErrors::between(a, &clean, 0.0).horizontal_m();
     // A burst of 500 missing temperatures (5 s): compensated with the last reading.
-    let (state, flagged) = chain_run(&truth, &table, &generated, &raw, fallback, |k, s| {
+    let (state, flagged) = chain_run(algorithm, &table, &generated, &raw, fallback, |k, s| {
         Some(if (start..start + 500).contains(&k) {
             s.with_temperature(SensorTemperature::Unknown)
         } else {
@@ -180,7 +189,7 @@ fn bad_input_never_stops_the_chain() {
     assert!(gap(&state) < 1e-3);
     // Without a fallback the compensator's NaN reaches the navigator, which bridges.
     let (state, flagged) = chain_run(
-        &truth,
+        algorithm,
         &table,
         &generated,
         &raw,
@@ -208,7 +217,7 @@ fn bad_input_never_stops_the_chain() {
     );
     assert!(gap(&state) < 0.05);
     // A NaN sample and three dropped ones.
-    let (state, flagged) = chain_run(&truth, &table, &generated, &raw, fallback, |k, s| {
+    let (state, flagged) = chain_run(algorithm, &table, &generated, &raw, fallback, |k, s| {
         if k == start {
             Some(s.with_values(s.gyro * f64::NAN, s.accel))
         } else if (start + 100..start + 103).contains(&k) {

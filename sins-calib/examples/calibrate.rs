@@ -1,34 +1,71 @@
 //! Calibrates a turntable session file and prints the node table as one JSON object.
 //!
 //! ```sh
-//! cargo run --release -p sins-calib --example calibrate -- SESSION.json > nodes.json
+//! cargo run --release -p sins-calib --example calibrate -- sins-calib/examples/data/session.json > nodes.json
+//! cargo run --release -p sins-calib --example calibrate -- SESSION.json --out nodes.json
 //! ```
 //!
 //! The session format is documented in `sins_calib::session_file`; the output is
-//! `{"nodes": [{"temperature_c", "gyro": {"scale", "misalignment", "bias"}, "accel": {…},
-//! "report": {…}}, …]}` in SI units. Errors go to stderr with exit status 1.
+//! `{"schema_version": 1, "nodes": [{"temperature_c", "gyro": {"scale", "misalignment",
+//! "bias"}, "accel": {…}, "report": {…}}, …]}` in SI units, every float in its shortest
+//! round-trip form, read by `sins_tempcomp::NodeTable::read`. Warnings of the calibration (ill
+//! conditioning, accepted gaps) are also printed on stderr. Errors go to stderr with exit status
+//! 1 (2 for bad arguments); with `--out` nothing is written unless the whole calibration succeeds.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+use clap::Parser;
 use sins_calib::session_file::SessionFile;
+use sins_model::io::output::{check_output_path, write_atomically, write_stdout};
+
+/// Calibrates a turntable session file (SESSION.json) into a node table (JSON).
+#[derive(Parser)]
+#[command(version)]
+struct Args {
+    /// The session file (its relative CSV paths are relative to it).
+    session: PathBuf,
+    /// Write the node table here (atomically) instead of standard output.
+    #[arg(long, value_name = "NODES.json")]
+    out: Option<PathBuf>,
+}
 
 fn main() -> ExitCode {
-    let Some(path) = std::env::args().nth(1) else {
-        eprintln!("usage: calibrate SESSION.json");
-        return ExitCode::from(2);
-    };
-    let path = Path::new(&path);
-    let result =
-        SessionFile::read(path).and_then(|s| s.calibrate(path.parent().unwrap_or(Path::new("."))));
-    match result {
-        Ok(table) => {
-            println!("{}", table.to_json());
-            ExitCode::SUCCESS
-        }
+    let args = Args::parse();
+    match run(&args) {
+        Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("calibrate: {e}");
             ExitCode::FAILURE
         }
     }
+}
+
+fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
+    if let Some(out) = &args.out {
+        check_output_path(out)?;
+    }
+    let session = SessionFile::read(&args.session)?;
+    let table = session.calibrate(args.session.parent().unwrap_or(Path::new(".")))?;
+    for node in &table.nodes {
+        for w in &node.report.warnings {
+            eprintln!(
+                "calibrate: warning at {} °C: {w}",
+                node.node.temperature.degrees()
+            );
+        }
+    }
+    let json = table.to_json() + "\n";
+    match &args.out {
+        Some(out) => {
+            write_atomically(out, |w| std::io::Write::write_all(w, json.as_bytes()))?;
+            eprintln!(
+                "calibrate: {} nodes written to {}",
+                table.nodes.len(),
+                out.display()
+            );
+        }
+        None => write_stdout(json.as_bytes())?,
+    }
+    Ok(())
 }

@@ -2,74 +2,120 @@
 //! full turns by hand) and prints the model and its self-consistency figures before and after.
 //!
 //! ```sh
-//! cargo run --release -p sins-calib --example ferraris [-- CSV SECTIONS.json [RATE_HZ [G]]]
+//! cargo run --release -p sins-calib --example ferraris [-- [--csv CSV --sections SECTIONS.json] [--rate-hz 102.4] [--gravity 9.80665]]
 //! ```
 
+use std::fmt::Write as _;
 use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::Parser;
+use sins_model::io::output::write_stdout;
 
 use sins_calib::ferraris::{Consistency, FerrarisSession};
 use sins_model::ImuModel;
 use sins_model::units::{DEG, MICRO_G, STANDARD_GRAVITY};
 
-fn print(label: &str, c: &Consistency, g: f64) {
-    println!("{label}:");
+/// Calibrates a MEMS Ferraris session (six static faces, three turns by hand) and prints the
+/// model and its self-consistency figures before and after.
+#[derive(Parser)]
+#[command(version)]
+struct Args {
+    /// The session's samples (imucal CSV; default: the bundled session).
+    #[arg(long, requires = "sections")]
+    csv: Option<PathBuf>,
+    /// The session's sections JSON.
+    #[arg(long, requires = "csv")]
+    sections: Option<PathBuf>,
+    /// Sample rate [Hz].
+    #[arg(long, default_value_t = 102.4)]
+    rate_hz: f64,
+    /// Local gravity [m/s²].
+    #[arg(long, default_value_t = STANDARD_GRAVITY)]
+    gravity: f64,
+}
+
+fn print(out: &mut String, label: &str, c: &Consistency, g: f64) -> std::fmt::Result {
+    writeln!(out, "{label}:")?;
     let faces = ["+x", "-x", "+y", "-y", "+z", "-z"];
     for (name, f) in faces.iter().zip(c.face_force_norm_mps2) {
-        println!(
+        writeln!(
+            out,
             "  face {name}: |f| = {f:.5} m/s² ({:+.0} µg from g)",
             (f - g) / MICRO_G
-        );
+        )?;
     }
     for (axis, a) in ["x", "y", "z"].iter().zip(c.turn_angles_deg) {
-        println!(
+        writeln!(
+            out,
             "  turn about {axis}: angle [{:+.3}, {:+.3}, {:+.3}] deg",
             a[0], a[1], a[2]
-        );
+        )?;
     }
     for (name, e) in &c.transition_errors_deg {
-        println!("  transition {name}: gravity direction predicted by the gyros off by {e:.3} deg");
+        writeln!(
+            out,
+            "  transition {name}: gravity direction predicted by the gyros off by {e:.3} deg"
+        )?;
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let args = Args::parse();
+    match run(&args) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("ferraris: {e}");
+            ExitCode::FAILURE
+        }
     }
 }
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
+fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
     let dir = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/ferraris"));
-    let args: Vec<String> = std::env::args().skip(1).collect();
     let csv = args
-        .first()
-        .map(PathBuf::from)
+        .csv
+        .clone()
         .unwrap_or_else(|| dir.join("example_ferraris_session.csv"));
     let sections = args
-        .get(1)
-        .map(PathBuf::from)
+        .sections
+        .clone()
         .unwrap_or_else(|| dir.join("example_ferraris_session_list.json"));
-    let rate: f64 = args.get(2).map(|s| s.parse()).transpose()?.unwrap_or(102.4);
-    let g: f64 = args
-        .get(3)
-        .map(|s| s.parse())
-        .transpose()?
-        .unwrap_or(STANDARD_GRAVITY);
+    let (rate, g) = (args.rate_hz, args.gravity);
     let session = FerrarisSession::read(&csv, &sections, rate)?;
-    println!(
+    let mut out = String::new();
+    writeln!(
+        out,
         "{}: {} samples at {rate} Hz, g = {g} m/s²",
         csv.display(),
         session.gyro_rad_s.len()
-    );
+    )?;
     print(
+        &mut out,
         "before calibration (raw)",
         &session.consistency(&ImuModel::ideal()),
         g,
-    );
+    )?;
     let cal = session.calibrate(g)?;
-    println!("model:\n{}", cal.model.display());
-    println!(
+    writeln!(out, "model:\n{}", cal.model.display())?;
+    writeln!(
+        out,
         "gyro bias [deg/s]: {:.4?}",
         (cal.model.gyro.bias() / DEG).as_slice()
-    );
+    )?;
     let rms = cal.accel.residual_rms();
-    println!(
+    writeln!(
+        out,
         "accelerometer residual rms [m/s²]: [{:.2e}, {:.2e}, {:.2e}]",
         rms.x, rms.y, rms.z
-    );
-    print("after calibration", &session.consistency(&cal.model), g);
+    )?;
+    print(
+        &mut out,
+        "after calibration",
+        &session.consistency(&cal.model),
+        g,
+    )?;
+    write_stdout(out.as_bytes())?;
     Ok(())
 }

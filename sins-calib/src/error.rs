@@ -113,8 +113,8 @@ pub enum Error {
         /// 0-based point index.
         index: usize,
     },
-    /// A node temperature in a node-table file that is not finite.
-    #[error("node temperature {value} °C is not finite")]
+    /// A node temperature that is not finite or not physical (outside [-273.15, 1000] °C).
+    #[error("node temperature {value} °C is not a temperature (finite, within [-273.15, 1000] °C)")]
     InvalidNodeTemperature {
         /// The value.
         value: f64,

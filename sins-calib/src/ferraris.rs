@@ -106,20 +106,22 @@ impl FerrarisSession {
         let mut lines = csv.lines().enumerate();
         let header = lines.next().map(|(_, l)| l.trim()).unwrap_or("");
         if header != "n_samples,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z" {
-            return Err(parse_err(1, format!("unexpected header {header:?}")));
+            let shown: String = header.chars().take(80).collect();
+            return Err(parse_err(1, format!("unexpected header {shown:?}")));
         }
         let (mut gyro, mut accel) = (Vec::new(), Vec::new());
         for (index, line) in lines {
             if line.trim().is_empty() {
                 continue;
             }
-            let fields: Vec<&str> = line.split(',').collect();
-            if fields.len() != 7 {
+            let count = line.bytes().filter(|&b| b == b',').count() + 1;
+            if count != 7 {
                 return Err(parse_err(
                     index + 1,
-                    format!("expected 7 fields, found {}", fields.len()),
+                    format!("expected 7 fields, found {count}"),
                 ));
             }
+            let fields: Vec<&str> = line.split(',').collect();
             let n: usize = fields[0]
                 .trim()
                 .parse()
@@ -137,7 +139,10 @@ impl FerrarisSession {
                     .parse::<f64>()
                     .ok()
                     .filter(|x| x.is_finite())
-                    .ok_or_else(|| parse_err(index + 1, format!("{f:?} is not a finite number")))?;
+                    .ok_or_else(|| {
+                        let shown: String = f.chars().take(40).collect();
+                        parse_err(index + 1, format!("{shown:?} is not a finite number"))
+                    })?;
             }
             gyro.push(Vector3::new(v[0], v[1], v[2]) * DEG);
             accel.push(Vector3::new(v[3], v[4], v[5]));
@@ -160,6 +165,27 @@ impl FerrarisSession {
                     ),
                 });
             }
+        }
+        // The static faces must not overlap: the hand movements between them are integrated.
+        let mut faces: Vec<(&str, Section)> = FACES.iter().map(|n| (*n, sections[*n])).collect();
+        faces.sort_by_key(|(_, s)| s.start);
+        for pair in faces.windows(2) {
+            let ((a, sa), (b, sb)) = (pair[0], pair[1]);
+            if sb.start < sa.end {
+                return Err(Error::InvalidRun {
+                    label: format!("{a}, {b}"),
+                    reason: format!(
+                        "static sections overlap: {}..{} and {}..{}",
+                        sa.start, sa.end, sb.start, sb.end
+                    ),
+                });
+            }
+        }
+        if !(sample_rate_hz.is_finite() && sample_rate_hz > 0.0) {
+            return Err(Error::InvalidRun {
+                label: "session".into(),
+                reason: format!("sample rate {sample_rate_hz} Hz must be finite and positive"),
+            });
         }
         Ok(Self {
             sample_rate_hz,

@@ -76,7 +76,10 @@ pub mod table;
 
 pub use closed_form::{closed_form_four_direction, closed_form_triad};
 pub use error::{Error, Result};
-pub use means::{RunMeans, WindowSelection, WindowedMeans, means_from_increments};
+pub use means::{
+    RunMeans, WindowSelection, WindowedMeans, means_from_increments,
+    means_from_increments_accepting_gaps,
+};
 pub use method::{CalibrationMethod, CalibrationWarning};
 pub use observation::{Observation, TriadObservation};
 pub use orientation::{Orientation, UpAxis};

@@ -103,6 +103,10 @@ pub struct WindowedMeans {
     /// The table angle turned over the window \[rad\], when known: `Ω T` for a rate, the encoder
     /// difference for an encoder.
     pub table_angle_rad: Option<f64>,
+    /// Gaps inside the window (only with [`means_from_increments_accepting_gaps`]).
+    pub gaps: usize,
+    /// Time missing from the window in those gaps \[s\].
+    pub missing_s: f64,
 }
 
 /// Neumaier-compensated sum of vectors.
@@ -177,13 +181,70 @@ pub fn validate_samples(label: &str, samples: &[IncrementSample]) -> Result<()> 
     Ok(())
 }
 
-/// The mean outputs of a run over the selected window (see the module docs).
+/// The mean outputs of a run over the selected window (see the module docs). Gaps in the time
+/// stamps are errors.
 pub fn means_from_increments(
     label: &str,
     samples: &[IncrementSample],
     selection: WindowSelection<'_>,
 ) -> Result<WindowedMeans> {
     validate_samples(label, samples)?;
+    windowed_means(label, samples, selection)
+}
+
+/// [`means_from_increments`] for data with gaps the caller chose to accept (dropped samples,
+/// each sample keeping its own interval, as the increments CSV reader gives them with
+/// `CsvGaps::Accept`): the means are the sums over the samples present divided by the time they
+/// cover, the window is still cut by elapsed time (the table turns during a gap), and the gaps
+/// inside the window are counted in [`WindowedMeans::gaps`].
+pub fn means_from_increments_accepting_gaps(
+    label: &str,
+    samples: &[IncrementSample],
+    selection: WindowSelection<'_>,
+) -> Result<WindowedMeans> {
+    validate_samples_with_gaps(label, samples)?;
+    windowed_means(label, samples, selection)
+}
+
+/// Like [`validate_samples`], but a sample may start after the previous one ended (a gap).
+pub fn validate_samples_with_gaps(label: &str, samples: &[IncrementSample]) -> Result<()> {
+    if samples.is_empty() {
+        return Err(Error::NoSamples {
+            label: label.into(),
+        });
+    }
+    for (index, s) in samples.iter().enumerate() {
+        if !s.gyro.iter().chain(s.accel.iter()).all(|v| v.is_finite()) {
+            return Err(Error::NonFiniteSample {
+                label: label.into(),
+                index,
+                what: "increment",
+            });
+        }
+        let start = s.time_ns.checked_sub(s.interval_ns);
+        let ends_before = index > 0 && start.is_none_or(|st| st < samples[index - 1].time_ns);
+        if s.interval_ns <= 0 || ends_before {
+            return Err(Error::TimeGap {
+                label: label.into(),
+                index,
+                time_ns: s.time_ns,
+                expected_ns: if index > 0 {
+                    samples[index - 1].time_ns.saturating_add(s.interval_ns)
+                } else {
+                    s.time_ns
+                },
+                interval_ns: s.interval_ns,
+            });
+        }
+    }
+    Ok(())
+}
+
+fn windowed_means(
+    label: &str,
+    samples: &[IncrementSample],
+    selection: WindowSelection<'_>,
+) -> Result<WindowedMeans> {
     let t_start_ns = samples[0].time_ns - samples[0].interval_ns;
     let elapsed_s = |k: usize| ns_to_s(samples[k - 1].time_ns - t_start_ns);
     let n = samples.len();
@@ -247,9 +308,15 @@ pub fn means_from_increments(
     let mut accel = CompensatedSum::default();
     let mut temperature_sum = 0.0;
     let mut temperatures = 0usize;
+    let mut covered_ns: i64 = 0;
+    let mut gaps = 0usize;
     for (index, s) in samples[..used].iter().enumerate() {
         gyro.add(&s.gyro);
         accel.add(&s.accel);
+        covered_ns = covered_ns.saturating_add(s.interval_ns);
+        if index > 0 && s.time_ns - s.interval_ns > samples[index - 1].time_ns {
+            gaps += 1;
+        }
         if let Some(t) = s.temperature.mean() {
             if !t.is_finite() {
                 return Err(Error::NonFiniteSample {
@@ -262,7 +329,8 @@ pub fn means_from_increments(
             temperatures += 1;
         }
     }
-    let duration_s = elapsed_s(used);
+    let elapsed = elapsed_s(used);
+    let duration_s = ns_to_s(covered_ns);
     let temperature_c = (temperatures == used).then(|| temperature_sum / used as f64);
     Ok(WindowedMeans {
         means: RunMeans {
@@ -274,6 +342,8 @@ pub fn means_from_increments(
         samples_used: used,
         revolutions,
         table_angle_rad: table_angle,
+        gaps,
+        missing_s: elapsed - duration_s,
     })
 }
 

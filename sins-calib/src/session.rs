@@ -122,11 +122,7 @@ struct NodeRepr {
 impl TryFrom<NodeRepr> for CalibrationNode {
     type Error = Error;
     fn try_from(r: NodeRepr) -> Result<Self> {
-        if !r.temperature_c.is_finite() {
-            return Err(Error::InvalidNodeTemperature {
-                value: r.temperature_c,
-            });
-        }
+        check_node_temperature(r.temperature_c)?;
         Ok(Self {
             node: TemperatureNode::new(Celsius(r.temperature_c), ImuModel::new(r.gyro, r.accel)),
             report: r.report,
@@ -142,6 +138,15 @@ impl From<CalibrationNode> for NodeRepr {
             accel: n.node.model.accel,
             report: n.report,
         }
+    }
+}
+
+/// A node temperature must be finite and physical: within [-273.15, 1000] °C.
+pub(crate) fn check_node_temperature(value: f64) -> Result<()> {
+    if (-273.15..=1000.0).contains(&value) {
+        Ok(())
+    } else {
+        Err(Error::InvalidNodeTemperature { value })
     }
 }
 
@@ -211,8 +216,7 @@ impl NodeTable {
 
     /// From JSON (the schema version must be the one this library writes).
     pub fn from_json(json: &str) -> Result<Self> {
-        let repr: TableRepr =
-            serde_json::from_str(json).map_err(|e| Error::Model(sins_model::Error::Json(e)))?;
+        let repr: TableRepr = sins_model::io::parse_json(json, "node table")?;
         if repr.schema_version != NODE_TABLE_SCHEMA_VERSION {
             return Err(Error::Model(sins_model::Error::UnsupportedSchemaVersion {
                 found: repr.schema_version,
@@ -259,6 +263,7 @@ pub fn calibrate_session(
         .enumerate()
         .map(|(index, point)| {
             let temperature = point.node_temperature(index)?;
+            check_node_temperature(temperature)?;
             let calibration = plan.solve(&point.means, site, knowledge, options)?;
             Ok(CalibrationNode::new(
                 Celsius(temperature),

@@ -18,16 +18,19 @@
 //!   matters only for windows that are not whole revolutions, and for static runs) and
 //!   `temperature_c` (the run's mean sensor temperature; otherwise the CSV's temperature column,
 //!   otherwise the point's `temperature_c`).
+//! * Optional per run: `accept_gaps` (default false). A CSV whose time steps show dropped rows is
+//!   an error naming the line; with `accept_gaps: true` the means cover the rows present and the
+//!   node's report carries a `gaps` warning.
 //! * Every point is solved by the least squares over all its runs.
 
 use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
-use sins_model::io::csv::read_increments_csv;
+use sins_model::io::csv::{CsvGaps, read_increments_csv_with};
 use sins_model::units::DEG;
 
 use crate::error::{Error, Result};
-use crate::means::{RunMeans, WindowSelection, means_from_increments};
+use crate::means::{RunMeans, WindowSelection, means_from_increments_accepting_gaps};
 use crate::method::{CalibrationMethod, CalibrationWarning};
 use crate::observation::Observation;
 use crate::orientation::{Orientation, UpAxis};
@@ -36,6 +39,9 @@ use crate::run::{Run, RunKind};
 use crate::session::{CalibrationNode, NodeTable};
 use crate::site::Site;
 use crate::solver::{SolveOptions, calibrate};
+
+/// Gaps accepted in a run's CSV: how many, and the missing time \[s\].
+type AcceptedGaps = (usize, f64);
 
 /// The site of a session file.
 #[derive(Clone, Debug, PartialEq, Deserialize)]
@@ -76,6 +82,10 @@ pub struct RunSpec {
     /// Mean sensor temperature of the run \[°C\].
     #[serde(default)]
     pub temperature_c: Option<f64>,
+    /// Accept gaps (dropped rows) in the CSV: the means then cover the rows present and the
+    /// node's report lists the gaps. Without it a gap is an error naming the line.
+    #[serde(default)]
+    pub accept_gaps: bool,
 }
 
 /// One temperature point of a session file.
@@ -102,18 +112,12 @@ pub struct SessionFile {
 impl SessionFile {
     /// Parses a session from JSON text.
     pub fn from_json(json: &str) -> Result<Self> {
-        serde_json::from_str(json).map_err(|e| Error::Model(sins_model::Error::Json(e)))
+        Ok(sins_model::io::parse_json(json, "session")?)
     }
 
-    /// Reads a session file.
+    /// Reads a session file; errors name the file, the line and the field.
     pub fn read(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|source| {
-            Error::Model(sins_model::Error::Io {
-                path: path.display().to_string(),
-                source,
-            })
-        })?;
-        Self::from_json(&text)
+        Ok(sins_model::io::read_json(path)?)
     }
 
     /// The site, validated.
@@ -135,7 +139,14 @@ impl SessionFile {
             let mut warnings = Vec::new();
             for (r, spec) in point.runs.iter().enumerate() {
                 let label = format!("point {index} run {r} ({})", spec.up_axis);
-                let (run, means) = spec.reduce(&label, base_dir)?;
+                let (run, means, gaps) = spec.reduce(&label, base_dir)?;
+                if let Some((gaps, missing_s)) = gaps {
+                    warnings.push(CalibrationWarning::Gaps {
+                        run: label.clone(),
+                        gaps,
+                        missing_s,
+                    });
+                }
                 let revs = run.revolutions();
                 if run.kind == RunKind::Rotating
                     && (revs - revs.round()).abs() > 1e-6
@@ -167,6 +178,7 @@ impl SessionFile {
                 }
                 _ => return Err(Error::MissingTemperature { index }),
             };
+            crate::session::check_node_temperature(temperature)?;
             let mut calibration = calibrate(&observations, &SolveOptions::default())?;
             calibration.method = CalibrationMethod::LeastSquares;
             nodes.push(CalibrationNode::new(
@@ -181,14 +193,20 @@ impl SessionFile {
 }
 
 impl RunSpec {
-    /// The run and its means, from the given means or from the CSV.
-    fn reduce(&self, label: &str, base_dir: &Path) -> Result<(Run, RunMeans)> {
+    /// The run and its means, from the given means or from the CSV, with the gaps accepted in the
+    /// CSV (count and missing time) when there were any.
+    fn reduce(
+        &self,
+        label: &str,
+        base_dir: &Path,
+    ) -> Result<(Run, RunMeans, Option<AcceptedGaps>)> {
         let rate = self.table_rate_deg_s * DEG;
         let start = self.start_angle_deg.unwrap_or(0.0) * DEG;
         let invalid = |reason: &str| Error::InvalidRun {
             label: label.into(),
             reason: reason.into(),
         };
+        let mut gaps = None;
         let means = match (
             &self.increments_csv,
             self.gyro_mean_rad_s,
@@ -200,7 +218,12 @@ impl RunSpec {
                 } else {
                     base_dir.join(csv)
                 };
-                let data = read_increments_csv(&path)?;
+                let policy = if self.accept_gaps {
+                    CsvGaps::Accept
+                } else {
+                    CsvGaps::Refuse
+                };
+                let data = read_increments_csv_with(&path, policy)?;
                 // The CSV's first row has no interval of its own: start with the second row.
                 let samples = &data.samples[1..];
                 let selection = match RunKind::of_rate(rate) {
@@ -209,7 +232,11 @@ impl RunSpec {
                         table_rate_rad_s: rate,
                     },
                 };
-                means_from_increments(label, samples, selection)?.means
+                let windowed = means_from_increments_accepting_gaps(label, samples, selection)?;
+                if windowed.gaps > 0 {
+                    gaps = Some((windowed.gaps, windowed.missing_s));
+                }
+                windowed.means
             }
             (None, Some(g), Some(a)) => {
                 let duration = self
@@ -234,6 +261,6 @@ impl RunSpec {
             start,
             means.duration_s,
         )?;
-        Ok((run, means))
+        Ok((run, means, gaps))
     }
 }

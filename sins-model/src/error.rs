@@ -28,6 +28,18 @@ pub enum Error {
         /// The offending value.
         value: f64,
     },
+    /// A model value outside its physically meaningful range (an absurd magnitude).
+    #[error("{what} {index} = {value:e} is outside [{:e}, {:e}]", range.0, range.1)]
+    OutOfRange {
+        /// Which quantity.
+        what: &'static str,
+        /// Which component (row-major for matrices).
+        index: usize,
+        /// The offending value.
+        value: f64,
+        /// The accepted range.
+        range: (f64, f64),
+    },
     /// A misalignment matrix has a non-zero diagonal (a diagonal term is a scale factor).
     #[error("misalignment must have a zero diagonal: element ({axis}, {axis}) is {value}")]
     NonZeroMisalignmentDiagonal {
@@ -83,6 +95,16 @@ pub enum Error {
     #[error("cannot read {path}: {source}")]
     Io {
         /// The path or source name.
+        path: String,
+        /// The underlying error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// An output file that could not be created or written (nothing is left half-written).
+    #[cfg(feature = "std")]
+    #[error("cannot write {path}: {source}")]
+    Output {
+        /// The path.
         path: String,
         /// The underlying error.
         #[source]

@@ -21,8 +21,10 @@ use crate::sample::SampleKind;
 
 /// The 12 parameters of one sensor triad: scale factors, misalignments and biases.
 ///
-/// Construction validates: every value finite, every scale factor positive, a zero diagonal in
-/// `E`, and `K = S(I+E)` invertible with a 1-norm condition number at most
+/// Construction validates: every value finite, every scale factor in
+/// [`TriadModel::SCALE_RANGE`], misalignments within [`TriadModel::MAX_MISALIGNMENT_RAD`],
+/// biases within [`TriadModel::MAX_BIAS_PER_SCALE`] times the scale, a zero diagonal in `E`, and
+/// `K = S(I+E)` invertible with a 1-norm condition number at most
 /// [`TriadModel::CONDITION_LIMIT`]. A `TriadModel` that exists is therefore always usable.
 ///
 /// ```
@@ -61,6 +63,20 @@ impl TriadModel {
     /// wrong unit (for example mixing pulse and SI scale factors between axes by 1e6).
     pub const CONDITION_LIMIT: f64 = 1e6;
 
+    /// The accepted range of a scale factor (output units per input unit). After the nominal
+    /// pulse weight (SPEC §1.3) `S` is within a percent of 1; a pulse-domain scale is at most
+    /// about 2e6 counts per rad (0.1″ pulses). Beyond `[1e-8, 1e8]` a value is a unit error or a
+    /// corrupted file, and compensating with it would turn every sample into (nearly) zero.
+    pub const SCALE_RANGE: (f64, f64) = (1e-8, 1e8);
+
+    /// The largest accepted misalignment angle \[rad\] (0.5 rad ≈ 29°): a misalignment is a small
+    /// angle; a larger one is a mounting rotation, which belongs in the body frame, not here.
+    pub const MAX_MISALIGNMENT_RAD: f64 = 0.5;
+
+    /// The largest accepted bias, as a multiple of the axis' scale factor (input units per
+    /// second): 1e3 rad/s or 1e3 m/s² of input-referred bias is not a sensor.
+    pub const MAX_BIAS_PER_SCALE: f64 = 1e3;
+
     /// A triad from its scale factors `S` (dimensionless or output units per input unit),
     /// misalignment `E` [rad, zero diagonal, row i = sensor i] and bias `b` [output units].
     pub fn new(
@@ -81,6 +97,37 @@ impl TriadModel {
             let d = misalignment[(axis, axis)];
             if d != 0.0 {
                 return Err(Error::NonZeroMisalignmentDiagonal { axis, value: d });
+            }
+        }
+        for (i, &s) in scale.iter().enumerate() {
+            if !(Self::SCALE_RANGE.0..=Self::SCALE_RANGE.1).contains(&s) {
+                return Err(Error::OutOfRange {
+                    what: "scale factor",
+                    index: i,
+                    value: s,
+                    range: Self::SCALE_RANGE,
+                });
+            }
+        }
+        for (i, &e) in misalignment.transpose().iter().enumerate() {
+            if e.abs() > Self::MAX_MISALIGNMENT_RAD {
+                return Err(Error::OutOfRange {
+                    what: "misalignment [rad]",
+                    index: i,
+                    value: e,
+                    range: (-Self::MAX_MISALIGNMENT_RAD, Self::MAX_MISALIGNMENT_RAD),
+                });
+            }
+        }
+        for (i, &b) in bias.iter().enumerate() {
+            let limit = Self::MAX_BIAS_PER_SCALE * scale[i];
+            if b.abs() > limit {
+                return Err(Error::OutOfRange {
+                    what: "bias (output units)",
+                    index: i,
+                    value: b,
+                    range: (-limit, limit),
+                });
             }
         }
         let k = Matrix3::from_diagonal(&scale) * (Matrix3::identity() + misalignment);
@@ -170,8 +217,7 @@ impl TriadModel {
 
     /// The same triad with another bias (validated).
     pub fn with_bias(&self, bias: Vector3<f64>) -> Result<Self> {
-        check_finite("bias", bias.iter())?;
-        Ok(Self { bias, ..*self })
+        Self::new(self.scale, self.misalignment, bias)
     }
 
     /// The same triad with other scale factors (validated).
@@ -264,7 +310,16 @@ impl Default for TriadModel {
     }
 }
 
-/// The induced 1-norm (largest absolute column sum).
+/// The induced 1-norm (largest absolute column sum); NaN when any entry is NaN (`f64::max`
+/// would drop it).
 fn one_norm(m: &Matrix3<f64>) -> f64 {
-    (0..3).map(|j| m.column(j).abs().sum()).fold(0.0, f64::max)
+    (0..3)
+        .map(|j| m.column(j).abs().sum())
+        .fold(0.0, |a: f64, b: f64| {
+            if a.is_nan() || b.is_nan() {
+                f64::NAN
+            } else {
+                a.max(b)
+            }
+        })
 }

@@ -87,13 +87,59 @@ fn non_zero_misalignment_diagonal() {
 }
 
 #[test]
+fn absurd_magnitudes_are_out_of_range() {
+    // A scale of 1e103 would compensate everything to zero; 1e200 overflowed to NaN unflagged.
+    for s in [1e103, 1e200, 1e-30] {
+        let err = TriadModel::new(
+            Vector3::new(1.0, s, 1.0),
+            Matrix3::zeros(),
+            Vector3::zeros(),
+        )
+        .unwrap_err();
+        assert!(
+            matches!(
+                err,
+                Error::OutOfRange {
+                    what: "scale factor",
+                    index: 1,
+                    ..
+                }
+            ),
+            "{s}: {err}"
+        );
+    }
+    let e = Matrix3::new(0.0, 0.6, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    assert!(matches!(
+        TriadModel::new(Vector3::repeat(1.0), e, Vector3::zeros()),
+        Err(Error::OutOfRange {
+            what: "misalignment [rad]",
+            ..
+        })
+    ));
+    assert!(matches!(
+        TriadModel::ideal().with_bias(Vector3::new(0.0, 0.0, 2e3)),
+        Err(Error::OutOfRange {
+            what: "bias (output units)",
+            index: 2,
+            ..
+        })
+    ));
+    let err = TriadModel::ideal()
+        .with_bias(Vector3::new(0.0, 0.0, 2e3))
+        .unwrap_err();
+    assert!(err.to_string().contains("outside"), "{err}");
+}
+
+#[test]
 fn ill_conditioned() {
-    // I + E singular: rows x and y identical.
-    let e = Matrix3::new(0.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    // I + E singular (within the misalignment limit): every row sums to zero.
+    let h = -0.5;
+    let e = Matrix3::new(0.0, h, h, h, 0.0, h, h, h, 0.0);
     let err = TriadModel::new(Vector3::repeat(1.0), e, Vector3::zeros()).unwrap_err();
     assert!(matches!(err, Error::IllConditioned { .. }), "{err:?}");
     // Nearly singular: condition above the limit but finite.
-    let e = Matrix3::new(0.0, 1.0 - 1e-9, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    let h2 = -0.5 + 1e-9;
+    let e = Matrix3::new(0.0, h2, h2, h2, 0.0, h2, h2, h2, 0.0);
     match TriadModel::new(Vector3::repeat(1.0), e, Vector3::zeros()) {
         Err(Error::IllConditioned { condition, limit }) => {
             assert!(condition > limit && condition.is_finite())

@@ -3,94 +3,198 @@
 //! ```sh
 //! cargo run --release -p sins-nav --example navigate -- --imu IMU.csv --init INIT.json \
 //!     --frame ned|enu [--gravity somigliana|grs80] [--vertical free|hold] \
-//!     [--algorithm two|one] --out TRAJ.csv
+//!     [--algorithm two|one] [--accept-gaps] [--strict] --out TRAJ.csv
+//! cargo run --release -p sins-nav --example navigate -- --psins LOG.imu [--init INIT.json] \
+//!     --frame enu --out TRAJ.csv
 //! ```
 //!
-//! `IMU.csv`: the sins-model increments CSV in the body axes of `--frame`. `INIT.json`:
-//! `{"time_s", "lat_deg", "lon_deg", "h_m", "vel_mps": [3], "roll_deg", "pitch_deg",
-//! "heading_deg"}` at the first row's time (whose increment is not integrated). `TRAJ.csv`:
+//! `IMU.csv`: the sins-model increments CSV in the body axes of `--frame` (compensated
+//! increments). `INIT.json`: `{"time_s", "lat_deg", "lon_deg", "h_m", "vel_mps": [3],
+//! "roll_deg", "pitch_deg", "heading_deg"}` at the first row's time (whose increment is not
+//! integrated). `--psins LOG.imu` reads a PSINS text log instead (RFU body axes, so `--frame
+//! enu`), with the initial conditions of its header unless `--init` is given. `TRAJ.csv`:
 //! `time,lat_deg,lon_deg,h_m,v1_mps,v2_mps,v3_mps,roll_deg,pitch_deg,heading_deg`, one row per
-//! update. Errors go to stderr with exit status 1 (2 for bad arguments).
+//! update, every float in its shortest round-trip form, written atomically.
+//!
+//! Gaps in the CSV's time stamps are refused with the line unless `--accept-gaps`; the navigator
+//! bridges accepted gaps and replaces unusable samples, and the counts are reported on stderr
+//! (`--strict` makes either an error). A sample the navigator rejects or a state it loses (a gap
+//! too long to bridge, the pole) stops the run with exit status 1 and no output file. Exit
+//! status 2 for bad arguments.
 
+use std::path::PathBuf;
 use std::process::ExitCode;
 
-use sins_model::io::csv::read_increments_csv;
+use clap::{Parser, ValueEnum};
+use sins_model::io::csv::{CsvGaps, read_increments_csv_with};
+use sins_model::io::output::{check_output_path, write_atomically};
+use sins_model::io::psins::read_psins_imu;
 use sins_nav::replay::{Frame, InitialConditions, ReplayOptions, replay, write_trajectory};
 use sins_nav::{Algorithm, GravityModel};
 
-const USAGE: &str = "usage: navigate --imu IMU.csv --init INIT.json --frame ned|enu [--gravity somigliana|grs80] [--vertical free|hold] [--algorithm two|one] --out TRAJ.csv";
+#[derive(Clone, Copy, ValueEnum)]
+enum FrameArg {
+    /// NED navigation axes, FRD body axes.
+    Ned,
+    /// ENU navigation axes, RFU body axes.
+    Enu,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum GravityArg {
+    /// WGS-84 Somigliana with height terms.
+    Somigliana,
+    /// The GRS80 series.
+    Grs80,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum VerticalArg {
+    /// Free inertial height.
+    Free,
+    /// Height held at the initial height.
+    Hold,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum AlgorithmArg {
+    /// Two samples per update.
+    Two,
+    /// One sample per update, corrections from the previous one.
+    One,
+}
+
+/// Navigates a log of compensated increments (strapdown, WGS-84) and writes the trajectory CSV.
+#[derive(Parser)]
+#[command(version)]
+struct Args {
+    /// The increments CSV (body axes of --frame).
+    #[arg(
+        long,
+        value_name = "IMU.csv",
+        required_unless_present = "psins",
+        conflicts_with = "psins"
+    )]
+    imu: Option<PathBuf>,
+    /// A PSINS text log instead of the CSV (RFU body axes).
+    #[arg(long, value_name = "LOG.imu")]
+    psins: Option<PathBuf>,
+    /// The initial conditions at the first row (required with --imu).
+    #[arg(long, value_name = "INIT.json", required_unless_present = "psins")]
+    init: Option<PathBuf>,
+    /// The local-level convention of the input and output.
+    #[arg(long, value_enum)]
+    frame: FrameArg,
+    /// The normal-gravity formula.
+    #[arg(long, value_enum, default_value = "somigliana")]
+    gravity: GravityArg,
+    /// The vertical channel.
+    #[arg(long, value_enum, default_value = "free")]
+    vertical: VerticalArg,
+    /// The update algorithm.
+    #[arg(long, value_enum, default_value = "two")]
+    algorithm: AlgorithmArg,
+    /// Accept gaps and irregular time steps in the CSV (reported, then bridged).
+    #[arg(long)]
+    accept_gaps: bool,
+    /// Fail on any bridged gap or replaced sample.
+    #[arg(long)]
+    strict: bool,
+    /// The trajectory CSV to write.
+    #[arg(long, value_name = "TRAJ.csv")]
+    out: PathBuf,
+}
 
 fn main() -> ExitCode {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let get = |flag: &str| -> Option<String> {
-        let i = args.iter().position(|a| a == flag)?;
-        args.get(i + 1).cloned()
-    };
-    let (Some(imu), Some(init), Some(frame), Some(out)) =
-        (get("--imu"), get("--init"), get("--frame"), get("--out"))
-    else {
-        eprintln!("{USAGE}");
-        return ExitCode::from(2);
-    };
-    let frame = match frame.as_str() {
-        "ned" => Frame::Ned,
-        "enu" => Frame::Enu,
-        other => {
-            eprintln!("navigate: --frame must be ned or enu, got {other:?}\n{USAGE}");
-            return ExitCode::from(2);
-        }
-    };
-    let gravity = match get("--gravity").as_deref() {
-        None | Some("somigliana") => GravityModel::Somigliana,
-        Some("grs80") => GravityModel::Grs80Series,
-        Some(other) => {
-            eprintln!("navigate: --gravity must be somigliana or grs80, got {other:?}");
-            return ExitCode::from(2);
-        }
-    };
-    let hold_height = match get("--vertical").as_deref() {
-        None | Some("free") => false,
-        Some("hold") => true,
-        Some(other) => {
-            eprintln!("navigate: --vertical must be free or hold, got {other:?}");
-            return ExitCode::from(2);
-        }
-    };
-    let algorithm = match get("--algorithm").as_deref() {
-        None | Some("two") => Algorithm::TwoSample,
-        Some("one") => Algorithm::OneSample,
-        Some(other) => {
-            eprintln!("navigate: --algorithm must be two or one, got {other:?}");
-            return ExitCode::from(2);
-        }
-    };
-    let run = || -> Result<usize, Box<dyn std::error::Error>> {
-        let data = read_increments_csv(&imu)?;
-        let init: InitialConditions = serde_json::from_str(
-            &std::fs::read_to_string(&init).map_err(|e| format!("{init}: {e}"))?,
-        )?;
-        let rows = replay(
-            &data.samples,
-            &init,
-            &ReplayOptions {
-                frame,
-                gravity,
-                hold_height,
-                algorithm,
-            },
-        )?;
-        let file = std::fs::File::create(&out).map_err(|e| format!("{out}: {e}"))?;
-        write_trajectory(std::io::BufWriter::new(file), &rows.rows, frame)?;
-        Ok(rows.rows.len())
-    };
-    match run() {
-        Ok(n) => {
-            eprintln!("navigate: {n} updates written to {out}");
-            ExitCode::SUCCESS
-        }
+    let args = Args::parse();
+    match run(&args) {
+        Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("navigate: {e}");
             ExitCode::FAILURE
         }
     }
+}
+
+fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
+    check_output_path(&args.out)?;
+    let frame = match args.frame {
+        FrameArg::Ned => Frame::Ned,
+        FrameArg::Enu => Frame::Enu,
+    };
+    let (samples, psins_init) = match (&args.imu, &args.psins) {
+        (Some(imu), _) => {
+            let gaps = if args.accept_gaps {
+                CsvGaps::Accept
+            } else {
+                CsvGaps::Refuse
+            };
+            let data = read_increments_csv_with(imu, gaps)?;
+            for g in &data.irregularities {
+                eprintln!(
+                    "navigate: {}:{}: accepted {:?} (time step {} ns, nominal {} ns)",
+                    imu.display(),
+                    g.line,
+                    g.kind,
+                    g.step_ns,
+                    data.nominal_interval_ns
+                );
+            }
+            (data.samples, None)
+        }
+        (None, Some(log)) => {
+            if matches!(frame, Frame::Ned) {
+                return Err("a PSINS log has RFU body axes: use --frame enu".into());
+            }
+            let log = read_psins_imu(log)?;
+            // The header's t0 starts the first sample: prepend a start row (not integrated).
+            let first = log.samples[0];
+            let mut samples = Vec::with_capacity(log.samples.len() + 1);
+            samples.push(first.with_values(first.gyro, first.accel));
+            samples[0].time_ns = first.time_ns - first.interval_ns;
+            samples.extend_from_slice(&log.samples);
+            (samples, Some(InitialConditions::from_psins(&log.header)))
+        }
+        (None, None) => return Err("give --imu or --psins".into()),
+    };
+    let init = match (&args.init, psins_init) {
+        (Some(path), _) => InitialConditions::read(path)?,
+        (None, Some(init)) => init,
+        (None, None) => return Err("--init is required with --imu".into()),
+    };
+    let result = replay(
+        &samples,
+        &init,
+        &ReplayOptions {
+            frame,
+            gravity: match args.gravity {
+                GravityArg::Somigliana => GravityModel::Somigliana,
+                GravityArg::Grs80 => GravityModel::Grs80Series,
+            },
+            hold_height: matches!(args.vertical, VerticalArg::Hold),
+            algorithm: match args.algorithm {
+                AlgorithmArg::Two => Algorithm::TwoSample,
+                AlgorithmArg::One => Algorithm::OneSample,
+            },
+        },
+    )?;
+    if result.bridged_gaps + result.replaced_samples > 0 {
+        let message = format!(
+            "{} gap(s) bridged and {} sample(s) replaced with held rates ({} s in all)",
+            result.bridged_gaps,
+            result.replaced_samples,
+            result.bridged_ns as f64 * 1e-9
+        );
+        if args.strict {
+            return Err(format!("{message} (--strict)").into());
+        }
+        eprintln!("navigate: warning: {message}");
+    }
+    write_atomically(&args.out, |w| write_trajectory(w, &result.rows, frame))?;
+    eprintln!(
+        "navigate: {} updates written to {}",
+        result.rows.len(),
+        args.out.display()
+    );
+    Ok(())
 }

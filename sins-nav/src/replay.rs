@@ -8,10 +8,11 @@
 //! navigation axes of the convention, heading in `[0, 360)`.
 
 use std::io::Write;
+use std::vec::Vec;
 
 use serde::Deserialize;
 use sins_model::frames::Vector;
-use sins_model::io::csv::format_ns_as_seconds;
+use sins_model::io::csv::{push_f64, push_ns_as_seconds};
 use sins_model::units::{DEG, s_to_ns};
 use sins_model::{BodySample, EnuRfu, EulerAngles, IncrementSample, LocalLevel, NavFlags, NedFrd};
 
@@ -22,8 +23,8 @@ use crate::mechanization::Strapdown;
 use crate::navigator::Navigator;
 use crate::state::NavState;
 
-/// The initial conditions file (`INIT.json`).
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+/// The initial conditions file (`INIT.json`): every key required, no other key accepted.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct InitialConditions {
     /// Time of the first row \[s\].
@@ -42,6 +43,33 @@ pub struct InitialConditions {
     pub pitch_deg: f64,
     /// Heading, clockwise from North \[deg\].
     pub heading_deg: f64,
+}
+
+impl InitialConditions {
+    /// Parses `INIT.json` text; errors name `source_name`.
+    pub fn from_json(text: &str, source_name: &str) -> Result<Self> {
+        Ok(sins_model::io::parse_json(text, source_name)?)
+    }
+
+    /// Reads an `INIT.json` file; errors name the file, the line and the field.
+    pub fn read(path: impl AsRef<std::path::Path>) -> Result<Self> {
+        Ok(sins_model::io::read_json(path.as_ref())?)
+    }
+
+    /// The initial conditions of a PSINS log's header: its position, velocity and (possibly
+    /// inaccurate, the format says) attitude at `t0`, in ENU.
+    pub fn from_psins(header: &sins_model::io::psins::PsinsHeader) -> Self {
+        Self {
+            time_s: header.t0_ns as f64 * 1e-9,
+            lat_deg: header.lat_rad / DEG,
+            lon_deg: header.lon_rad / DEG,
+            h_m: header.height_m,
+            vel_mps: header.initial_velocity_enu_mps,
+            roll_deg: header.initial_attitude.roll_rad / DEG,
+            pitch_deg: header.initial_attitude.pitch_rad / DEG,
+            heading_deg: header.initial_attitude.heading_rad / DEG,
+        }
+    }
 }
 
 /// Which local-level convention the files use.
@@ -179,41 +207,71 @@ fn replay_in<C: LocalLevel>(
     Ok(out)
 }
 
-/// Writes rows as the trajectory CSV in the convention `frame`.
+/// The trajectory CSV header.
+pub const TRAJECTORY_COLUMNS: &str =
+    "time,lat_deg,lon_deg,h_m,v1_mps,v2_mps,v3_mps,roll_deg,pitch_deg,heading_deg";
+
+/// Appends one trajectory row (without the newline) in the convention `frame`: exact time,
+/// every float in its shortest round-trip form, heading in `[0, 360)`.
+#[inline]
+pub fn push_trajectory_row(
+    out: &mut Vec<u8>,
+    time_ns: i64,
+    state: &NavState,
+    frame: Frame,
+    buffer: &mut zmij::Buffer,
+) {
+    let v = match frame {
+        Frame::Ned => *state.velocity::<NedFrd>().raw(),
+        Frame::Enu => state.vel_enu_mps,
+    };
+    let e = state.euler();
+    push_ns_as_seconds(out, time_ns);
+    for x in [
+        state.lat_rad / DEG,
+        state.lon_rad / DEG,
+        state.height_m,
+        v.x,
+        v.y,
+        v.z,
+        e.roll_rad / DEG,
+        e.pitch_rad / DEG,
+        e.heading_deg_0_360(),
+    ] {
+        out.push(b',');
+        push_f64(out, x, buffer);
+    }
+}
+
+/// Trajectories longer than this are formatted on two threads.
+const PARALLEL_ROWS: usize = 2048;
+
+/// Writes rows as the trajectory CSV in the convention `frame` (see [`push_trajectory_row`]).
+/// Long trajectories are formatted on two threads (each half, in order), then written.
 pub fn write_trajectory<W: Write>(
     mut w: W,
     rows: &[TrajectoryRow],
     frame: Frame,
 ) -> std::io::Result<()> {
-    writeln!(
-        w,
-        "time,lat_deg,lon_deg,h_m,v1_mps,v2_mps,v3_mps,roll_deg,pitch_deg,heading_deg"
-    )?;
-    for r in rows {
-        let v = match frame {
-            Frame::Ned => *r.state.velocity::<NedFrd>().raw(),
-            Frame::Enu => r.state.vel_enu_mps,
-        };
-        let e = r.state.euler();
-        // Round to the printed precision before wrapping, so that 359.9999999 prints as 0.
-        let mut heading = (e.heading_deg_0_360() * 1e6).round() / 1e6;
-        if heading >= 360.0 {
-            heading -= 360.0;
+    let format = |rows: &[TrajectoryRow]| {
+        let mut out: Vec<u8> = Vec::with_capacity(rows.len() * 200);
+        let mut buffer = zmij::Buffer::new();
+        for r in rows {
+            push_trajectory_row(&mut out, r.time_ns, &r.state, frame, &mut buffer);
+            out.push(b'\n');
         }
-        writeln!(
-            w,
-            "{},{:.10},{:.10},{:.4},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6}",
-            format_ns_as_seconds(r.time_ns),
-            r.state.lat_rad / DEG,
-            r.state.lon_rad / DEG,
-            r.state.height_m,
-            v.x,
-            v.y,
-            v.z,
-            e.roll_rad / DEG,
-            e.pitch_rad / DEG,
-            heading
-        )?;
+        out
+    };
+    w.write_all(TRAJECTORY_COLUMNS.as_bytes())?;
+    w.write_all(b"\n")?;
+    if rows.len() <= PARALLEL_ROWS {
+        return w.write_all(&format(rows));
     }
-    Ok(())
+    let (a, b) = rows.split_at(rows.len() / 2);
+    let (first, second) = std::thread::scope(|scope| {
+        let worker = scope.spawn(|| format(b));
+        (format(a), worker.join())
+    });
+    w.write_all(&first)?;
+    w.write_all(&second.map_err(|_| std::io::Error::other("a formatting thread failed"))?)
 }

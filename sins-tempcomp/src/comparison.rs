@@ -52,7 +52,7 @@ pub fn leave_one_out<const P: usize>(
         let mut v = [0.0; P];
         model.evaluate(&mut SegmentCursor::default(), t, &mut v);
         for j in 0..P {
-            let e = (v[j] - table.params(k)[layout[j]]).abs();
+            let e = (v[j] - table.row(k)[layout[j]]).abs();
             max[j] = max[j].max(e);
             sum2[j] += e * e;
         }

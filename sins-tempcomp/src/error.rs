@@ -25,6 +25,37 @@ pub enum Error {
         /// How many were given.
         found: usize,
     },
+    /// A node index beyond the table.
+    #[error("node {index} does not exist: the table has {len} nodes")]
+    NodeIndex {
+        /// The index asked for.
+        index: usize,
+        /// The number of nodes.
+        len: usize,
+    },
+    /// A node temperature outside the physical range (below absolute zero, or above 1000 °C).
+    #[error("node {index}: temperature {value} °C is outside [-273.15, 1000] °C")]
+    TemperatureOutOfRange {
+        /// Node index in the input order.
+        index: usize,
+        /// The value.
+        value: f64,
+    },
+    /// Nodes that form a chain, each within the merging distance of the next but spanning more
+    /// than it: merging them would silently move a node by more than the spacing.
+    #[error(
+        "nodes from {first_c} °C to {last_c} °C form a chain of {count} nodes closer than {min_spacing_c} °C to each other but spanning more: merge or remove them explicitly"
+    )]
+    AmbiguousMerge {
+        /// The first temperature of the chain.
+        first_c: f64,
+        /// The last.
+        last_c: f64,
+        /// How many nodes.
+        count: usize,
+        /// The spacing, [`crate::MIN_NODE_SPACING_C`].
+        min_spacing_c: f64,
+    },
     /// A node temperature is NaN or infinite.
     #[error("node {index}: temperature {value} is not finite")]
     NonFiniteTemperature {

@@ -28,9 +28,9 @@ impl<const P: usize> LinearFit<P, f64> {
         let mut mean = [0.0; P];
         let mut slope = [0.0; P];
         for (j, &index) in layout.iter().enumerate() {
-            let p: f64 = (0..t.len()).map(|k| table.params(k)[index]).sum::<f64>() / n;
+            let p: f64 = (0..t.len()).map(|k| table.row(k)[index]).sum::<f64>() / n;
             let sxy: f64 = (0..t.len())
-                .map(|k| (t[k] - mean_t) * (table.params(k)[index] - p))
+                .map(|k| (t[k] - mean_t) * (table.row(k)[index] - p))
                 .sum();
             mean[j] = p;
             slope[j] = sxy / sxx;

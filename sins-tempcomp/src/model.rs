@@ -66,7 +66,7 @@ impl<const P: usize> ModelBasis<P> {
         Self {
             layout: *layout,
             constants: core::array::from_fn(|i| {
-                (0..table.len()).map(|k| table.params(k)[i]).sum::<f64>() / n
+                (0..table.len()).map(|k| table.row(k)[i]).sum::<f64>() / n
             }),
             range_c: table.range_c(),
         }

@@ -51,7 +51,7 @@ impl<const P: usize> Pchip<P, f64> {
         let mut coefficients = [[[0.0; 4]; P]; MAX_NODES];
         for (j, &index) in layout.iter().enumerate() {
             let p: [f64; MAX_NODES] =
-                core::array::from_fn(|k| if k < n { table.params(k)[index] } else { 0.0 });
+                core::array::from_fn(|k| if k < n { table.row(k)[index] } else { 0.0 });
             let h: [f64; MAX_NODES] =
                 core::array::from_fn(|k| if k + 1 < n { t[k + 1] - t[k] } else { 1.0 });
             let delta: [f64; MAX_NODES] = core::array::from_fn(|k| {

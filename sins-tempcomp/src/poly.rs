@@ -29,10 +29,10 @@ impl<const P: usize> PolynomialFit<P, f64> {
     pub fn new(table: &NodeTable, layout: &[usize; P], degree: usize) -> Result<Self> {
         let t = table.temperatures_c();
         let n = t.len();
-        if degree > MAX_DEGREE || degree + 2 > n {
+        if degree > MAX_DEGREE || degree.saturating_add(2) > n {
             return Err(Error::InvalidDegree {
                 degree,
-                needed: degree + 2,
+                needed: degree.saturating_add(2),
                 nodes: n,
             });
         }
@@ -43,7 +43,7 @@ impl<const P: usize> PolynomialFit<P, f64> {
             let x = (t[k] - center) / scale;
             (0..m).fold(1.0, |acc, _| acc * x)
         });
-        let rhs = Mat::<f64>::from_fn(n, P, |k, j| table.params(k)[layout[j]]);
+        let rhs = Mat::<f64>::from_fn(n, P, |k, j| table.row(k)[layout[j]]);
         let solution = vandermonde.qr().solve_lstsq(&rhs);
         let mut coefficients = [[0.0; MAX_DEGREE + 1]; P];
         for j in 0..P {

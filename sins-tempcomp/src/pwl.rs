@@ -38,7 +38,7 @@ impl<const P: usize> PiecewiseLinear<P, f64> {
         let mut slopes = [[0.0; P]; MAX_NODES];
         for k in 0..n {
             for (j, &index) in layout.iter().enumerate() {
-                values[k][j] = table.params(k)[index];
+                values[k][j] = table.row(k)[index];
             }
         }
         for k in 0..n - 1 {

@@ -66,9 +66,9 @@ impl<const P: usize> RbfNetwork<P, f64> {
         });
         let mut w0 = [0.0; P];
         for (j, &index) in layout.iter().enumerate() {
-            w0[j] = (0..n).map(|k| table.params(k)[index]).sum::<f64>() / n as f64;
+            w0[j] = (0..n).map(|k| table.row(k)[index]).sum::<f64>() / n as f64;
         }
-        let rhs = Mat::<f64>::from_fn(n, P, |k, j| table.params(k)[layout[j]] - w0[j]);
+        let rhs = Mat::<f64>::from_fn(n, P, |k, j| table.row(k)[layout[j]] - w0[j]);
         let solution = phi.partial_piv_lu().solve(&rhs);
         let mut weights = [[0.0; MAX_NODES]; P];
         let mut centers = [0.0; MAX_NODES];

@@ -13,11 +13,17 @@ use crate::params::ParameterSet;
 pub const MAX_NODES: usize = 16;
 /// Nodes closer than this \[°C\] are merged (or refused): SPEC §3.1.
 pub const MIN_NODE_SPACING_C: f64 = 0.5;
+/// Absolute zero \[°C\]: no node below it.
+pub const ABSOLUTE_ZERO_C: f64 = -273.15;
+/// The hottest accepted node \[°C\] (far above any IMU's operating range).
+pub const MAX_NODE_TEMPERATURE_C: f64 = 1000.0;
 
 /// What to do with nodes closer than [`MIN_NODE_SPACING_C`].
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum CloseNodes {
-    /// Average them into one node (temperature and every parameter). The default, as SPEC §3.1.
+    /// Average them into one node (temperature and every parameter), as SPEC §3.1, and count
+    /// them ([`NodeTable::merged`]). The default. A chain of close nodes that spans more than
+    /// the spacing is refused ([`Error::AmbiguousMerge`]).
     #[default]
     Merge,
     /// Refuse the table with [`Error::NodesTooClose`].
@@ -34,6 +40,8 @@ pub struct NodeTable {
     temperatures_c: [f64; MAX_NODES],
     params: [[f64; 24]; MAX_NODES],
     varying: ParameterSet,
+    /// Input nodes merged into others (0 when every node was kept).
+    merged: usize,
 }
 
 impl NodeTable {
@@ -57,6 +65,9 @@ impl NodeTable {
             if !t.is_finite() {
                 return Err(Error::NonFiniteTemperature { index, value: t });
             }
+            if !(ABSOLUTE_ZERO_C..=MAX_NODE_TEMPERATURE_C).contains(&t) {
+                return Err(Error::TemperatureOutOfRange { index, value: t });
+            }
             temps[index] = t;
             params[index] = node.model.params();
         }
@@ -70,9 +81,11 @@ impl NodeTable {
                 j -= 1;
             }
         }
-        // Merge runs of close nodes: each group is averaged (a group of one is copied exactly:
-        // v / 1 + 0 is v).
+        // Merge groups of close nodes: each group is averaged (a group of one is copied exactly:
+        // v / 1 + 0 is v). A group must fit within the spacing itself: a chain of nodes each
+        // close to the next but spanning more is refused rather than collapsed into one.
         let mut len = 0;
+        let mut merged = 0;
         let mut i = 0;
         while i < n {
             let mut j = i + 1;
@@ -86,6 +99,14 @@ impl NodeTable {
                 }
                 j += 1;
             }
+            if temps[j - 1] - temps[i] >= MIN_NODE_SPACING_C {
+                return Err(Error::AmbiguousMerge {
+                    first_c: temps[i],
+                    last_c: temps[j - 1],
+                    count: j - i,
+                    min_spacing_c: MIN_NODE_SPACING_C,
+                });
+            }
             let count = (j - i) as f64;
             let t = temps[i..j].iter().sum::<f64>() / count;
             let mut p = [0.0; 24];
@@ -96,6 +117,7 @@ impl NodeTable {
             }
             temps[len] = t;
             params[len] = p;
+            merged += j - i - 1;
             len += 1;
             i = j;
         }
@@ -106,6 +128,7 @@ impl NodeTable {
             temperatures_c: temps,
             params,
             varying,
+            merged,
         };
         if len < 2 {
             return Err(Error::TooFewNodes {
@@ -149,7 +172,7 @@ impl NodeTable {
             schema_version: u64,
             nodes: std::vec::Vec<JsonNode>,
         }
-        let parsed: JsonTable = serde_json::from_str(json)?;
+        let parsed: JsonTable = sins_model::io::parse_json(json, "node table")?;
         if parsed.schema_version != sins_model::NODE_TABLE_SCHEMA_VERSION {
             return Err(Error::UnsupportedSchemaVersion {
                 found: parsed.schema_version,
@@ -185,9 +208,19 @@ impl NodeTable {
                 source,
             })
         })?;
-        Self::from_json(&text, varying, close).map_err(|e| Error::File {
-            path: name,
-            source: std::boxed::Box::new(e),
+        Self::from_json(&text, varying, close).map_err(|e| match e {
+            // Name the file instead of the generic source.
+            Error::Model(sins_model::Error::Parse { line, message, .. }) => {
+                Error::Model(sins_model::Error::Parse {
+                    source_name: name,
+                    line,
+                    message,
+                })
+            }
+            other => Error::File {
+                path: name,
+                source: std::boxed::Box::new(other),
+            },
         })
     }
 
@@ -200,6 +233,10 @@ impl NodeTable {
         })
     }
 
+    /// How many input nodes were merged into others ([`CloseNodes::Merge`]); report it.
+    pub fn merged(&self) -> usize {
+        self.merged
+    }
     /// Number of nodes.
     pub fn len(&self) -> usize {
         self.len
@@ -212,9 +249,16 @@ impl NodeTable {
     pub fn temperatures_c(&self) -> &[f64] {
         &self.temperatures_c[..self.len]
     }
-    /// The 24 parameters of node `k` (constant ones already at their mean).
-    pub fn params(&self, k: usize) -> &[f64; 24] {
-        &self.params[k]
+    /// The 24 parameters of node `k` (constant ones already at their mean), or `None` beyond the
+    /// last node.
+    pub fn params(&self, k: usize) -> Option<&[f64; 24]> {
+        (k < self.len).then(|| &self.params[k])
+    }
+    /// The 24 parameters of node `k < len` (the models' internal access; `k` is taken modulo the
+    /// capacity, so it never panics).
+    #[inline]
+    pub(crate) fn row(&self, k: usize) -> &[f64; 24] {
+        &self.params[k % MAX_NODES]
     }
     /// The value of parameter `index` at every node.
     pub fn column(&self, index: usize) -> [f64; MAX_NODES] {
@@ -236,6 +280,12 @@ impl NodeTable {
     }
     /// The model of node `k` as tabulated (constant parameters at their mean).
     pub fn node_model(&self, k: usize) -> Result<ImuModel> {
+        if k >= self.len {
+            return Err(Error::NodeIndex {
+                index: k,
+                len: self.len,
+            });
+        }
         let p = &self.params[k];
         let gyro: [f64; 12] = core::array::from_fn(|i| p[i]);
         let accel: [f64; 12] = core::array::from_fn(|i| p[12 + i]);
@@ -246,6 +296,12 @@ impl NodeTable {
     }
     /// The table without node `k` (for leave-one-out cross-validation).
     pub fn without(&self, k: usize) -> Result<Self> {
+        if k >= self.len {
+            return Err(Error::NodeIndex {
+                index: k,
+                len: self.len,
+            });
+        }
         let mut nodes = [TemperatureNode::default(); MAX_NODES];
         let mut n = 0;
         for j in (0..self.len).filter(|&j| j != k) {

@@ -22,7 +22,7 @@ fn node_values_are_returned_exactly_at_the_nodes() {
     let pwl = PiecewiseLinear::new(&table, &PAPER_LAYOUT).unwrap();
     let pchip = Pchip::new(&table, &PAPER_LAYOUT).unwrap();
     for (k, &t) in table.temperatures_c().iter().enumerate() {
-        let want: [f64; 9] = core::array::from_fn(|j| table.params(k)[PAPER_LAYOUT[j]]);
+        let want: [f64; 9] = core::array::from_fn(|j| table.params(k).unwrap()[PAPER_LAYOUT[j]]);
         assert_eq!(eval(&pwl, t), want, "pwl at node {k}");
         assert_eq!(eval(&pchip, t), want, "pchip at node {k}");
     }
@@ -31,7 +31,7 @@ fn node_values_are_returned_exactly_at_the_nodes() {
     for (k, &t) in table.temperatures_c().iter().enumerate() {
         let v = eval(&rbf, t);
         for j in 0..9 {
-            let want = table.params(k)[PAPER_LAYOUT[j]];
+            let want = table.params(k).unwrap()[PAPER_LAYOUT[j]];
             assert!(
                 (v[j] - want).abs() <= 1e-12 * want.abs().max(1e-9),
                 "rbf node {k} param {j}: {} vs {want}",
@@ -50,8 +50,8 @@ fn midpoint_is_the_mean_of_its_two_nodes_and_the_function_is_continuous() {
         let mid = eval(&pwl, 0.5 * (t[k] + t[k + 1]));
         for j in 0..9 {
             let (a, b) = (
-                table.params(k)[PAPER_LAYOUT[j]],
-                table.params(k + 1)[PAPER_LAYOUT[j]],
+                table.params(k).unwrap()[PAPER_LAYOUT[j]],
+                table.params(k + 1).unwrap()[PAPER_LAYOUT[j]],
             );
             // v_k + s_k h/2 against (a + b)/2: a few roundings of the larger magnitude.
             assert!(
@@ -69,7 +69,7 @@ fn midpoint_is_the_mean_of_its_two_nodes_and_the_function_is_continuous() {
             let (vb, va) = (eval(&m, below), eval(&m, t[k]));
             for j in 0..9 {
                 let size = (0..t.len())
-                    .map(|n| table.params(n)[PAPER_LAYOUT[j]].abs())
+                    .map(|n| table.params(n).unwrap()[PAPER_LAYOUT[j]].abs())
                     .fold(0.0, f64::max);
                 assert!(
                     (vb[j] - va[j]).abs() <= 1e-8 * size,
@@ -91,10 +91,11 @@ fn out_of_range_policies_at_ten_degrees_beyond_each_end() {
     let line = |k0: usize, k1: usize, anchor: usize, x: f64| -> [f64; 9] {
         core::array::from_fn(|j| {
             let (a, b) = (
-                table.params(k0)[PAPER_LAYOUT[j]],
-                table.params(k1)[PAPER_LAYOUT[j]],
+                table.params(k0).unwrap()[PAPER_LAYOUT[j]],
+                table.params(k1).unwrap()[PAPER_LAYOUT[j]],
             );
-            table.params(anchor)[PAPER_LAYOUT[j]] + (b - a) / (t[k1] - t[k0]) * (x - t[anchor])
+            table.params(anchor).unwrap()[PAPER_LAYOUT[j]]
+                + (b - a) / (t[k1] - t[k0]) * (x - t[anchor])
         })
     };
     let n = t.len();
@@ -150,7 +151,7 @@ fn out_of_range_policies_at_ten_degrees_beyond_each_end() {
     let v = eval(&pwl, guard.apply(hi + 10.0).0);
     assert_eq!(
         v,
-        core::array::from_fn(|j| table.params(n - 1)[PAPER_LAYOUT[j]])
+        core::array::from_fn(|j| table.params(n - 1).unwrap()[PAPER_LAYOUT[j]])
     );
     // A NaN is flagged and stays NaN.
     let (te, flags) = guard.apply(f64::NAN);
@@ -202,8 +203,8 @@ fn pchip_does_not_overshoot_monotone_data() {
     for k in 0..t.len() - 1 {
         for j in 0..9 {
             let (a, b) = (
-                table.params(k)[PAPER_LAYOUT[j]],
-                table.params(k + 1)[PAPER_LAYOUT[j]],
+                table.params(k).unwrap()[PAPER_LAYOUT[j]],
+                table.params(k + 1).unwrap()[PAPER_LAYOUT[j]],
             );
             let (lo, hi) = (a.min(b), a.max(b));
             for s in 1..20 {

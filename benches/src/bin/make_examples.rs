@@ -17,9 +17,12 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+use clap::Parser;
+
 use sins_calib::sim::{RunTruth, SimulationConfig, derive_seed, simulate_run};
 use sins_calib::{Plan, Site, WindowSelection, means_from_increments, session_file::SessionFile};
 use sins_model::io::csv::write_increments_csv;
+use sins_model::io::output::write_atomically;
 use sins_model::noise::{ImuNoise, NoiseSpec};
 use sins_model::reference::ThermalTruth;
 use sins_model::units::DEG;
@@ -55,8 +58,12 @@ fn with_start_row(samples: &[IncrementSample]) -> Vec<IncrementSample> {
 }
 
 fn write_csv(path: &Path, samples: &[IncrementSample], temperature: bool) -> Result<(), Failure> {
-    let mut file = std::io::BufWriter::new(std::fs::File::create(path)?);
-    write_increments_csv(&mut file, samples, temperature)?;
+    write_atomically(path, |w| write_increments_csv(w, samples, temperature))?;
+    Ok(())
+}
+
+fn write_text(path: &Path, text: &str) -> Result<(), Failure> {
+    write_atomically(path, |w| std::io::Write::write_all(w, text.as_bytes()))?;
     Ok(())
 }
 
@@ -121,7 +128,7 @@ fn session(dir: &Path, truth: &ThermalTruth) -> Result<PathBuf, Failure> {
         "points": points,
     });
     let path = dir.join("session.json");
-    std::fs::write(&path, serde_json::to_string_pretty(&session)? + "\n")?;
+    write_text(&path, &(serde_json::to_string_pretty(&session)? + "\n"))?;
     Ok(path)
 }
 
@@ -144,9 +151,9 @@ fn drive(dir: &Path, truth: &ThermalTruth) -> Result<(), Failure> {
         "pitch_deg": e.pitch_rad / DEG,
         "heading_deg": e.heading_rad / DEG,
     });
-    std::fs::write(
-        dir.join("drive_init.json"),
-        serde_json::to_string_pretty(&init)? + "\n",
+    write_text(
+        &dir.join("drive_init.json"),
+        &(serde_json::to_string_pretty(&init)? + "\n"),
     )?;
     let mut noise = ImuNoise::new(&NoiseSpec::white(0.001, 5.0), 2026)?;
     let raw: Vec<IncrementSample> = ideal
@@ -164,9 +171,19 @@ fn drive(dir: &Path, truth: &ThermalTruth) -> Result<(), Failure> {
     Ok(())
 }
 
+/// Regenerates the sample inputs shipped with the examples (deterministic; see the module docs).
+#[derive(Parser)]
+#[command(version)]
+struct Args {
+    /// The workspace root to write under (default: this workspace).
+    #[arg(long, value_name = "DIR")]
+    root: Option<PathBuf>,
+}
+
 fn main() -> ExitCode {
+    let args = Args::parse();
     let run = || -> Result<(), Failure> {
-        let root = root();
+        let root = args.root.clone().unwrap_or_else(root);
         let truth = ThermalTruth::new(2.0);
         let calib = root.join("sins-calib/examples/data");
         let tempcomp = root.join("sins-tempcomp/examples/data");
@@ -176,7 +193,7 @@ fn main() -> ExitCode {
         }
         let session_path = session(&calib, &truth)?;
         let table = SessionFile::read(&session_path)?.calibrate(&calib)?;
-        std::fs::write(tempcomp.join("nodes.json"), table.to_json() + "\n")?;
+        write_text(&tempcomp.join("nodes.json"), &(table.to_json() + "\n"))?;
         drive(&nav, &truth)?;
         eprintln!(
             "make_examples: sample inputs written under {}",

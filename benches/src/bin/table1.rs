@@ -7,65 +7,61 @@
 //! ```
 
 use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
+use clap::Parser;
 use sins_benches::experiment::{
     ByScenario, CaseKey, Compensation, ExperimentConfig, ExperimentResult, PlanKind, RunErrors,
     ScenarioKind, run,
 };
+use sins_model::io::output::{check_output_path, write_atomically, write_stdout};
 use sins_tempcomp::ModelSpec;
 
-const USAGE: &str = "usage: table1 [--seeds N] [--nl X] [--noise-free] [--imu-rate-hz R] [--json PATH] [--plots DIR] [--threads N]";
-
+/// The paper's Table 1 in simulation: calibrate at six chamber temperatures (four-direction and
+/// 24-point hybrid), compensate with five temperature models and the true curves, align,
+/// navigate 3600 s, and compare the position errors (seed means).
+#[derive(Parser)]
+#[command(version)]
 struct Args {
-    config: ExperimentConfig,
-    json: Option<String>,
-    plots: Option<String>,
+    /// Monte Carlo seeds.
+    #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u64).range(1..))]
+    seeds: u64,
+    /// Scale of the nonlinear temperature terms (2 = SPEC §6.1).
+    #[arg(long, default_value_t = 2.0)]
+    nl: f64,
+    /// No sensor noise (calibration and runs).
+    #[arg(long)]
+    noise_free: bool,
+    /// IMU rate of the navigation runs [Hz].
+    #[arg(long, default_value_t = 100.0)]
+    imu_rate_hz: f64,
+    /// Write every figure, per seed, as JSON here (checked before the run, written atomically).
+    #[arg(long, value_name = "PATH")]
+    json: Option<PathBuf>,
+    /// Write the SVG figures into this directory.
+    #[arg(long, value_name = "DIR")]
+    plots: Option<PathBuf>,
+    /// Worker threads.
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u64).range(1..=64))]
+    threads: u64,
 }
 
-fn parse() -> Result<Args, String> {
-    let mut config = ExperimentConfig::default();
-    let (mut json, mut plots) = (None, None);
-    let mut it = std::env::args().skip(1);
-    while let Some(a) = it.next() {
-        let mut value = |name: &str| it.next().ok_or(format!("{name} needs a value"));
-        match a.as_str() {
-            "--seeds" => {
-                config.seeds = value("--seeds")?
-                    .parse()
-                    .map_err(|e| format!("--seeds: {e}"))?
-            }
-            "--nl" => config.nl = value("--nl")?.parse().map_err(|e| format!("--nl: {e}"))?,
-            "--noise-free" => config.noise = false,
-            "--imu-rate-hz" => {
-                config.imu_rate_hz = value("--imu-rate-hz")?
-                    .parse()
-                    .map_err(|e| format!("--imu-rate-hz: {e}"))?
-            }
-            "--threads" => {
-                config.threads = value("--threads")?
-                    .parse()
-                    .map_err(|e| format!("--threads: {e}"))?
-            }
-            "--json" => json = Some(value("--json")?),
-            "--plots" => plots = Some(value("--plots")?),
-            "-h" | "--help" => return Err(String::new()),
-            other => return Err(format!("unknown argument {other:?}")),
-        }
+impl Args {
+    fn config(&self) -> Result<ExperimentConfig, String> {
+        let config = ExperimentConfig {
+            seeds: self.seeds,
+            nl: self.nl,
+            noise: !self.noise_free,
+            imu_rate_hz: self.imu_rate_hz,
+            threads: self.threads as usize,
+            ..ExperimentConfig::default()
+        };
+        config.validate()?;
+        Ok(config)
     }
-    if config.seeds == 0
-        || !config.imu_rate_hz.is_finite()
-        || config.imu_rate_hz <= 0.0
-        || !config.nl.is_finite()
-    {
-        return Err("--seeds must be >= 1, --imu-rate-hz > 0, --nl finite".into());
-    }
-    Ok(Args {
-        config,
-        json,
-        plots,
-    })
 }
 
 fn row(label: &str, e: &RunErrors) -> String {
@@ -75,9 +71,14 @@ fn row(label: &str, e: &RunErrors) -> String {
     )
 }
 
-fn print_table(result: &ExperimentResult, means: &ByScenario<RunErrors>) {
+fn table(
+    result: &ExperimentResult,
+    means: &ByScenario<RunErrors>,
+) -> Result<String, std::fmt::Error> {
+    let mut out = String::new();
     let c = &result.config;
-    println!(
+    writeln!(
+        out,
         "Table 1 in simulation: {} seed(s), NL = {}, {}, IMU {} Hz, {} s alignment + {} s navigation (height held)\n",
         c.seeds,
         c.nl,
@@ -92,15 +93,17 @@ fn print_table(result: &ExperimentResult, means: &ByScenario<RunErrors>) {
         c.imu_rate_hz,
         c.static_s,
         c.navigate_s
-    );
+    )?;
     for scenario in ScenarioKind::ALL {
-        println!(
+        writeln!(
+            out,
             "### {scenario} run (seed mean; errors at the end of navigation, max over the run)\n"
-        );
-        println!(
+        )?;
+        writeln!(
+            out,
             "| calibration + temperature model | lat [nmi] | lon [nmi] | pos [nmi] | max [nmi] |"
-        );
-        println!("|---|---:|---:|---:|---:|");
+        )?;
+        writeln!(out, "|---|---:|---:|---:|---:|")?;
         for plan in [PlanKind::Hybrid24, PlanKind::FourDirection] {
             for compensation in Compensation::ALL {
                 if compensation == Compensation::Truth && plan == PlanKind::Hybrid24 {
@@ -113,39 +116,46 @@ fn print_table(result: &ExperimentResult, means: &ByScenario<RunErrors>) {
                     } else {
                         key.to_string()
                     };
-                    println!("{}", row(&label, e));
+                    writeln!(out, "{}", row(&label, e))?;
                 }
             }
         }
         if scenario == ScenarioKind::Vehicle {
-            println!(
+            writeln!(
+                out,
                 "| *paper: 24-point + linear*   |     1.841 |     0.183 |     1.850 |         – |"
-            );
-            println!(
+            )?;
+            writeln!(
+                out,
                 "| *paper: proposed*            |     0.408 |     0.431 |     0.594 |         – |"
-            );
+            )?;
         }
         for plan in [PlanKind::Hybrid24, PlanKind::FourDirection] {
             let (l, p) = (
                 means[&scenario][&CaseKey::model(plan, ModelSpec::Linear)],
                 means[&scenario][&CaseKey::model(plan, ModelSpec::PiecewiseLinear)],
             );
-            println!(
+            writeln!(
+                out,
                 "\n{plan}: linear / piecewise-linear position error = {:.2}",
                 l.pos_nmi / p.pos_nmi
-            );
+            )?;
         }
-        println!();
+        writeln!(out)?;
     }
-    println!("Calibration time per temperature point (data + spin-up + handling; soak apart):");
+    writeln!(
+        out,
+        "Calibration time per temperature point (data + spin-up + handling; soak apart):"
+    )?;
     for (name, hours) in result.plan_hours {
         let paper = if name == PlanKind::Hybrid24 {
             "paper: about 3 h"
         } else {
             "paper: about 1.5 h"
         };
-        println!("  {:<15} {hours:.2} h   ({paper})", name.name());
+        writeln!(out, "  {:<15} {hours:.2} h   ({paper})", name.name())?;
     }
+    Ok(out)
 }
 
 fn json(result: &ExperimentResult, means: &ByScenario<RunErrors>) -> serde_json::Value {
@@ -158,58 +168,55 @@ fn json(result: &ExperimentResult, means: &ByScenario<RunErrors>) -> serde_json:
         "config": result.config,
         "scenarios": means,
         "per_seed": per_seed,
-        "calibration_hours": result.plan_hours.iter().map(|(n, h)| (n.to_string(), *h)).collect::<BTreeMap<_, _>>(),
+        "calibration_hours": result.plan_hours.iter().map(|(n, h)| (n.name().to_string(), *h)).collect::<BTreeMap<_, _>>(),
     })
 }
 
 fn main() -> ExitCode {
-    let args = match parse() {
-        Ok(a) => a,
+    let args = Args::parse();
+    match run_table1(&args) {
+        Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            if !e.is_empty() {
-                eprintln!("table1: {e}");
-            }
-            eprintln!("{USAGE}");
-            return ExitCode::from(2);
+            eprintln!("table1: {e}");
+            ExitCode::FAILURE
         }
-    };
+    }
+}
+
+fn run_table1(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
+    let config = args.config()?;
+    // Outputs are checked before the run, not found unwritable after it.
+    if let Some(path) = &args.json {
+        check_output_path(path)?;
+    }
+    if let Some(dir) = &args.plots {
+        std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        check_output_path(dir.join("probe.svg"))?;
+    }
     let started = Instant::now();
     eprintln!(
         "table1: generating the runs, then {} seed(s) on {} thread(s) ...",
-        args.config.seeds, args.config.threads
+        config.seeds, config.threads
     );
-    let result = run(&args.config, |seed| {
+    let result = run(&config, |seed| {
         eprintln!(
             "table1: seed {} done ({:.1} s)",
             seed.seed,
             started.elapsed().as_secs_f64()
         );
-    });
-    let result = match result {
-        Ok(r) => r,
-        Err(e) => {
-            eprintln!("table1: {e}");
-            return ExitCode::FAILURE;
-        }
-    };
+    })
+    .map_err(|e| e.to_string())?;
     let means = result.means();
-    print_table(&result, &means);
-    if let Some(path) = &args.json
-        && let Err(e) = std::fs::write(
-            path,
-            serde_json::to_string_pretty(&json(&result, &means)).unwrap_or_default(),
-        )
-    {
-        eprintln!("table1: {path}: {e}");
-        return ExitCode::FAILURE;
+    let text = table(&result, &means)?;
+    if let Some(path) = &args.json {
+        let json = serde_json::to_string_pretty(&json(&result, &means))? + "\n";
+        write_atomically(path, |w| std::io::Write::write_all(w, json.as_bytes()))?;
     }
     if let Some(dir) = &args.plots {
-        if let Err(e) = sins_benches::plots::write_all(&result, std::path::Path::new(dir)) {
-            eprintln!("table1: plots: {e}");
-            return ExitCode::FAILURE;
-        }
-        eprintln!("table1: plots written to {dir}");
+        sins_benches::plots::write_all(&result, dir).map_err(|e| format!("plots: {e}"))?;
+        eprintln!("table1: plots written to {}", dir.display());
     }
+    write_stdout(text.as_bytes())?;
     eprintln!("table1: done in {:.1} s", started.elapsed().as_secs_f64());
-    ExitCode::SUCCESS
+    Ok(())
 }

@@ -12,11 +12,26 @@
 //!   caller's convention.
 //! * Optional extra column `temperature_c` [°C]: one IMU temperature per row. Other extra columns
 //!   are an error (a typo must not be ignored).
-//! * The first row's interval is not in the file. The reader gives it the second row's interval
-//!   and reports that through [`IncrementCsv::first_interval_assumed`]; navigators start at the
-//!   first row and do not integrate its increment.
+//! * A UTF-8 byte-order mark at the start is accepted; blank lines are skipped.
 //!
-//! Malformed rows are errors that name their line.
+//! **Intervals.** The IMU samples at a fixed rate: the nominal interval is the median of the time
+//! steps. Each row's interval is that nominal interval; a time step that departs from it is
+//! either a **gap** (about twice the nominal or more: rows are missing before this one) or
+//! **irregular** (any other departure of more than 25%). By default ([`CsvGaps::Refuse`]) both
+//! are errors naming the line, so that a dropped row can never silently turn into a sample that
+//! claims two intervals' worth of motion. With [`CsvGaps::Accept`] they are reported, one entry
+//! per row, in [`IncrementCsv::irregularities`], and the row keeps the nominal interval (a gap)
+//! or its own time step (an irregular step); consumers such as the navigator then see the gap as
+//! the difference between a row's start and the previous row's end. Time-stamp jitter within 25%
+//! is accepted silently, each row taking its own time step.
+//!
+//! The first row's interval is not in the file; it takes the nominal one, and
+//! [`IncrementCsv::first_interval_assumed`] says so: navigators start at the first row and do
+//! not integrate its increment.
+//!
+//! Malformed rows are errors that name their line and column; echoed fields are cut to a few
+//! dozen characters. Fields are counted before anything is collected, so a line of millions of
+//! commas costs no memory.
 
 use std::io::{BufRead, Write};
 use std::path::Path;
@@ -25,7 +40,7 @@ use std::vec::Vec;
 
 use nalgebra::Vector3;
 
-use super::{open, parse_error};
+use super::{excerpt, parse_error};
 use crate::Celsius;
 use crate::error::{Error, Result};
 use crate::sample::{IncrementSample, SensorTemperature};
@@ -38,110 +53,122 @@ pub const CSV_COLUMNS: [&str; 7] = [
 /// The optional temperature column.
 pub const CSV_TEMPERATURE_COLUMN: &str = "temperature_c";
 
+/// A time step more than this fraction away from the nominal interval is not jitter.
+pub const INTERVAL_TOLERANCE: f64 = 0.25;
+
+/// What the reader does with gaps and irregular time steps.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum CsvGaps {
+    /// An error naming the line (the default).
+    #[default]
+    Refuse,
+    /// Accepted, and reported in [`IncrementCsv::irregularities`].
+    Accept,
+}
+
+/// One row whose time step is not the nominal interval.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Irregularity {
+    /// 1-based line of the row.
+    pub line: usize,
+    /// The row's time \[ns\].
+    pub time_ns: i64,
+    /// The time step to the previous row \[ns\].
+    pub step_ns: i64,
+    /// What it is.
+    pub kind: IrregularityKind,
+}
+
+/// A gap or an irregular step.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum IrregularityKind {
+    /// About `missing_rows` rows are missing before this row (the row keeps the nominal
+    /// interval).
+    Gap {
+        /// The missing time \[ns\] (step minus the nominal interval).
+        missing_ns: i64,
+        /// The nearest whole number of missing rows.
+        missing_rows: i64,
+    },
+    /// A step neither nominal nor a gap (the row keeps its own step as interval).
+    Irregular,
+}
+
 /// The samples of an increments CSV.
 #[derive(Clone, Debug, PartialEq)]
 pub struct IncrementCsv {
     /// One sample per row, in file order.
     pub samples: Vec<IncrementSample>,
-    /// True: the first sample's interval was not in the file and was set to the second's.
+    /// True: the first sample's interval was not in the file and was set to the nominal one.
     pub first_interval_assumed: bool,
+    /// The nominal interval: the median time step \[ns\].
+    pub nominal_interval_ns: i64,
+    /// Gaps and irregular steps (empty unless they were accepted).
+    pub irregularities: Vec<Irregularity>,
 }
 
-/// Reads an increments CSV from a file.
+/// Reads an increments CSV from a file, refusing gaps and irregular steps.
 pub fn read_increments_csv(path: impl AsRef<Path>) -> Result<IncrementCsv> {
-    let path = path.as_ref();
-    parse_increments_csv(open(path)?, &path.display().to_string())
+    read_increments_csv_with(path, CsvGaps::Refuse)
 }
 
-/// Parses an increments CSV; `source_name` labels errors. At least two rows are needed.
-pub fn parse_increments_csv(reader: impl BufRead, source_name: &str) -> Result<IncrementCsv> {
-    let mut lines = reader.lines().enumerate();
-    let mut has_temperature = false;
-    let mut header_seen = false;
-    let mut samples: Vec<IncrementSample> = Vec::new();
-    let mut previous_ns: Option<i64> = None;
-    for (index, line) in &mut lines {
-        let line_no = index + 1;
-        let line = line.map_err(|source| Error::Io {
-            path: source_name.to_string(),
-            source,
-        })?;
-        let text = line.trim();
-        if text.is_empty() {
-            continue;
+/// Reads an increments CSV from a file with the given gap handling.
+pub fn read_increments_csv_with(path: impl AsRef<Path>, gaps: CsvGaps) -> Result<IncrementCsv> {
+    let path = path.as_ref();
+    let name = path.display().to_string();
+    let bytes = std::fs::read(path).map_err(|source| Error::Io {
+        path: name.clone(),
+        source,
+    })?;
+    parse_increments_csv_bytes(&bytes, &name, gaps)
+}
+
+/// Parses an increments CSV, refusing gaps; `source_name` labels errors. At least two rows are
+/// needed.
+pub fn parse_increments_csv(mut reader: impl BufRead, source_name: &str) -> Result<IncrementCsv> {
+    let mut bytes = Vec::new();
+    reader.read_to_end(&mut bytes).map_err(|source| Error::Io {
+        path: source_name.to_string(),
+        source,
+    })?;
+    parse_increments_csv_bytes(&bytes, source_name, CsvGaps::Refuse)
+}
+
+/// Parses an increments CSV held in memory (see the module docs). Large inputs are parsed on two
+/// threads (each half of the rows), with the same result and the same first error as one pass.
+pub fn parse_increments_csv_bytes(
+    bytes: &[u8],
+    source_name: &str,
+    gaps: CsvGaps,
+) -> Result<IncrementCsv> {
+    let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
+    // Find the header line.
+    let mut offset = 0;
+    let mut line = 0;
+    let mut has_temperature = None;
+    while offset < bytes.len() {
+        let end = bytes[offset..]
+            .iter()
+            .position(|&b| b == b'\n')
+            .map_or(bytes.len(), |p| offset + p);
+        line += 1;
+        let text = bytes[offset..end].trim_ascii();
+        offset = (end + 1).min(bytes.len());
+        if !text.is_empty() {
+            has_temperature = Some(parse_header(text, source_name, line)?);
+            break;
         }
-        if !header_seen {
-            has_temperature = parse_header(text, source_name, line_no)?;
-            header_seen = true;
-            continue;
-        }
-        let expected = 7 + has_temperature as usize;
-        let fields: Vec<&str> = text.split(',').map(str::trim).collect();
-        if fields.len() != expected {
-            return Err(parse_error(
-                source_name,
-                line_no,
-                format!(
-                    "expected {expected} comma-separated fields, found {}",
-                    fields.len()
-                ),
-            ));
-        }
-        let time_ns = parse_seconds_to_ns(fields[0]).ok_or_else(|| {
-            parse_error(
-                source_name,
-                line_no,
-                format!("time {:?} is not a finite number", fields[0]),
-            )
-        })?;
-        let mut v = [0.0; 7];
-        for (k, slot) in v.iter_mut().enumerate().take(expected - 1) {
-            let field = fields[k + 1];
-            *slot = field
-                .parse::<f64>()
-                .ok()
-                .filter(|x| x.is_finite())
-                .ok_or_else(|| {
-                    parse_error(
-                        source_name,
-                        line_no,
-                        format!("{} = {field:?} is not a finite number", column_name(k + 1)),
-                    )
-                })?;
-        }
-        let interval_ns = match previous_ns {
-            Some(prev) if time_ns <= prev => {
-                return Err(Error::NonIncreasingTime {
-                    source_name: source_name.to_string(),
-                    line: line_no,
-                    previous_ns: prev,
-                    time_ns,
-                });
-            }
-            Some(prev) => time_ns - prev,
-            None => 0,
-        };
-        previous_ns = Some(time_ns);
-        let temperature = if has_temperature {
-            SensorTemperature::Imu(Celsius(v[6]))
-        } else {
-            SensorTemperature::Unknown
-        };
-        samples.push(IncrementSample::new(
-            time_ns,
-            interval_ns,
-            Vector3::new(v[0], v[1], v[2]),
-            Vector3::new(v[3], v[4], v[5]),
-            temperature,
-        ));
     }
-    if !header_seen {
+    let Some(has_temperature) = has_temperature else {
         return Err(Error::TooShort {
             what: "increments CSV header",
             needed: 1,
             found: 0,
         });
-    }
+    };
+    let expected = 7 + has_temperature as usize;
+    let body = &bytes[offset..];
+    let mut samples = parse_rows(body, line, expected, has_temperature, source_name)?;
     if samples.len() < 2 {
         return Err(Error::TooShort {
             what: "increments CSV rows",
@@ -149,11 +176,220 @@ pub fn parse_increments_csv(reader: impl BufRead, source_name: &str) -> Result<I
             found: samples.len(),
         });
     }
-    samples[0].interval_ns = samples[1].interval_ns;
+    // The rows' line numbers, needed only to name a line in an error (rare): recomputed then.
+    let line_of = |k: usize| data_line(body, line, k);
+    let mut steps: Vec<i64> = Vec::with_capacity(samples.len() - 1);
+    for k in 1..samples.len() {
+        let (prev, t) = (samples[k - 1].time_ns, samples[k].time_ns);
+        if t <= prev {
+            return Err(Error::NonIncreasingTime {
+                source_name: source_name.to_string(),
+                line: line_of(k),
+                previous_ns: prev,
+                time_ns: t,
+            });
+        }
+        steps.push(t.checked_sub(prev).ok_or_else(|| {
+            parse_error(
+                source_name,
+                line_of(k),
+                "time step overflows i64 nanoseconds",
+            )
+        })?);
+    }
+    let nominal = {
+        let mut sorted = steps.clone();
+        let mid = sorted.len() / 2;
+        *sorted.select_nth_unstable(mid).1
+    };
+    let mut irregularities = Vec::new();
+    samples[0].interval_ns = nominal;
+    for (k, &step) in steps.iter().enumerate() {
+        let k = k + 1;
+        samples[k].interval_ns = match classify(step, nominal) {
+            None => step,
+            Some(kind) => {
+                let line = line_of(k);
+                if gaps == CsvGaps::Refuse {
+                    return Err(parse_error(
+                        source_name,
+                        line,
+                        describe(step, nominal, &kind),
+                    ));
+                }
+                irregularities.push(Irregularity {
+                    line,
+                    time_ns: samples[k].time_ns,
+                    step_ns: step,
+                    kind,
+                });
+                match kind {
+                    IrregularityKind::Gap { .. } => nominal,
+                    IrregularityKind::Irregular => step,
+                }
+            }
+        };
+    }
     Ok(IncrementCsv {
         samples,
         first_interval_assumed: true,
+        nominal_interval_ns: nominal,
+        irregularities,
     })
+}
+
+/// Inputs at least this long are parsed on two threads.
+const PARALLEL_BYTES: usize = 1 << 20;
+
+/// Parses the data rows of `body` (whose first line is line `header_line + 1`); intervals are
+/// left at zero.
+fn parse_rows(
+    body: &[u8],
+    header_line: usize,
+    expected: usize,
+    has_temperature: bool,
+    source_name: &str,
+) -> Result<Vec<IncrementSample>> {
+    if body.len() < PARALLEL_BYTES {
+        let mut out = Vec::with_capacity(body.len() / 120 + 1);
+        parse_chunk(
+            body,
+            header_line,
+            expected,
+            has_temperature,
+            source_name,
+            &mut out,
+        )?;
+        return Ok(out);
+    }
+    // Split at the first newline after the middle; the second half's first line number is the
+    // number of newlines before it.
+    let middle = body.len() / 2;
+    let split = body[middle..]
+        .iter()
+        .position(|&b| b == b'\n')
+        .map_or(body.len(), |p| middle + p + 1);
+    // A newline byte is never inside a UTF-8 sequence: each half is valid text if the whole is.
+    let (first, second) = body.split_at(split);
+    let second_line = header_line + first.iter().filter(|&&b| b == b'\n').count();
+    let (a, b) = std::thread::scope(|scope| {
+        let worker = scope.spawn(move || {
+            let mut out = Vec::with_capacity(second.len() / 120 + 1);
+            parse_chunk(
+                second,
+                second_line,
+                expected,
+                has_temperature,
+                source_name,
+                &mut out,
+            )
+            .map(|()| out)
+        });
+        let mut out = Vec::with_capacity(first.len() / 120 + 1);
+        let a = parse_chunk(
+            first,
+            header_line,
+            expected,
+            has_temperature,
+            source_name,
+            &mut out,
+        )
+        .map(|()| out);
+        (a, worker.join())
+    });
+    // The first error in file order wins.
+    let mut out = a?;
+    let b = b.map_err(|_| parse_error(source_name, second_line, "the parser thread failed"))??;
+    out.extend_from_slice(&b);
+    Ok(out)
+}
+
+/// Parses the data rows of one chunk into `out`.
+fn parse_chunk(
+    chunk: &[u8],
+    first_line: usize,
+    expected: usize,
+    has_temperature: bool,
+    source_name: &str,
+    out: &mut Vec<IncrementSample>,
+) -> Result<()> {
+    let chunk = std::str::from_utf8(chunk).map_err(|e| {
+        let bad = first_line
+            + 1
+            + chunk[..e.valid_up_to()]
+                .iter()
+                .filter(|&&b| b == b'\n')
+                .count();
+        parse_error(source_name, bad, "the line is not UTF-8 text")
+    })?;
+    for (index, raw) in chunk.split('\n').enumerate() {
+        let text = raw.trim_ascii();
+        if text.is_empty() {
+            continue;
+        }
+        let line = first_line + index + 1;
+        let (time_ns, v) = parse_row(text, expected, source_name, line)?;
+        let temperature = if has_temperature {
+            SensorTemperature::Imu(Celsius(v[6]))
+        } else {
+            SensorTemperature::Unknown
+        };
+        out.push(IncrementSample::new(
+            time_ns,
+            0,
+            Vector3::new(v[0], v[1], v[2]),
+            Vector3::new(v[3], v[4], v[5]),
+            temperature,
+        ));
+    }
+    Ok(())
+}
+
+/// The 1-based line of data row `k` of `body` (non-blank lines after the header).
+fn data_line(body: &[u8], header_line: usize, k: usize) -> usize {
+    // Blank lines are skipped by the parser, so count only non-blank ones.
+    let mut row = 0;
+    for (index, raw) in body.split(|&b| b == b'\n').enumerate() {
+        if raw.trim_ascii().is_empty() {
+            continue;
+        }
+        if row == k {
+            return header_line + index + 1;
+        }
+        row += 1;
+    }
+    header_line
+}
+
+/// `None` for a nominal step (within the tolerance), else what it is.
+fn classify(step: i64, nominal: i64) -> Option<IrregularityKind> {
+    let ratio = step as f64 / nominal as f64;
+    if (ratio - 1.0).abs() <= INTERVAL_TOLERANCE {
+        return None;
+    }
+    let rows = ratio.round() as i64;
+    if ratio >= 2.0 - INTERVAL_TOLERANCE && (ratio - rows as f64).abs() <= INTERVAL_TOLERANCE {
+        Some(IrregularityKind::Gap {
+            missing_ns: step - nominal,
+            missing_rows: rows - 1,
+        })
+    } else {
+        Some(IrregularityKind::Irregular)
+    }
+}
+
+fn describe(step: i64, nominal: i64, kind: &IrregularityKind) -> String {
+    let (s, n) = (format_ns_as_seconds(step), format_ns_as_seconds(nominal));
+    match kind {
+        IrregularityKind::Gap { missing_rows, .. } => format!(
+            "time step {s} s is {:.2} times the nominal {n} s: about {missing_rows} row(s) missing before this line (a gap; accept gaps explicitly to read it)",
+            step as f64 / nominal as f64
+        ),
+        IrregularityKind::Irregular => format!(
+            "time step {s} s departs from the nominal {n} s by more than {}% (an irregular interval; accept it explicitly to read it)",
+            INTERVAL_TOLERANCE * 100.0
+        ),
+    }
 }
 
 fn column_name(k: usize) -> &'static str {
@@ -163,21 +399,90 @@ fn column_name(k: usize) -> &'static str {
         .unwrap_or(CSV_TEMPERATURE_COLUMN)
 }
 
+/// One data row: the fields are counted as they are read, never collected.
+#[inline]
+fn parse_row(
+    text: &str,
+    expected: usize,
+    source_name: &str,
+    line: usize,
+) -> Result<(i64, [f64; 7])> {
+    let mut values = [0.0; 7];
+    let mut time_ns = 0;
+    let mut n = 0;
+    let mut rest = text;
+    loop {
+        let (field, next) = match rest.as_bytes().iter().position(|&b| b == b',') {
+            Some(p) => (&rest[..p], Some(&rest[p + 1..])),
+            None => (rest, None),
+        };
+        if n >= expected {
+            let found = text.bytes().filter(|&b| b == b',').count() + 1;
+            return Err(parse_error(
+                source_name,
+                line,
+                format!("expected {expected} comma-separated fields, found {found}"),
+            ));
+        }
+        let field = field.trim_ascii();
+        if n == 0 {
+            time_ns = parse_seconds_to_ns(field).ok_or_else(|| {
+                parse_error(
+                    source_name,
+                    line,
+                    format!("time {} is not a finite number of seconds", excerpt(field)),
+                )
+            })?;
+        } else {
+            values[n - 1] = field
+                .parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| {
+                    parse_error(
+                        source_name,
+                        line,
+                        format!(
+                            "{} = {} is not a finite number",
+                            column_name(n),
+                            excerpt(field)
+                        ),
+                    )
+                })?;
+        }
+        n += 1;
+        match next {
+            Some(r) => rest = r,
+            None => break,
+        }
+    }
+    if n != expected {
+        return Err(parse_error(
+            source_name,
+            line,
+            format!("expected {expected} comma-separated fields, found {n}"),
+        ));
+    }
+    Ok((time_ns, values))
+}
+
 /// Checks the header; returns whether the temperature column is present.
-fn parse_header(text: &str, source_name: &str, line: usize) -> Result<bool> {
-    let names: Vec<&str> = text.split(',').map(str::trim).collect();
-    let required_ok = names.len() >= 7 && names[..7] == CSV_COLUMNS;
-    let extra = &names[7.min(names.len())..];
-    if !required_ok
-        || extra.len() > 1
-        || extra.first().is_some_and(|c| *c != CSV_TEMPERATURE_COLUMN)
-    {
+fn parse_header(text: &[u8], source_name: &str, line: usize) -> Result<bool> {
+    let text = std::str::from_utf8(text).unwrap_or("");
+    let mut names = text.split(',').map(str::trim);
+    let required_ok = CSV_COLUMNS.iter().all(|c| names.next() == Some(*c));
+    let extra: Vec<&str> = names.by_ref().take(2).collect();
+    let ok = required_ok
+        && extra.len() <= 1
+        && extra.first().is_none_or(|c| *c == CSV_TEMPERATURE_COLUMN);
+    if !ok {
         return Err(parse_error(
             source_name,
             line,
             format!(
-                "header must be {} with an optional {CSV_TEMPERATURE_COLUMN}, found {text:?}",
-                CSV_COLUMNS.join(",")
+                "header must be {} with an optional {CSV_TEMPERATURE_COLUMN}, found {}",
+                CSV_COLUMNS.join(","),
+                excerpt(text)
             ),
         ));
     }
@@ -186,33 +491,37 @@ fn parse_header(text: &str, source_name: &str, line: usize) -> Result<bool> {
 
 /// Parses seconds written as a decimal into exact integer nanoseconds (`"0.01"` is exactly
 /// 10 000 000 ns). Digits beyond the ninth decimal are rounded half away from zero; exponent
-/// notation falls back to `f64` and rounds to the nearest nanosecond.
+/// notation falls back to `f64` and rounds to the nearest nanosecond. `None` for anything that is
+/// not a finite number of seconds representable in `i64` nanoseconds.
 pub fn parse_seconds_to_ns(text: &str) -> Option<i64> {
-    let (negative, body) = match text.as_bytes().first()? {
-        b'-' => (true, &text[1..]),
-        b'+' => (false, &text[1..]),
-        _ => (false, text),
+    let bytes = text.as_bytes();
+    let (negative, body) = match bytes.first()? {
+        b'-' => (true, &bytes[1..]),
+        b'+' => (false, &bytes[1..]),
+        _ => (false, bytes),
     };
-    let (int_part, frac_part) = body.split_once('.').unwrap_or((body, ""));
-    let all_digits = |s: &str| s.bytes().all(|b| b.is_ascii_digit());
+    let dot = body.iter().position(|&b| b == b'.');
+    let (int_part, frac_part) = match dot {
+        Some(p) => (&body[..p], &body[p + 1..]),
+        None => (body, &body[body.len()..]),
+    };
+    let all_digits = |s: &[u8]| s.iter().all(|b| b.is_ascii_digit());
     if body.is_empty()
         || !all_digits(int_part)
         || !all_digits(frac_part)
         || (int_part.is_empty() && frac_part.is_empty())
+        || int_part.len() > 18
     {
         return text.parse::<f64>().ok().and_then(s_to_ns);
     }
-    let seconds: i64 = if int_part.is_empty() {
-        0
-    } else {
-        int_part.parse().ok()?
-    };
+    let seconds = int_part
+        .iter()
+        .fold(0i64, |acc, &b| acc * 10 + (b - b'0') as i64);
     let mut nanos: i64 = 0;
-    let frac = frac_part.as_bytes();
     for k in 0..9 {
-        nanos = nanos * 10 + frac.get(k).map_or(0, |b| (b - b'0') as i64);
+        nanos = nanos * 10 + frac_part.get(k).map_or(0, |b| (b - b'0') as i64);
     }
-    if frac.get(9).is_some_and(|&b| b >= b'5') {
+    if frac_part.get(9).is_some_and(|&b| b >= b'5') {
         nanos += 1;
     }
     let total = seconds.checked_mul(NANOS_PER_SECOND)?.checked_add(nanos)?;
@@ -221,10 +530,36 @@ pub fn parse_seconds_to_ns(text: &str) -> Option<i64> {
 
 /// Formats integer nanoseconds as exact decimal seconds, for example `12.340000000`.
 pub fn format_ns_as_seconds(ns: i64) -> String {
-    let sign = if ns < 0 { "-" } else { "" };
+    let mut out = Vec::with_capacity(24);
+    push_ns_as_seconds(&mut out, ns);
+    String::from_utf8(out).unwrap_or_default()
+}
+
+/// Appends integer nanoseconds as exact decimal seconds (nine decimals) to `out`.
+#[inline]
+pub fn push_ns_as_seconds(out: &mut Vec<u8>, ns: i64) {
+    if ns < 0 {
+        out.push(b'-');
+    }
     let abs = ns.unsigned_abs();
     let per = NANOS_PER_SECOND as u64;
-    format!("{sign}{}.{:09}", abs / per, abs % per)
+    let mut int = itoa::Buffer::new();
+    out.extend_from_slice(int.format(abs / per).as_bytes());
+    out.push(b'.');
+    let mut frac = abs % per;
+    let mut digits = [b'0'; 9];
+    for d in digits.iter_mut().rev() {
+        *d = b'0' + (frac % 10) as u8;
+        frac /= 10;
+    }
+    out.extend_from_slice(&digits);
+}
+
+/// Appends `x` in the shortest form that reads back to the same `f64` (NaN and infinities as
+/// `NaN`, `inf`, `-inf`).
+#[inline]
+pub fn push_f64(out: &mut Vec<u8>, x: f64, buffer: &mut zmij::Buffer) {
+    out.extend_from_slice(buffer.format(x).as_bytes());
 }
 
 /// Writes samples as an increments CSV, with the `temperature_c` column when `with_temperature`
@@ -236,27 +571,33 @@ pub fn write_increments_csv<W: Write>(
     samples: &[IncrementSample],
     with_temperature: bool,
 ) -> std::io::Result<()> {
-    write!(w, "{}", CSV_COLUMNS.join(","))?;
+    let mut out: Vec<u8> = Vec::with_capacity(1 << 16);
+    out.extend_from_slice(CSV_COLUMNS.join(",").as_bytes());
     if with_temperature {
-        write!(w, ",{CSV_TEMPERATURE_COLUMN}")?;
+        out.push(b',');
+        out.extend_from_slice(CSV_TEMPERATURE_COLUMN.as_bytes());
     }
-    writeln!(w)?;
+    out.push(b'\n');
+    let mut buffer = zmij::Buffer::new();
     for s in samples {
-        write!(
-            w,
-            "{},{:?},{:?},{:?},{:?},{:?},{:?}",
-            format_ns_as_seconds(s.time_ns),
-            s.gyro.x,
-            s.gyro.y,
-            s.gyro.z,
-            s.accel.x,
-            s.accel.y,
-            s.accel.z
-        )?;
-        if with_temperature {
-            write!(w, ",{:?}", s.temperature.mean().map_or(f64::NAN, |t| t.0))?;
+        push_ns_as_seconds(&mut out, s.time_ns);
+        for v in s.gyro.iter().chain(s.accel.iter()) {
+            out.push(b',');
+            push_f64(&mut out, *v, &mut buffer);
         }
-        writeln!(w)?;
+        if with_temperature {
+            out.push(b',');
+            push_f64(
+                &mut out,
+                s.temperature.mean().map_or(f64::NAN, |t| t.0),
+                &mut buffer,
+            );
+        }
+        out.push(b'\n');
+        if out.len() > (1 << 16) - 512 {
+            w.write_all(&out)?;
+            out.clear();
+        }
     }
-    Ok(())
+    w.write_all(&out)
 }

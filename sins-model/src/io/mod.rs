@@ -3,10 +3,15 @@
 //! * [`psins`]: the PSINS text IMU log (header, pulse weights, integer counts), RFU body axes.
 //! * [`csv`]: a plain CSV of increments, `time,dtheta_x,dtheta_y,dtheta_z,dv_x,dv_y,dv_z`.
 //!
+//! * [`output`]: atomic output files, output-path checks, standard output that a closed pipe
+//!   ends quietly.
+//!
 //! Every reader names the offending line in its error and refuses time stamps that do not
-//! increase; nothing is skipped silently.
+//! increase; nothing is skipped silently. Every writer uses the shortest representation of each
+//! float that reads back to the same `f64`.
 
 pub mod csv;
+pub mod output;
 pub mod psins;
 
 use std::fs::File;
@@ -24,6 +29,39 @@ pub(crate) fn open(path: &Path) -> Result<BufReader<File>> {
             path: path.display().to_string(),
             source,
         })
+}
+
+/// At most 40 characters of `text`, quoted, with an ellipsis when cut: what an error echoes of a
+/// field (a 200 MB field must not be echoed whole).
+pub(crate) fn excerpt(text: &str) -> String {
+    const MAX: usize = 40;
+    let mut chars = text.chars();
+    let head: String = chars.by_ref().take(MAX).collect();
+    if chars.next().is_some() {
+        format!("{head:?}… ({} bytes)", text.len())
+    } else {
+        format!("{head:?}")
+    }
+}
+
+/// Parses JSON text into `T`; a syntax error, a missing or unknown field, or a value of the
+/// wrong type is an [`Error::Parse`] naming `source_name`, the line and the column.
+pub fn parse_json<T: serde::de::DeserializeOwned>(text: &str, source_name: &str) -> Result<T> {
+    serde_json::from_str(text).map_err(|e| Error::Parse {
+        source_name: source_name.to_string(),
+        line: e.line(),
+        message: format!("{e}"),
+    })
+}
+
+/// Reads and parses a JSON file (see [`parse_json`]).
+pub fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
+    let name = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+        path: name.clone(),
+        source,
+    })?;
+    parse_json(&text, &name)
 }
 
 /// A parse error at a 1-based line.

@@ -158,17 +158,17 @@ pub fn parse_psins_imu(reader: impl BufRead, source_name: &str) -> Result<PsinsL
 }
 
 fn parse_header_row(text: &str, source_name: &str, line: usize) -> Result<[f64; 6]> {
-    let values: Vec<&str> = text.split_whitespace().collect();
-    if values.len() != 6 {
-        return Err(parse_error(
-            source_name,
-            line,
-            format!("header row needs 6 numbers, found {}", values.len()),
-        ));
-    }
     let mut row = [0.0; 6];
-    for (slot, field) in row.iter_mut().zip(&values) {
-        *slot = field
+    let mut n = 0;
+    for field in text.split_whitespace() {
+        if n == 6 {
+            return Err(parse_error(
+                source_name,
+                line,
+                "header row needs 6 numbers, found more",
+            ));
+        }
+        row[n] = field
             .parse::<f64>()
             .ok()
             .filter(|v| v.is_finite())
@@ -176,9 +176,20 @@ fn parse_header_row(text: &str, source_name: &str, line: usize) -> Result<[f64; 
                 parse_error(
                     source_name,
                     line,
-                    format!("header value {field:?} is not a finite number"),
+                    format!(
+                        "header value {} is not a finite number",
+                        super::excerpt(field)
+                    ),
                 )
             })?;
+        n += 1;
+    }
+    if n != 6 {
+        return Err(parse_error(
+            source_name,
+            line,
+            format!("header row needs 6 numbers, found {n}"),
+        ));
     }
     Ok(row)
 }
@@ -193,11 +204,46 @@ fn build_header(rows: &[[f64; 6]], source_name: &str, line: usize) -> Result<Psi
         )
     })?;
     let t0_ns = s_to_ns(r2[3]).ok_or_else(|| parse_error(source_name, line, "t0 out of range"))?;
-    if r2[5] <= 0.0 {
+    if !(9.7..=9.9).contains(&r2[5]) {
         return Err(parse_error(
             source_name,
             line,
-            format!("header gravity {} must be positive", r2[5]),
+            format!(
+                "header gravity {} m/s² is not local gravity (expected 9.7 to 9.9)",
+                r2[5]
+            ),
+        ));
+    }
+    if !(-90.0..=90.0).contains(&r2[0]) || !(-360.0..=360.0).contains(&r2[1]) {
+        return Err(parse_error(
+            source_name,
+            line,
+            format!(
+                "header position ({}°, {}°) is not a latitude in [-90, 90] and a longitude in [-360, 360]",
+                r2[0], r2[1]
+            ),
+        ));
+    }
+    if let Some((k, w)) = r3
+        .iter()
+        .enumerate()
+        .find(|(_, w)| !(**w > 0.0 && **w < 1e6))
+    {
+        let (sensor, axis) = (
+            if k < 3 { "gyro" } else { "accelerometer" },
+            ["x", "y", "z"][k % 3],
+        );
+        return Err(parse_error(
+            source_name,
+            line,
+            format!("{sensor} {axis} pulse weight {w} must be positive (and below 1e6)"),
+        ));
+    }
+    if !(r1[..3].iter().all(|a| a.abs() <= 360.0) && r1[3..].iter().all(|v| v.abs() <= 1e4)) {
+        return Err(parse_error(
+            source_name,
+            line,
+            "header attitude must be within ±360° and velocity within ±1e4 m/s",
         ));
     }
     Ok(PsinsHeader {
@@ -229,7 +275,7 @@ fn parse_count_row(text: &str, source_name: &str, line: usize) -> Result<[i64; 6
             parse_error(
                 source_name,
                 line,
-                format!("count {field:?} is not an integer"),
+                format!("count {} is not an integer", super::excerpt(field)),
             )
         })?;
         n += 1;
