@@ -311,7 +311,7 @@ fn model() {
     ));
     assert!(matches!(
         sins_calib::NodeTable::from_json("{"),
-        Err(Error::Model(sins_model::Error::Json(_)))
+        Err(Error::Model(sins_model::Error::Parse { line: 1, .. }))
     ));
 }
 
