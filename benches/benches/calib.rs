@@ -17,12 +17,12 @@ use sins_calib::{
     WindowSelection, calibrate, closed_form_four_direction, means_from_increments,
 };
 use sins_model::noise::NoiseSpec;
-use sins_model::reference::spec_example_imu;
+use sins_model::reference::example_imu;
 use sins_model::units::DEG;
 
 fn bench(c: &mut Criterion) {
     let site = Site::from_degrees(40.0, 0.0).unwrap();
-    let truth = spec_example_imu();
+    let truth = example_imu();
     let plan = Plan::four_direction(10.0 * DEG, 25.0).unwrap();
     let means: Vec<RunMeans> = plan
         .runs

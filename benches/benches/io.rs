@@ -4,7 +4,7 @@
 //! fields per line, `str::parse`), `read` (the sins-model reader: one pass over the bytes, no
 //! per-line allocation, gap detection), `write_naive` (`write!` with `{:?}` per float) and
 //! `write_trajectory` (the sins-nav writer: shortest round-trip floats, exact times). Inputs: 10⁴
-//! samples of the SPEC vehicle route at 100 Hz, in memory.
+//! samples of the docs/experiment.md §6.4 vehicle route at 100 Hz, in memory.
 
 use std::hint::black_box;
 use std::io::{BufRead, Write};
@@ -16,7 +16,7 @@ use sins_nav::replay::{Frame, TrajectoryRow, write_trajectory};
 use sins_nav::{Earth, MotionProfile, TrajectoryGenerator};
 
 fn bench(c: &mut Criterion) {
-    let profile = MotionProfile::spec_vehicle(10.0, 200.0);
+    let profile = MotionProfile::vehicle_route(10.0, 200.0);
     let generated: Vec<_> = TrajectoryGenerator::new(&profile, Earth::wgs84(), 100.0)
         .unwrap()
         .take(10_000)

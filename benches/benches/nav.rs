@@ -2,7 +2,7 @@
 //!
 //! * `nav/update`: `naive` (the plain DCM update of `sins_benches::baseline`), `one_sample`
 //!   (one sample per update, corrections from the previous sample) and `two_sample` (two samples
-//!   per update). Throughput in updates; inputs are 1000 samples of the SPEC vehicle route at
+//!   per update). Throughput in updates; inputs are 1000 samples of the docs/experiment.md §6.4 vehicle route at
 //!   100 Hz, replayed in a loop.
 //! * `nav/chain`: per raw sample, `compensate` (the PWL temperature compensator alone),
 //!   `navigate` (the two-sample mechanization alone, on compensated samples) and `chain`
@@ -27,7 +27,7 @@ use sins_nav::{
 use sins_tempcomp::{CloseNodes, ModelSpec, NodeTable, OutOfRange, ParameterSet};
 
 fn route() -> (NavState, Vec<IncrementSample>) {
-    let profile = MotionProfile::spec_vehicle(1.0, 60.0);
+    let profile = MotionProfile::vehicle_route(1.0, 60.0);
     let mut generator = TrajectoryGenerator::new(&profile, Earth::wgs84(), 100.0).unwrap();
     let start = generator.initial_state();
     let samples: Vec<IncrementSample> = generator.map(|s| s.imu).skip(1000).take(1000).collect();

@@ -1,10 +1,10 @@
-//! The paper's experiment in simulation (SPEC §5.4, §6): calibrate at six temperatures, build the
+//! The paper's experiment in simulation (docs/calibration.md §5.4, §6): calibrate at six temperatures, build the
 //! temperature models, align and navigate a warming sensor, compare position errors.
 //!
-//! Pipeline, per Monte Carlo seed (common random numbers, SPEC §6.6: every method sees the same
+//! Pipeline, per Monte Carlo seed (common random numbers, docs/experiment.md §6.6: every method sees the same
 //! noise, drawn before and independently of any method-specific branch):
 //!
-//! 1. **Truth sensor** (SPEC §6.1): [`ThermalTruth`] with nonlinearity `nl`, white noise ARW and
+//! 1. **Truth sensor** (docs/experiment.md §6.1): [`ThermalTruth`] with nonlinearity `nl`, white noise ARW and
 //!    VRW.
 //! 2. **Calibration** (§6.2): at each chamber point −25, −10, 5, 20, 30, 40 °C the sensor sits
 //!    at chamber + 12 °C; the four-direction plan (10 °/s, 25 revolutions per direction) and the
@@ -45,7 +45,7 @@ use sins_tempcomp::{CloseNodes, ModelSpec, NodeTable, OutOfRange, ParameterSet};
 
 /// The chamber set points of the paper \[°C\].
 pub const CHAMBER_C: [f64; 6] = [-25.0, -10.0, 5.0, 20.0, 30.0, 40.0];
-/// Self-heating: sensor temperature above the chamber at steady state \[°C\] (SPEC §6.2).
+/// Self-heating: sensor temperature above the chamber at steady state \[°C\] (docs/experiment.md §6.2).
 pub const SELF_HEATING_C: f64 = 12.0;
 
 /// Everything the experiment can be told.
@@ -55,7 +55,7 @@ pub struct ExperimentConfig {
     pub seeds: u64,
     /// The first seed.
     pub first_seed: u64,
-    /// Nonlinearity factor of the truth curves (2 = SPEC §6.1).
+    /// Nonlinearity factor of the truth curves (2 = docs/experiment.md §6.1).
     pub nl: f64,
     /// Sensor noise on (calibration and runs).
     pub noise: bool,
@@ -84,7 +84,7 @@ pub struct ExperimentConfig {
 }
 
 impl Default for ExperimentConfig {
-    /// SPEC §6: 5 seeds, NL = 2, ARW 0.001 °/√h, VRW 5 µg/√Hz, 100 Hz, 300 s + 3600 s, full plans.
+    /// docs/experiment.md §6: 5 seeds, NL = 2, ARW 0.001 °/√h, VRW 5 µg/√Hz, 100 Hz, 300 s + 3600 s, full plans.
     fn default() -> Self {
         Self {
             seeds: 5,
@@ -140,7 +140,7 @@ impl ExperimentConfig {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ScenarioKind {
-    /// The SPEC §6.4 vehicle route.
+    /// The docs/experiment.md §6.4 vehicle route.
     Vehicle,
     /// Parked for the whole run.
     Static,
@@ -462,11 +462,11 @@ pub fn scenarios(config: &ExperimentConfig) -> Result<[Scenario; 2], sins_nav::E
     Ok([
         make(
             ScenarioKind::Vehicle,
-            MotionProfile::spec_vehicle(config.static_s, config.navigate_s),
+            MotionProfile::vehicle_route(config.static_s, config.navigate_s),
         )?,
         make(
             ScenarioKind::Static,
-            MotionProfile::spec_static(config.static_s + config.navigate_s),
+            MotionProfile::parked(config.static_s + config.navigate_s),
         )?,
     ])
 }

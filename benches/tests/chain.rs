@@ -1,4 +1,4 @@
-//! The real-time chain end to end on the public APIs: a warming sensor (SPEC §6.1 truth) parked
+//! The real-time chain end to end on the public APIs: a warming sensor (docs/experiment.md §6.1 truth) parked
 //! then driving, compensated by the piecewise-linear table, aligned by pushing samples (coarse +
 //! fine), handed over to the navigator with the alignment's bias estimates, navigated by pushing
 //! raw samples; bad input on the way (missing temperatures, NaN samples, dropped samples) never
@@ -28,10 +28,10 @@ fn table(truth: &ThermalTruth) -> NodeTable {
     NodeTable::new(&nodes, ParameterSet::PAPER, CloseNodes::Refuse).unwrap()
 }
 
-/// Parked for 300 s, then the SPEC route for `drive_s`; raw samples from the truth sensor at
+/// Parked for 300 s, then the docs/experiment.md §6.4 route for `drive_s`; raw samples from the truth sensor at
 /// `T(t) = 20 + 12 (1 − e^{−t/1200})` °C.
 fn drive(truth: &ThermalTruth, drive_s: f64) -> (Vec<GeneratedSample>, Vec<IncrementSample>) {
-    let profile = MotionProfile::spec_vehicle(PARKED_S, drive_s);
+    let profile = MotionProfile::vehicle_route(PARKED_S, drive_s);
     let generated: Vec<GeneratedSample> =
         TrajectoryGenerator::new(&profile, Earth::wgs84(), RATE_HZ)
             .unwrap()

@@ -29,7 +29,7 @@ fn main() {
         .map(|&t| TemperatureNode::new(Celsius(t), truth.model_at(t).unwrap()))
         .collect();
     let table = NodeTable::new(&nodes, ParameterSet::PAPER, CloseNodes::Refuse).unwrap();
-    let profile = MotionProfile::spec_vehicle(100.0, 900.0);
+    let profile = MotionProfile::vehicle_route(100.0, 900.0);
     let mut generator = TrajectoryGenerator::new(&profile, Earth::wgs84(), 100.0).unwrap();
     let start = generator.initial_state();
     let raw: Vec<BodySample<Rfu>> = generator

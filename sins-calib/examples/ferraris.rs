@@ -27,10 +27,10 @@ struct Args {
     /// The session's sections JSON.
     #[arg(long, requires = "csv")]
     sections: Option<PathBuf>,
-    /// Sample rate [Hz].
+    /// Sample rate (Hz).
     #[arg(long, default_value_t = 102.4)]
     rate_hz: f64,
-    /// Local gravity [m/s²].
+    /// Local gravity (m/s²).
     #[arg(long, default_value_t = STANDARD_GRAVITY)]
     gravity: f64,
 }

@@ -1,4 +1,4 @@
-//! The closed-form solution (8) of the four-direction plan (SPEC §2.6), as a cross-check of the
+//! The closed-form solution (8) of the four-direction plan (docs/calibration.md §2.6), as a cross-check of the
 //! least squares.
 //!
 //! With the directions +x, +y, +z, −z and `X_g = [[w,0,0,0],[0,w,0,0],[0,0,w,−w],[1,1,1,1]]`:
@@ -25,7 +25,7 @@ pub fn closed_form_triad(
     (Matrix3::from_columns(&[kx, ky, kz]), b)
 }
 
-/// The IMU model from the four direction means of each triad (SPEC eq. 8).
+/// The IMU model from the four direction means of each triad (docs/calibration.md eq. 8).
 pub fn closed_form_four_direction(
     gyro_means: &[Vector3<f64>; 4],
     accel_means: &[Vector3<f64>; 4],

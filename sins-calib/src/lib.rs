@@ -1,22 +1,22 @@
 //! # sins-calib
 //!
 //! Calibration of the 24 coefficients of a strapdown IMU (scale factors, misalignments and
-//! biases of the gyro and accelerometer triads, SPEC §1) on a single-axis turntable: the paper's
-//! **four-direction rotation method** (SPEC §2), generalised to a weighted least squares over any
+//! biases of the gyro and accelerometer triads, docs/error-model.md §1) on a single-axis turntable: the paper's
+//! **four-direction rotation method** (docs/calibration.md §2), generalised to a weighted least squares over any
 //! list of runs (§2.8), with the classic baselines (§5) and a node table per temperature point
 //! for `sins-tempcomp` (§3.1).
 //!
 //! ## Conventions
 //!
-//! * **Frames** (SPEC §2.1): `n` local level **ENU**; `p` the table base (level unless tilted);
+//! * **Frames** (docs/calibration.md §2.1): `n` local level **ENU**; `p` the table base (level unless tilted);
 //!   `t` the rotor; `b` the fixture (cube) frame, whose axes are the IMU body axes. `C_a^b` maps
 //!   coordinates from `a` to `b`.
 //! * **Table angle** θ is right-handed about the spin axis `Z_t` = Up (counter-clockwise seen
 //!   from above), from East to `X_t`: `X_t^n = [cos θ, sin θ, 0]`. A positive rate Ω turns
 //!   counter-clockwise. The heading of `Y_t` is −θ.
 //! * **Directions**: the fixture orientation `C_b^t` has the body axes as columns in table
-//!   coordinates; the paper's four are +x, +y, +z, −z up ([`UpAxis`], SPEC §2.2).
-//! * **Error model** (SPEC §1): `y = S(I+E)x + b` per triad, `E` zero-diagonal with row `i` =
+//!   coordinates; the paper's four are +x, +y, +z, −z up ([`UpAxis`], docs/calibration.md §2.2).
+//! * **Error model** (docs/error-model.md §1): `y = S(I+E)x + b` per triad, `E` zero-diagonal with row `i` =
 //!   sensor `i`, bias in output units (rad/s and m/s² after the nominal pulse weight).
 //! * **Units**: SI inside (rad, rad/s, m/s², s, m); quaternions are Hamilton, scalar first.
 //! * **Earth**: WGS-84 Earth rate ω_ie = 7.2921151467e-5 rad/s; gravity is the site's measured
@@ -25,7 +25,7 @@
 //! ## How the pieces fit
 //!
 //! 1. A [`Run`] (orientation, signed rate, start angle, window) gives its exact mean inputs
-//!    ([`Run::mean_inputs`], SPEC §2.4, §2.9.3); static positions are runs with zero rate.
+//!    ([`Run::mean_inputs`], docs/calibration.md §2.4, §2.9.3); static positions are runs with zero rate.
 //! 2. Data give its mean outputs ([`means_from_increments`], §2.9.2), cut to whole revolutions.
 //! 3. An [`Observation`] pairs the two; [`calibrate`] solves the weighted least squares with
 //!    faer's SVD, rank check, condition numbers, residuals and covariance ([`solver`]).

@@ -1,11 +1,11 @@
-//! Mean outputs of a run from increment data (SPEC §2.9.2).
+//! Mean outputs of a run from increment data (docs/calibration.md §2.9.2).
 //!
 //! The mean is the cumulative sum of the output increments over the window divided by the window
 //! length, `Ḡ = (N(t_b) − N(t_a)) / (t_b − t_a)`, with the window length from integer-nanosecond
 //! time stamps and the sum compensated (Neumaier) so that no rounding accumulates over 1e5
 //! samples. The window is cut to whole revolutions, found from the table rate (the number of
 //! samples nearest `2πn/|Ω|`, residual angle ≤ |Ω|Δt/2) or from the table angle of each sample
-//! (an encoder). The residual angle is returned, so that the exact mean input of SPEC §2.9.3 can be
+//! (an encoder). The residual angle is returned, so that the exact mean input of docs/calibration.md §2.9.3 can be
 //! used for the window actually taken.
 //!
 //! A window shorter than one revolution, a gap or disorder in the time stamps, and a non-finite
@@ -166,7 +166,7 @@ pub fn validate_samples(label: &str, samples: &[IncrementSample]) -> Result<()> 
             });
         }
         if index > 0 {
-            let expected_ns = samples[index - 1].time_ns + s.interval_ns;
+            let expected_ns = samples[index - 1].time_ns.saturating_add(s.interval_ns);
             if s.time_ns != expected_ns {
                 return Err(Error::TimeGap {
                     label: label.into(),
@@ -245,8 +245,8 @@ fn windowed_means(
     samples: &[IncrementSample],
     selection: WindowSelection<'_>,
 ) -> Result<WindowedMeans> {
-    let t_start_ns = samples[0].time_ns - samples[0].interval_ns;
-    let elapsed_s = |k: usize| ns_to_s(samples[k - 1].time_ns - t_start_ns);
+    let t_start_ns = samples[0].time_ns.saturating_sub(samples[0].interval_ns);
+    let elapsed_s = |k: usize| ns_to_s(samples[k - 1].time_ns.saturating_sub(t_start_ns));
     let n = samples.len();
     let (used, revolutions, table_angle) = match selection {
         WindowSelection::All => (n, 0, None),
@@ -314,7 +314,7 @@ fn windowed_means(
         gyro.add(&s.gyro);
         accel.add(&s.accel);
         covered_ns = covered_ns.saturating_add(s.interval_ns);
-        if index > 0 && s.time_ns - s.interval_ns > samples[index - 1].time_ns {
+        if index > 0 && s.time_ns.saturating_sub(s.interval_ns) > samples[index - 1].time_ns {
             gaps += 1;
         }
         if let Some(t) = s.temperature.mean() {

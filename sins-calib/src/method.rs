@@ -11,17 +11,17 @@ use crate::solver::Triad;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum CalibrationMethod {
-    /// The weighted least squares over a list of observations (SPEC §2.8).
+    /// The weighted least squares over a list of observations (docs/calibration.md §2.8).
     LeastSquares,
-    /// The paper's plan: +x, +y, +z, −z rotating (SPEC §2.2).
+    /// The paper's plan: +x, +y, +z, −z rotating (docs/calibration.md §2.2).
     FourDirection,
-    /// ±x, ±y, ±z rotating (SPEC §2.7).
+    /// ±x, ±y, ±z rotating (docs/calibration.md §2.7).
     SixDirection,
     /// Another list of rotating faces.
     RotatingFaces,
-    /// The classic static six-position test (SPEC §5.1).
+    /// The classic static six-position test (docs/calibration.md §5.1).
     StaticSixPosition,
-    /// The 24-point dynamic-static hybrid (SPEC §5.3).
+    /// The 24-point dynamic-static hybrid (docs/calibration.md §5.3).
     Hybrid24,
     /// Six static faces and three known-angle turns (the Ferraris method).
     Ferraris,
@@ -52,7 +52,7 @@ impl fmt::Display for CalibrationMethod {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum CalibrationWarning {
-    /// The weighted normal matrix of a triad's design is ill-conditioned (SPEC §2.8).
+    /// The weighted normal matrix of a triad's design is ill-conditioned (docs/calibration.md §2.8).
     IllConditioned {
         /// Which triad.
         triad: Triad,

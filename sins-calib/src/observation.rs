@@ -33,7 +33,7 @@ impl TriadObservation {
 pub struct Observation {
     /// A label for reports ("+x @+10°/s").
     pub label: String,
-    /// Window length T \[s\]; the weight is `T` (or `T/σ²`, SPEC §2.8).
+    /// Window length T \[s\]; the weight is `T` (or `T/σ²`, docs/calibration.md §2.8).
     pub duration_s: f64,
     /// The gyro part, when this run informs the gyros.
     pub gyro: Option<TriadObservation>,
@@ -70,7 +70,7 @@ impl Observation {
         }
     }
 
-    /// A run with a known total angle: informs the gyros only (SPEC: a turn by hand or a table
+    /// A run with a known total angle: informs the gyros only (a turn by hand or a table
     /// with an encoder).
     pub fn known_angle(
         label: impl Into<String>,

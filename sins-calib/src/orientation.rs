@@ -1,7 +1,7 @@
 //! Fixture orientations on the table: which body axis points up, or any proper rotation.
 //!
 //! An orientation is the constant DCM `C_b^t` whose columns are the body axes in table (rotor)
-//! coordinates. The six faces (SPEC §2.2 and §5.1):
+//! coordinates. The six faces (docs/calibration.md §2.2 and §5.1):
 //!
 //! | face | `x_b` | `y_b` | `z_b` |
 //! |---|---|---|---|
@@ -12,7 +12,7 @@
 //! | +z | `X_t` | `Y_t` | `Z_t` |
 //! | −z | `X_t` | `−Y_t` | `−Z_t` |
 //!
-//! The paper's four directions are +x, +y, +z, −z (SPEC §2.2).
+//! The paper's four directions are +x, +y, +z, −z (docs/calibration.md §2.2).
 
 use core::fmt;
 use core::str::FromStr;
@@ -57,7 +57,7 @@ impl UpAxis {
         UpAxis::MinusZ,
     ];
 
-    /// The paper's four directions: +x, +y, +z, −z (SPEC §2.2).
+    /// The paper's four directions: +x, +y, +z, −z (docs/calibration.md §2.2).
     pub const FOUR_DIRECTIONS: [UpAxis; 4] =
         [UpAxis::PlusX, UpAxis::PlusY, UpAxis::PlusZ, UpAxis::MinusZ];
 
@@ -139,7 +139,7 @@ impl Orientation {
     }
 
     /// The same orientation with the cube seated off by a small rotation `epsilon_body_rad`
-    /// (rotation vector in body axes, SPEC §2.9.6): `C_b^t ← C_b^t R(ε)`, so that body-frame
+    /// (rotation vector in body axes, docs/calibration.md §2.9.6): `C_b^t ← C_b^t R(ε)`, so that body-frame
     /// inputs become `R(ε)ᵀ` times the nominal ones, `≈ (I − [ε×]) x^b`.
     pub fn with_placement_error(&self, epsilon_body_rad: &Vector3<f64>) -> Self {
         Self {

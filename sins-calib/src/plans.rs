@@ -1,4 +1,4 @@
-//! Calibration plans: the four-direction method and the classic baselines (SPEC §2, §5), as run
+//! Calibration plans: the four-direction method and the classic baselines (docs/calibration.md §2, §5), as run
 //! lists with a solution method and a time budget.
 //!
 //! | plan | runs | accelerometers | gyros |
@@ -42,9 +42,9 @@ pub enum RunRole {
 /// How a plan turns its runs into a model.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Method {
-    /// Every run informs both triads: the least squares of SPEC §2.8.
+    /// Every run informs both triads: the least squares of docs/calibration.md §2.8.
     LeastSquares,
-    /// The 24-point hybrid (SPEC §5.3).
+    /// The 24-point hybrid (docs/calibration.md §5.3).
     Hybrid,
     /// Static positions only: accelerometer least squares, gyro bias with `K_g` known (§5.1).
     StaticPositions {
@@ -68,7 +68,7 @@ pub struct Knowledge {
     /// The known base tilt (level by default).
     pub table: TableGeometry,
     /// The known accelerometer lever arms (zero by default: then the size effect, if present,
-    /// stays in the estimate, SPEC §2.9.5).
+    /// stays in the estimate, docs/calibration.md §2.9.5).
     pub lever_arms: LeverArms,
     /// Exact or whole-revolution mean inputs.
     pub input_model: InputModel,
@@ -100,7 +100,7 @@ pub struct TimeAssumptions {
 
 impl Default for TimeAssumptions {
     /// 5 min per face change, 30 s per heading change, 60 s of spin-up (≥ 1 revolution at
-    /// 10 °/s), 2 h of soak (SPEC §2.9.1: 1–3 h).
+    /// 10 °/s), 2 h of soak (docs/calibration.md §2.9.1: 1–3 h).
     fn default() -> Self {
         Self {
             face_change_s: 300.0,
@@ -142,14 +142,14 @@ impl TimeBudget {
 }
 
 impl Plan {
-    /// The paper's plan: +x, +y, +z, −z at `table_rate_rad_s` over `revolutions` each (SPEC §2.2).
+    /// The paper's plan: +x, +y, +z, −z at `table_rate_rad_s` over `revolutions` each (docs/calibration.md §2.2).
     pub fn four_direction(table_rate_rad_s: f64, revolutions: f64) -> Result<Self> {
         let mut plan = Self::rotating(&UpAxis::FOUR_DIRECTIONS, table_rate_rad_s, revolutions)?;
         plan.kind = CalibrationMethod::FourDirection;
         Ok(plan)
     }
 
-    /// The symmetric six-direction upgrade: ±x, ±y, ±z rotating (SPEC §2.7).
+    /// The symmetric six-direction upgrade: ±x, ±y, ±z rotating (docs/calibration.md §2.7).
     pub fn six_direction(table_rate_rad_s: f64, revolutions: f64) -> Result<Self> {
         let mut plan = Self::rotating(&UpAxis::ALL, table_rate_rad_s, revolutions)?;
         plan.kind = CalibrationMethod::SixDirection;
@@ -174,7 +174,7 @@ impl Plan {
         })
     }
 
-    /// The classic static six-position test at one table angle (SPEC §5.1); gyro `K` assumed
+    /// The classic static six-position test at one table angle (docs/calibration.md §5.1); gyro `K` assumed
     /// to be the identity.
     pub fn static_six_position(duration_s: f64, table_angle_rad: f64) -> Result<Self> {
         let runs = UpAxis::ALL
@@ -195,7 +195,7 @@ impl Plan {
         })
     }
 
-    /// The 24-point dynamic-static hybrid (SPEC §5.3): each of the six faces at four table
+    /// The 24-point dynamic-static hybrid (docs/calibration.md §5.3): each of the six faces at four table
     /// headings `θ_0 + k·90°` for `static_duration_s`, and while +x, +y and +z are mounted a rate
     /// test at `+Ω` and `−Ω` over `rate_revolutions`.
     pub fn hybrid_24(
@@ -384,7 +384,7 @@ fn bias_only_fit(
     }
 }
 
-/// The rate-test fit with its bias replaced by the static one (SPEC §5.3); the bias block of the
+/// The rate-test fit with its bias replaced by the static one (docs/calibration.md §5.3); the bias block of the
 /// covariance is replaced too, and the residuals cover the static runs.
 fn with_bias(
     mut fit: TriadFit,

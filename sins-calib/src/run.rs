@@ -1,4 +1,4 @@
-//! Turntable runs and their known mean inputs (SPEC §2.3, §2.4, §2.9.3, §5).
+//! Turntable runs and their known mean inputs (docs/calibration.md §2.3, §2.4, §2.9.3, §5).
 
 use core::f64::consts::TAU;
 
@@ -15,11 +15,11 @@ use crate::table::{BodyInputs, LeverArms, RotorIntegrals, TableGeometry};
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum InputModel {
-    /// The exact mean over the actual window, whole revolutions or not (SPEC §2.9.3), with the
+    /// The exact mean over the actual window, whole revolutions or not (docs/calibration.md §2.9.3), with the
     /// base tilt and lever arms that are known. The default.
     #[default]
     Exact,
-    /// The whole-revolution idealisation `ω̄ = (Ω + Ω_U) u`, `f̄ = g u` of SPEC §2.4 (the "naive
+    /// The whole-revolution idealisation `ω̄ = (Ω + Ω_U) u`, `f̄ = g u` of docs/calibration.md §2.4 (the "naive
     /// mean"); wrong for a non-integer window and for static runs.
     WholeRevolutions,
 }
@@ -48,7 +48,7 @@ impl RunKind {
 /// One turntable run: a fixture orientation, a signed table rate, a start angle and a window.
 ///
 /// A static position is a run with zero rate at a table angle. The table angle θ is measured
-/// right-handed about Up from East to `X_t` (SPEC §2.1); the heading of `Y_t` is −θ.
+/// right-handed about Up from East to `X_t` (docs/calibration.md §2.1); the heading of `Y_t` is −θ.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Run {
     /// The nominal fixture orientation `C_b^t`.
@@ -161,8 +161,8 @@ impl Run {
     /// The known mean inputs over the window, by `model`:
     /// * [`InputModel::Exact`]: `ω̄^b = C_t^b (1/T) ∫(R_z(θ)ᵀ C_n^p ω_ie^n + Ω Z_t) dt`,
     ///   `f̄^b = C_t^b (1/T) ∫ R_z(θ)ᵀ C_n^p [0,0,g] dt`, plus the mean centripetal term of each
-    ///   accelerometer's lever arm; exact for any window (SPEC §2.9.3), static runs included (§5);
-    /// * [`InputModel::WholeRevolutions`]: `ω̄^b = (Ω + Ω_U) u`, `f̄^b = g u` (SPEC §2.4).
+    ///   accelerometer's lever arm; exact for any window (docs/calibration.md §2.9.3), static runs included (§5);
+    /// * [`InputModel::WholeRevolutions`]: `ω̄^b = (Ω + Ω_U) u`, `f̄^b = g u` (docs/calibration.md §2.4).
     pub fn mean_inputs(
         &self,
         site: &Site,
@@ -188,7 +188,7 @@ impl Run {
         }
     }
 
-    /// The instantaneous inputs `(ω_ib^b, f^b)` at `t_s` seconds after the window start (SPEC
+    /// The instantaneous inputs `(ω_ib^b, f^b)` at `t_s` seconds after the window start (docs/calibration.md
     /// §2.3, T4), at the IMU reference point.
     pub fn inputs_at(
         &self,

@@ -1,7 +1,7 @@
 //! A calibration session: several constant-temperature points, each reduced to a node of the
-//! table that `sins-tempcomp` consumes (SPEC §3.1).
+//! table that `sins-tempcomp` consumes (docs/temperature.md §3.1).
 //!
-//! A node's temperature is the **mean sensor temperature** of its runs (SPEC §2.9.1 step 3), not
+//! A node's temperature is the **mean sensor temperature** of its runs (docs/calibration.md §2.9.1 step 3), not
 //! the chamber set point: the table is indexed by the same uncalibrated sensor that is read in
 //! operation, so its offset cancels.
 //!

@@ -1,8 +1,8 @@
 //! The turntable simulator (feature `sim`): exact increments at any sample rate.
 //!
-//! Each sample's true angle and velocity increments are the exact integrals of SPEC §2.3 over the
+//! Each sample's true angle and velocity increments are the exact integrals of docs/calibration.md §2.3 over the
 //! sample ([`RotorIntegrals`], closed form, no quadrature error), including the error sources of
-//! SPEC §2.9 that are set in [`SimulationConfig`] and [`RunTruth`]: base tilt, fixture placement
+//! docs/calibration.md §2.9 that are set in [`SimulationConfig`] and [`RunTruth`]: base tilt, fixture placement
 //! error per run, accelerometer lever arms, and any window length (an excess angle is just a
 //! longer run). They then pass through any [`SensorModel`] (which may read the sample's
 //! temperature), then the seeded noise of `sins-model`, then optional pulse quantization with the
@@ -53,7 +53,7 @@ impl Default for SimulationConfig {
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct RunTruth {
     /// The cube's placement error for this run, a rotation vector in body axes \[rad\]
-    /// (SPEC §2.9.6).
+    /// (docs/calibration.md §2.9.6).
     pub placement_error_rad: Vector3<f64>,
     /// The sensor temperature during the run, passed to the sensor model with every sample.
     pub temperature: SensorTemperature,

@@ -9,7 +9,7 @@ use crate::error::{Error, Result};
 
 /// Where the turntable stands. Gravity defaults to WGS-84 normal gravity (Somigliana) at the
 /// latitude and height; a measured local value is better (1 µg of error in `g` is 1 ppm of
-/// accelerometer scale factor, SPEC §2.4).
+/// accelerometer scale factor, docs/calibration.md §2.4).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Site {
     /// Geodetic latitude L \[rad\].

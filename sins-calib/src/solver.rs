@@ -1,4 +1,4 @@
-//! Weighted least squares over any list of runs (SPEC §2.8).
+//! Weighted least squares over any list of runs (docs/calibration.md §2.8).
 //!
 //! Each sensor row `i` of a triad is an independent problem
 //! `ȳ_{i,r} = K_{i,:} x̄_r^{(i)} + b_i`, `r = 1…R`, with weights `w_r = T_r` (white rate noise),
@@ -12,7 +12,7 @@
 //! * covariance `Cov(p) = σ² D⁻¹ V Σ⁻² Vᵀ D⁻¹` (σ² = 1 with the noise density in the weights, the
 //!   weighted residual variance otherwise), propagated to `S`, `E`, `b` through
 //!   `S_i = K_ii`, `E_ij = K_ij/K_ii`;
-//! * the condition number `cond(X)` of the unweighted design (as in SPEC §2.2/§2.7) and
+//! * the condition number `cond(X)` of the unweighted design (as in docs/calibration.md §2.2/§2.7) and
 //!   `cond(XWXᵀ)`, with a warning above 1e6.
 
 use faer::Mat;
@@ -60,7 +60,7 @@ const UNKNOWN_NAMES: [&str; 4] = [
 /// Relative singular-value threshold for the numerical rank.
 pub const RANK_TOLERANCE: f64 = 1e-9;
 
-/// `cond(XWXᵀ)` above which a fit carries a warning (SPEC §2.8).
+/// `cond(XWXᵀ)` above which a fit carries a warning (docs/calibration.md §2.8).
 pub const CONDITION_WARNING: f64 = 1e6;
 
 /// Options of a solve.
@@ -98,7 +98,7 @@ pub struct TriadFit {
 }
 
 impl TriadFit {
-    /// The fitted triad model, decomposed per SPEC §1.5 and validated.
+    /// The fitted triad model, decomposed per docs/error-model.md §1.5 and validated.
     pub fn model(&self) -> Result<TriadModel> {
         Ok(TriadModel::from_k(&self.k, self.bias)?)
     }
@@ -181,7 +181,7 @@ pub fn fit_triad(
         bias[row] = solution.parameters[3];
         // Back to the unnormalised weights for the covariance.
         row_cov[row] = solution.covariance / weights.max;
-        // Conditioning as the SPEC quotes it: cond(X) unweighted and unscaled, cond(XWXᵀ).
+        // Conditioning as the notes quote it: cond(X) unweighted and unscaled, cond(XWXᵀ).
         condition_number = condition_number.max(condition(design.unweighted()));
         condition_weighted_normal =
             condition_weighted_normal.max(condition(&design.weighted).powi(2));
@@ -350,7 +350,7 @@ impl RowDesign {
         }
     }
 
-    /// The unweighted design `X` (for the condition number the SPEC quotes).
+    /// The unweighted design `X` (for the condition number the notes quote).
     pub fn unweighted(&self) -> &Mat<f64> {
         &self.x
     }
@@ -413,7 +413,7 @@ impl RowDesign {
         let mut p = solve(&b);
         // Iterative refinement with residuals computed by error-free transformations from the
         // original data: the solution is then accurate to the last digits of the data, as the
-        // closed form (8) is (SPEC §2.10 T2: errors <= 1e-15 from full-precision outputs).
+        // closed form (8) is (docs/calibration.md §2.10 T2: errors <= 1e-15 from full-precision outputs).
         for _ in 0..2 {
             let residual: Vec<f64> = (0..r)
                 .map(|i| {
@@ -459,7 +459,7 @@ pub fn triad_residuals(
         .collect()
 }
 
-/// The bias of a triad whose `K` is known: the weighted mean of `ȳ_r − K x̄_r` (SPEC §5.1, §5.3:
+/// The bias of a triad whose `K` is known: the weighted mean of `ȳ_r − K x̄_r` (docs/calibration.md §5.1, §5.3:
 /// the gyro bias of the static positions). Returns the bias and its standard deviation per axis
 /// when the noise density is given.
 pub fn fit_bias_known_k(

@@ -1,4 +1,4 @@
-//! The turntable: base tilt, rotor-angle integrals and the exact inputs of SPEC §2.1–§2.4,
+//! The turntable: base tilt, rotor-angle integrals and the exact inputs of docs/calibration.md §2.1–§2.4,
 //! §2.9.3–§2.9.5.
 //!
 //! Frames: `n` is ENU; `p` the table base (stator), level unless tilted; `t` the rotor. The rotor
@@ -6,8 +6,8 @@
 //! `C_t^p = R_z(θ)` and a vector constant in the base reads `v^t = R_z(θ)ᵀ v^p` in the rotor. The
 //! rotor's own rate adds `Ω Z_t`. With θ = θ_s + Ω(t − t_s) over a window of length `T`, every
 //! input is a trigonometric polynomial of degree ≤ 2 in θ, and its integral is exact in closed
-//! form ([`RotorIntegrals`]). Whole revolutions make the first-degree terms vanish (SPEC §2.4);
-//! a non-integer window keeps them (SPEC §2.9.3).
+//! form ([`RotorIntegrals`]). Whole revolutions make the first-degree terms vanish (docs/calibration.md §2.4);
+//! a non-integer window keeps them (docs/calibration.md §2.9.3).
 
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
@@ -16,7 +16,7 @@ use sins_model::rotation::dcm_from_rotation_vector;
 use crate::site::Site;
 
 /// The table base's attitude: a small tilt `δ = (δ_E, δ_N)` with `C_p^n = R([δ_E, δ_N, 0])`, so
-/// the spin axis in ENU is ≈ `[δ_N, −δ_E, 1]` (SPEC §2.9.4). Level by default.
+/// the spin axis in ENU is ≈ `[δ_N, −δ_E, 1]` (docs/calibration.md §2.9.4). Level by default.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct TableGeometry {
     /// Tilt about East δ_E \[rad\].
@@ -46,7 +46,7 @@ impl TableGeometry {
 
 /// Lever arms of the three accelerometers: the position of accelerometer `i` in body axes \[m\],
 /// relative to the IMU reference point, which sits on the spin axis (a centred cube). They cause
-/// the centripetal size effect `Δf_i = e_iᵀ [ω×]² r_i` (SPEC §2.9.5). Zero by default.
+/// the centripetal size effect `Δf_i = e_iᵀ [ω×]² r_i` (docs/calibration.md §2.9.5). Zero by default.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct LeverArms(pub [Vector3<f64>; 3]);
 

@@ -9,7 +9,7 @@ use sins_calib::{
     Error, Observation, Orientation, Plan, PointMeans, Run, RunMeans, Site, SolveOptions, Triad,
     UpAxis, WindowSelection, calibrate, fit_triad, means_from_increments,
 };
-use sins_model::reference::spec_example_imu;
+use sins_model::reference::example_imu;
 use sins_model::{IncrementSample, SensorTemperature};
 
 fn samples(revolutions: f64) -> Vec<IncrementSample> {
@@ -17,7 +17,7 @@ fn samples(revolutions: f64) -> Vec<IncrementSample> {
     simulate_run(
         &run,
         &site(),
-        &spec_example_imu(),
+        &example_imu(),
         &SimulationConfig::default(),
         &RunTruth::default(),
         0,
@@ -213,7 +213,7 @@ fn window_too_short() {
 fn rank_deficient() {
     // Two static faces cannot determine four unknowns per row.
     let site = site();
-    let truth = spec_example_imu();
+    let truth = example_imu();
     let obs: Vec<Observation> = [UpAxis::PlusX, UpAxis::MinusX]
         .iter()
         .map(|&u| {
@@ -319,7 +319,7 @@ fn observation() -> Observation {
     let run = Run::rotating(UpAxis::PlusZ, RATE, 1.0).unwrap();
     let site = site();
     let means = analytic_means(
-        &spec_example_imu(),
+        &example_imu(),
         &run,
         &site,
         &Default::default(),

@@ -9,7 +9,7 @@ use nalgebra::{DMatrix, DVector};
 use sins_calib::sim::SimulationConfig;
 use sins_calib::{Plan, SolveOptions};
 use sins_model::noise::NoiseSpec;
-use sins_model::reference::spec_example_imu;
+use sins_model::reference::example_imu;
 use sins_model::units::{DEG_PER_H, DEG_PER_SQRT_H, MICRO_G, PPM};
 
 const SESSIONS: u64 = 200;
@@ -25,7 +25,7 @@ fn chi2_quantile(k: f64, z: f64) -> f64 {
 
 #[test]
 fn normalized_estimation_error_is_consistent_with_the_reported_covariance() {
-    let (site, truth) = (site(), spec_example_imu());
+    let (site, truth) = (site(), example_imu());
     let plan = Plan::four_direction(RATE, 25.0).unwrap();
     let config = SimulationConfig {
         noise: NoiseSpec::white(ARW, VRW),
@@ -85,7 +85,7 @@ fn normalized_estimation_error_is_consistent_with_the_reported_covariance() {
         mean_nees > lo && mean_nees < hi,
         "mean NEES {mean_nees} outside [{lo}, {hi}]"
     );
-    // SPEC §2.7: σ(G_b) = 0.0028 °/h and σ(K column x) = 0.14 ppm at ARW 0.002 °/√h, 900 s.
+    // docs/calibration.md §2.7: σ(G_b) = 0.0028 °/h and σ(K column x) = 0.14 ppm at ARW 0.002 °/√h, 900 s.
     let (_, sigma_bias, sigma_scale) = results[0];
     assert!(
         (sigma_bias / DEG_PER_H - 0.0028).abs() < 0.00005,

@@ -1,5 +1,5 @@
 //! Simulated sessions: noise-free recovery through the four-direction and 24-point plans, the
-//! non-integer window (SPEC §2.9.3), table tilt (§2.9.4), fixture placement (§2.9.6), time budgets
+//! non-integer window (docs/calibration.md §2.9.3), table tilt (§2.9.4), fixture placement (§2.9.6), time budgets
 //! (§5.3) and the node table of a temperature session.
 
 mod common;
@@ -11,10 +11,10 @@ use sins_calib::{
     InputModel, Knowledge, LeverArms, NodeTable, Plan, PointMeans, RunMeans, SolveOptions,
     TableGeometry, TimeAssumptions, calibrate_session,
 };
-use sins_model::reference::spec_example_imu;
+use sins_model::reference::example_imu;
 use sins_model::units::{ARCSEC, DEG, DEG_PER_H, MICRO_G};
 
-/// The T2 tolerances for values computed from data (SPEC §2.10).
+/// The T2 tolerances for values computed from data (docs/calibration.md §2.10).
 fn assert_within_t2(name: &str, errors: [f64; 6]) {
     let [sg, eg, bg, sa, ea, ba] = errors;
     assert!(sg <= 1e-11 && sa <= 1e-11, "{name}: ΔS {sg:e} {sa:e}");
@@ -25,7 +25,7 @@ fn assert_within_t2(name: &str, errors: [f64; 6]) {
 
 #[test]
 fn noise_free_four_direction_session_recovers_all_24_coefficients() {
-    let (site, truth) = (site(), spec_example_imu());
+    let (site, truth) = (site(), example_imu());
     let plan = Plan::four_direction(RATE, 25.0).unwrap();
     let means = simulated_means(&plan, &site, &truth, &SimulationConfig::default(), &[], 7);
     let cal = plan
@@ -34,7 +34,7 @@ fn noise_free_four_direction_session_recovers_all_24_coefficients() {
     let errors = max_errors(&cal.model, &truth);
     assert_within_t2("four-direction", errors);
     assert_eq!(cal.gyro.rank, 4);
-    // cond(X) of the gyro design: 16 at w = 0.1746 rad/s (SPEC §2.2).
+    // cond(X) of the gyro design: 16 at w = 0.1746 rad/s (docs/calibration.md §2.2).
     assert!(
         (cal.gyro.condition_number - 16.0).abs() < 0.5,
         "cond = {}",
@@ -45,7 +45,7 @@ fn noise_free_four_direction_session_recovers_all_24_coefficients() {
 
 #[test]
 fn noise_free_hybrid_24_session_recovers_all_24_coefficients() {
-    let (site, truth) = (site(), spec_example_imu());
+    let (site, truth) = (site(), example_imu());
     let plan = Plan::hybrid_24(150.0, 0.0, RATE, 17.0).unwrap();
     assert_eq!(plan.runs.len(), 30);
     let means = simulated_means(&plan, &site, &truth, &SimulationConfig::default(), &[], 8);
@@ -64,11 +64,11 @@ fn noise_free_hybrid_24_session_recovers_all_24_coefficients() {
     assert_within_t2("six-direction", max_errors(&cal.model, &truth));
 }
 
-/// SPEC §2.9.3: over a non-integer window the whole-revolution mean leaks the horizontal Earth
+/// docs/calibration.md §2.9.3: over a non-integer window the whole-revolution mean leaks the horizontal Earth
 /// rate into the bias, `Ω_N (cos θ_s − cos θ_e)/Δθ` for the x gyro; the exact mean removes it.
 #[test]
 fn non_integer_window_leaks_into_the_naive_mean_only() {
-    let (site, truth) = (site(), spec_example_imu());
+    let (site, truth) = (site(), example_imu());
     let excess = 1.0 * DEG;
     let theta_s = 90.0 * DEG;
     let mut plan = Plan::four_direction(RATE, 2.0 + excess / (2.0 * std::f64::consts::PI)).unwrap();
@@ -105,7 +105,7 @@ fn non_integer_window_leaks_into_the_naive_mean_only() {
         .solve(&means, &site, &naive, &SolveOptions::default())
         .unwrap();
     let leak = cal.model.gyro.bias().x - truth.gyro.bias().x;
-    // 1° over 2 revolutions at 40°: up to 0.016 °/h (SPEC §2.9.3); with θ_s = 90° the leak is the maximum.
+    // 1° over 2 revolutions at 40°: up to 0.016 °/h (docs/calibration.md §2.9.3); with θ_s = 90° the leak is the maximum.
     assert!(
         (leak / DEG_PER_H - 0.016).abs() < 0.001,
         "leak {} °/h",
@@ -130,11 +130,11 @@ fn non_integer_window_leaks_into_the_naive_mean_only() {
     );
 }
 
-/// SPEC §2.9.4: a (30″, −20″) base tilt. Rotation runs are first-order immune; a single-heading
+/// docs/calibration.md §2.9.4: a (30″, −20″) base tilt. Rotation runs are first-order immune; a single-heading
 /// static six-position test is not; four headings (the 24-point plan) cancel it.
 #[test]
 fn tilt_immunity_of_rotation_and_its_absence_in_static_positions() {
-    let (site, truth) = (site(), spec_example_imu());
+    let (site, truth) = (site(), example_imu());
     let tilted = TableGeometry {
         tilt_east_rad: 30.0 * ARCSEC,
         tilt_north_rad: -20.0 * ARCSEC,
@@ -160,10 +160,10 @@ fn tilt_immunity_of_rotation_and_its_absence_in_static_positions() {
     assert!(dab < 1e-10, "ΔA_b = {dab:e} µg");
     assert!(
         (dkg - 4.7e-8).abs() < 0.2e-8,
-        "ΔK_g = {dkg:e} (SPEC: 4.7e-8)"
+        "ΔK_g = {dkg:e} (notes: 4.7e-8)"
     );
     // A real tilt is a rotation: the axial gravity is g cos|δ|, so K_a changes by the second-order
-    // |δ|²/2 = 1.5e-8 (SPEC §2.9.4 states "−g|δ|²/2" for the axial gravity but "< 1e-14" for K_a;
+    // |δ|²/2 = 1.5e-8 (docs/calibration.md §2.9.4 states "−g|δ|²/2" for the axial gravity but "< 1e-14" for K_a;
     // the latter holds only for the first-order, non-orthogonal tilt matrix I + [δ×]).
     let half_delta2 = 0.5 * ((30.0 * ARCSEC).powi(2) + (20.0 * ARCSEC).powi(2));
     assert!(
@@ -178,7 +178,7 @@ fn tilt_immunity_of_rotation_and_its_absence_in_static_positions() {
     // At table angle 0, X_t = East: every accelerometer is along X_t in two opposite faces (x in
     // ±z, y in ±x, z in ±y), where it reads the horizontal gravity f_E = −g δ_N; the bias is the
     // mean of the six, so each bias is off by f_E/3 = g·20″/3 = 32.3 µg. The misalignments take
-    // the other horizontal component, δ_E = 30″ = 1.45e-4. (SPEC §2.9.4 quotes 45 µg and 1.1e-4,
+    // the other horizontal component, δ_E = 30″ = 1.45e-4. (docs/calibration.md §2.9.4 quotes 45 µg and 1.1e-4,
     // which this face table and heading do not give; both figures depend on the table heading.)
     let f_east = -site.gravity_mps2 * (-20.0 * ARCSEC);
     let db = (six.model.accel.bias() - truth.accel.bias()) / (f_east / 3.0);
@@ -194,13 +194,13 @@ fn tilt_immunity_of_rotation_and_its_absence_in_static_positions() {
     assert!(dab < 0.01, "four headings cancel the tilt: ΔA_b = {dab} µg");
 }
 
-/// SPEC §2.9.6: a placement error ε_m per direction perturbs the true input to
+/// docs/calibration.md §2.9.6: a placement error ε_m per direction perturbs the true input to
 /// `x (u_m + δu_m)` with `δu_m = (R(ε_m)ᵀ − I) u_m`. Linearising (8): the misalignments move by
 /// about ε, and — because the bias comes from the ±z pair — the bias by `K x (δu_3 + δu_4)/2` and
 /// the x, y columns of K by `K δu_m − δb/x`: first order unless the ±z seating errors cancel.
 #[test]
 fn fixture_placement_error_follows_the_linearised_solution() {
-    let (site, truth) = (site(), spec_example_imu());
+    let (site, truth) = (site(), example_imu());
     let plan = Plan::four_direction(RATE, 25.0).unwrap();
     let eps = 5.0 * ARCSEC;
     let placements: Vec<Vector3<f64>> = (0..4)
@@ -311,7 +311,7 @@ fn time_budgets_reproduce_the_three_hour_versus_ninety_minute_claim() {
 
 #[test]
 fn a_temperature_session_gives_a_sorted_node_table_at_sensor_temperatures() {
-    let (site, truth) = (site(), spec_example_imu());
+    let (site, truth) = (site(), example_imu());
     let plan = Plan::four_direction(RATE, 25.0).unwrap();
     let mut points = Vec::new();
     for (k, chamber) in [20.0, -10.0, 40.0].into_iter().enumerate() {
@@ -359,13 +359,13 @@ fn a_temperature_session_gives_a_sorted_node_table_at_sensor_temperatures() {
     assert!(v["nodes"][0]["report"]["gyro"]["condition_number"].is_number());
 }
 
-/// SPEC §2.9.2: with pulse outputs (remainder carried) the cumulative-count mean is off by at
+/// docs/calibration.md §2.9.2: with pulse outputs (remainder carried) the cumulative-count mean is off by at
 /// most one pulse per window; the encoder window gives the same means as the rate window.
 #[test]
 fn quantized_pulses_and_encoder_windows() {
     use sins_calib::sim::simulate_run;
     use sins_calib::{Run, UpAxis, WindowSelection, means_from_increments};
-    let (site, truth) = (site(), spec_example_imu());
+    let (site, truth) = (site(), example_imu());
     let run = Run::rotating(UpAxis::PlusY, -RATE, 3.0)
         .unwrap()
         .with_start_angle(0.7);

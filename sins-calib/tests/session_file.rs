@@ -7,12 +7,12 @@ use sins_calib::session_file::SessionFile;
 use sins_calib::sim::{RunTruth, SimulationConfig, simulate_run};
 use sins_calib::{LeverArms, Plan, TableGeometry};
 use sins_model::io::csv::write_increments_csv;
-use sins_model::reference::spec_example_imu;
+use sins_model::reference::example_imu;
 use sins_model::{Celsius, SensorTemperature};
 
 #[test]
 fn session_file_calibrates_points_from_means_and_from_csv() {
-    let (site, truth) = (site(), spec_example_imu());
+    let (site, truth) = (site(), example_imu());
     let plan = Plan::four_direction(RATE, 25.0).unwrap();
     let dir = std::env::temp_dir().join(format!("sins-calib-session-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

@@ -1,4 +1,4 @@
-//! SPEC §2.10 test vectors T1 to T6.
+//! docs/calibration.md §2.10 test vectors T1 to T6.
 
 mod common;
 
@@ -9,8 +9,8 @@ use sins_calib::{
     Error, InputModel, Knowledge, LeverArms, Observation, Plan, Run, SolveOptions, TableGeometry,
     UpAxis, WindowSelection, calibrate, closed_form_four_direction, means_from_increments,
 };
-use sins_model::reference::spec_example_imu;
-use sins_model::reference::{SPEC_ACCEL_MEANS as ACCEL_MEANS, SPEC_GYRO_MEANS as GYRO_MEANS};
+use sins_model::reference::example_imu;
+use sins_model::reference::{EXAMPLE_ACCEL_MEANS as ACCEL_MEANS, EXAMPLE_GYRO_MEANS as GYRO_MEANS};
 use sins_model::units::{MICRO_G, PPM};
 
 fn four_direction_runs(revolutions: f64) -> Vec<Run> {
@@ -23,7 +23,7 @@ fn four_direction_runs(revolutions: f64) -> Vec<Run> {
 /// T1: the forward model reproduces the mean-output tables to a relative 1e-12.
 #[test]
 fn t1_forward_model_reproduces_tables() {
-    let (site, model) = (site(), spec_example_imu());
+    let (site, model) = (site(), example_imu());
     let w = 0.17457979801208;
     for (m, run) in four_direction_runs(25.0).iter().enumerate() {
         let exact = run.mean_inputs(
@@ -38,7 +38,7 @@ fn t1_forward_model_reproduces_tables() {
             &LeverArms::zero(),
             InputModel::WholeRevolutions,
         );
-        // Whole revolutions: the exact mean is the ideal one w u, g u (SPEC §2.4) to rounding.
+        // Whole revolutions: the exact mean is the ideal one w u, g u (docs/calibration.md §2.4) to rounding.
         assert!(
             (exact.angular - ideal.angular).norm() < 1e-17,
             "{:e}",
@@ -85,7 +85,7 @@ fn observations(gyro: &[Vector3<f64>; 4], accel: &[Vector3<f64>; 4]) -> Vec<Obse
 /// T2: solving (8), and the least squares, recover the true coefficients.
 #[test]
 fn t2_solution_recovers_truth() {
-    let (site, truth) = (site(), spec_example_imu());
+    let (site, truth) = (site(), example_imu());
     let w = 10f64.to_radians() + sins_model::earth::EARTH_RATE * site.lat_rad.sin();
     let g = site.gravity_mps2;
     // From full-precision forward-model outputs.
@@ -136,7 +136,7 @@ fn t2_solution_recovers_truth() {
 /// T3: exact 100 Hz increments over exactly two revolutions from θ0 = 0.3 rad.
 #[test]
 fn t3_pulse_domain() {
-    let (site, model) = (site(), spec_example_imu());
+    let (site, model) = (site(), example_imu());
     for (m, run) in four_direction_runs(2.0).iter().enumerate() {
         let run = run.with_start_angle(0.3);
         let samples = simulate_run(
@@ -151,7 +151,7 @@ fn t3_pulse_domain() {
         assert_eq!(samples.len(), 7200);
         assert_eq!(samples.last().unwrap().time_ns, 72_000_000_000);
         if m == 0 {
-            // The SPEC prints nine significant digits.
+            // The the notes print nine significant digits.
             let expected = [1.74583338e-03, 2.32896328e-07, 4.83321294e-07];
             for i in 0..3 {
                 assert!(
@@ -187,7 +187,7 @@ fn t3_pulse_domain() {
 /// T4: instantaneous inputs and outputs, direction 1, θ0 = 0, t = 1 s.
 #[test]
 fn t4_instantaneous_values() {
-    let (site, model) = (site(), spec_example_imu());
+    let (site, model) = (site(), example_imu());
     let run = Run::rotating(UpAxis::PlusX, RATE, 25.0).unwrap();
     let (w, f) = run.inputs_at(1.0, &site, &TableGeometry::level());
     let close = |a: f64, b: f64| (a - b).abs() <= 5e-9 * b.abs().max(1e-300);
@@ -208,7 +208,7 @@ fn t4_instantaneous_values() {
 fn t5_three_directions_are_rank_deficient() {
     let site = site();
     let plan = Plan::rotating(&[UpAxis::PlusX, UpAxis::PlusY, UpAxis::PlusZ], RATE, 25.0).unwrap();
-    let model = spec_example_imu();
+    let model = example_imu();
     let means: Vec<_> = plan
         .runs
         .iter()
@@ -252,7 +252,7 @@ fn t5_three_directions_are_rank_deficient() {
 /// T6: accelerometer size effect, 3 cm along each sensor's own axis at 10 °/s.
 #[test]
 fn t6_size_effect() {
-    let (site, truth) = (site(), spec_example_imu());
+    let (site, truth) = (site(), example_imu());
     let plan = Plan::four_direction(RATE, 25.0).unwrap();
     let config = SimulationConfig {
         lever_arms: LeverArms::along_own_axes(0.03),

@@ -1,4 +1,4 @@
-//! The two local-level conventions and the conversion between them (SPEC §4.1).
+//! The two local-level conventions and the conversion between them (docs/navigation.md §4.1).
 //!
 //! | convention | navigation axes | body axes | gravity `g^n` | Earth rate `ω_ie^n` |
 //! |---|---|---|---|---|
@@ -92,7 +92,7 @@ pub trait LocalLevel: Copy + Default + core::fmt::Debug + 'static {
     }
 }
 
-/// East-North-Up navigation axes with Right-Forward-Up body axes (the SPEC's default).
+/// East-North-Up navigation axes with Right-Forward-Up body axes (the workspace's default).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct EnuRfu;
 

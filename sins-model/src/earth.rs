@@ -1,4 +1,4 @@
-//! WGS-84 constants, principal radii of curvature and normal gravity (SPEC §4.2).
+//! WGS-84 constants, principal radii of curvature and normal gravity (docs/navigation.md §4.2).
 //!
 //! These live in `sins-model` because calibration (the turntable site) and navigation both need
 //! them; `sins-nav` builds its Earth model (rates, transport rate) on top.
@@ -6,7 +6,7 @@
 //! ```
 //! use sins_model::earth::{normal_gravity, GravityModel};
 //! let g = normal_gravity(GravityModel::Somigliana, 40f64.to_radians(), 0.0);
-//! assert!((g - 9.8016968628).abs() < 1e-10); // SPEC §2.10 / §4.2
+//! assert!((g - 9.8016968628).abs() < 1e-10); // docs/calibration.md §2.10 / §4.2
 //! ```
 
 use serde::{Deserialize, Serialize};

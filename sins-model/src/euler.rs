@@ -1,4 +1,4 @@
-//! Heading, pitch and roll (SPEC §4.1).
+//! Heading, pitch and roll (docs/navigation.md §4.1).
 //!
 //! Heading ψ is clockwise from North, pitch ϑ is nose-up, roll γ is right-side-down. The same
 //! three numbers describe the same physical attitude in both local-level conventions:

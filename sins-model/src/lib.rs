@@ -7,7 +7,7 @@
 //! ## Conventions
 //!
 //! **Local-level frames.** Two conventions are supported everywhere at the API; internally the
-//! workspace works in ENU/RFU (SPEC §4.1):
+//! workspace works in ENU/RFU (docs/navigation.md §4.1):
 //!
 //! | convention | navigation axes `n` | body axes `b` | gravity `g^n` |
 //! |---|---|---|---|
@@ -45,7 +45,7 @@
 //! **Earth.** WGS-84 constants and normal gravity (Somigliana with height terms by default, or
 //! the GRS80 series) are in [`earth`].
 //!
-//! ## The error model (SPEC §1)
+//! ## The error model (docs/error-model.md §1)
 //!
 //! Each triad is `y = S (I + E) x + b = K x + b` ([`TriadModel`]); an [`ImuModel`] is a gyro
 //! triad plus an accelerometer triad, 24 parameters. For increments the bias integrates,

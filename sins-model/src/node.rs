@@ -1,4 +1,4 @@
-//! A temperature node: the IMU model calibrated at one sensor temperature (SPEC §3.1).
+//! A temperature node: the IMU model calibrated at one sensor temperature (docs/temperature.md §3.1).
 //!
 //! The one node type of the workspace: `sins-calib` produces nodes (with a quality report beside
 //! them), `sins-tempcomp` builds its tables from them, so a calibration reaches the compensator

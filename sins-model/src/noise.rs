@@ -9,7 +9,7 @@
 //! | accel bias random walk | `accel_bias_rw_ug_per_sqrt_h` | `b ← b + K √Δt n`; adds `b Δt` |
 //!
 //! Each term draws from its own ChaCha8 stream derived from the seed, so switching one term on or
-//! off never changes the numbers of another (common random numbers, SPEC §6.6), and a given seed
+//! off never changes the numbers of another (common random numbers, docs/experiment.md §6.6), and a given seed
 //! always reproduces the same sequence. The bias processes are held constant over each sample
 //! and added as `b Δt`; they start at zero (random walk) or at a draw from their stationary
 //! distribution (Gauss-Markov). For rate samples the white terms are `density / √Δt`.

@@ -2,7 +2,7 @@
 //!
 //! A pulse-output sensor (RLG, I/F converter) emits whole pulses. If the remainder below one pulse
 //! is carried, the cumulative pulse count never drifts from the cumulative input: after any
-//! number of samples `|Σ input - Σ output| ≤ q/2` per axis, so the cumulative-sum mean of SPEC
+//! number of samples `|Σ input - Σ output| ≤ q/2` per axis, so the cumulative-sum mean of docs/calibration.md
 //! §2.9.2 is exact to one pulse per window.
 //!
 //! ```

@@ -1,4 +1,4 @@
-//! Reference models from the SPEC's worked examples, for tests, examples and benchmarks.
+//! Reference models from the worked example of docs/calibration.md §2.10s, for tests, examples and benchmarks.
 
 use nalgebra::{Matrix3, Vector3};
 
@@ -6,56 +6,56 @@ use crate::imu_model::ImuModel;
 use crate::triad::TriadModel;
 use crate::units::{ARCSEC, DEG_PER_H, MICRO_G, PPM};
 
-/// The gyro misalignment of SPEC §2.10 \[arcsec\]: `E_xy = 10, E_xz = −5, E_yx = 8, E_yz = 12,
+/// The gyro misalignment of docs/calibration.md §2.10 \[arcsec\]: `E_xy = 10, E_xz = −5, E_yx = 8, E_yz = 12,
 /// E_zx = −6, E_zy = 4`.
-pub fn spec_gyro_misalignment() -> Matrix3<f64> {
+pub fn example_gyro_misalignment() -> Matrix3<f64> {
     Matrix3::new(0.0, 10.0, -5.0, 8.0, 0.0, 12.0, -6.0, 4.0, 0.0) * ARCSEC
 }
 
-/// The accelerometer misalignment of SPEC §2.10 \[arcsec\]: `M_xy = 20, M_xz = −15, M_yx = 10,
+/// The accelerometer misalignment of docs/calibration.md §2.10 \[arcsec\]: `M_xy = 20, M_xz = −15, M_yx = 10,
 /// M_yz = 25, M_zx = −12, M_zy = 18`.
-pub fn spec_accel_misalignment() -> Matrix3<f64> {
+pub fn example_accel_misalignment() -> Matrix3<f64> {
     Matrix3::new(0.0, 20.0, -15.0, 10.0, 0.0, 25.0, -12.0, 18.0, 0.0) * ARCSEC
 }
 
-/// SPEC §2.10 mean gyro outputs \[rad/s\] over whole revolutions at 10 °/s, L = 40°, directions
-/// +x, +y, +z, −z (13 significant digits, as printed in the SPEC).
-pub const SPEC_GYRO_MEANS: [[f64; 3]; 4] = [
+/// docs/calibration.md §2.10 mean gyro outputs \[rad/s\] over whole revolutions at 10 °/s, L = 40°, directions
+/// +x, +y, +z, −z (13 significant digits, as printed in docs/calibration.md §2.10).
+pub const EXAMPLE_GYRO_MEANS: [[f64; 3]; 4] = [
     [1.745833380894e-01, 6.732207300829e-06, -5.020193612767e-06],
     [8.512518097620e-06, 1.745771405300e-01, 3.443758478067e-06],
     [-4.183536996643e-06, 1.011770349849e-05, 1.745816019877e-01],
     [4.280499732865e-06, -1.019527368747e-05, -1.745814856324e-01],
 ];
 
-/// SPEC §2.10 mean accelerometer outputs \[m/s²\], directions +x, +y, +z, −z.
-pub const SPEC_ACCEL_MEANS: [[f64; 3]; 4] = [
+/// docs/calibration.md §2.10 mean accelerometer outputs \[m/s²\], directions +x, +y, +z, −z.
+pub const EXAMPLE_ACCEL_MEANS: [[f64; 3]; 4] = [
     [9.802677280124, 0.000082914666, 0.000018142284],
     [0.001440779367, 9.800912528906, 0.001443784073],
     [-0.000222502651, 0.000795685664, 9.802579312686],
     [0.001203167651, -0.001580217664, -9.801402514686],
 ];
 
-/// The true coefficients of the SPEC §2.10 worked example: `S_g = 1 + [20, −15, 10]` ppm,
+/// The true coefficients of the docs/calibration.md §2.10 worked example: `S_g = 1 + [20, −15, 10]` ppm,
 /// `G_b = [0.010, −0.008, 0.012]` °/h, `S_a = 1 + [50, −40, 30]` ppm, `A_b = [50, −40, 60]` µg,
 /// and the misalignments above.
-pub fn spec_example_imu() -> ImuModel {
+pub fn example_imu() -> ImuModel {
     let gyro = TriadModel::new(
         Vector3::new(1.0 + 20.0 * PPM, 1.0 - 15.0 * PPM, 1.0 + 10.0 * PPM),
-        spec_gyro_misalignment(),
+        example_gyro_misalignment(),
         Vector3::new(0.010, -0.008, 0.012) * DEG_PER_H,
     );
     let accel = TriadModel::new(
         Vector3::new(1.0 + 50.0 * PPM, 1.0 - 40.0 * PPM, 1.0 + 30.0 * PPM),
-        spec_accel_misalignment(),
+        example_accel_misalignment(),
         Vector3::new(50.0, -40.0, 60.0) * MICRO_G,
     );
     match (gyro, accel) {
         (Ok(gyro), Ok(accel)) => ImuModel::new(gyro, accel),
-        _ => unreachable!("the SPEC §2.10 coefficients are valid"),
+        _ => unreachable!("the docs/calibration.md §2.10 coefficients are valid"),
     }
 }
 
-/// The truth sensor of SPEC §6.1: gyro bias, accelerometer bias and accelerometer scale factor
+/// The truth sensor of docs/experiment.md §6.1: gyro bias, accelerometer bias and accelerometer scale factor
 /// varying nonlinearly with the **sensor** temperature, everything else constant.
 ///
 /// With `x = (T − 20 °C)/30`:
@@ -67,11 +67,11 @@ pub fn spec_example_imu() -> ImuModel {
 /// | accel scale \[ppm\] | `50 + 60x + 160x²` | `−40 + 50x − 180x²` | `30 − 40x + 140x²` |
 ///
 /// The gyro bias is input-referred (`G_b = S_g ε`); `S_g = 1 + [20, −15, 10]` ppm and the
-/// misalignments are those of SPEC §2.10. The polynomials are for `NL = 2`; `nl` scales every
+/// misalignments are those of docs/calibration.md §2.10. The polynomials are for `NL = 2`; `nl` scales every
 /// nonlinear (x², x³) term by `nl / 2`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ThermalTruth {
-    /// The nonlinearity factor NL (2 reproduces the SPEC polynomials).
+    /// The nonlinearity factor NL (2 reproduces the docs/experiment.md §6.1 polynomials).
     pub nl: f64,
     gyro_k: Matrix3<f64>,
     gyro_scale: Vector3<f64>,
@@ -95,14 +95,14 @@ const ACCEL_SCALE_PPM: [[f64; 4]; 3] = [
 ];
 
 impl ThermalTruth {
-    /// The SPEC §6.1 sensor with nonlinearity factor `nl`.
+    /// The docs/experiment.md §6.1 sensor with nonlinearity factor `nl`.
     pub fn new(nl: f64) -> Self {
-        let gyro = spec_example_imu().gyro;
+        let gyro = example_imu().gyro;
         Self {
             nl,
             gyro_k: *gyro.k(),
             gyro_scale: *gyro.scale(),
-            accel_misalignment: spec_accel_misalignment(),
+            accel_misalignment: example_accel_misalignment(),
         }
     }
 
@@ -143,7 +143,7 @@ impl ThermalTruth {
     pub fn model_at(&self, temperature_c: f64) -> crate::Result<ImuModel> {
         let gyro = TriadModel::new(
             self.gyro_scale,
-            spec_gyro_misalignment(),
+            example_gyro_misalignment(),
             self.gyro_bias(temperature_c),
         )?;
         let accel = TriadModel::new(

@@ -1,5 +1,5 @@
 //! Rotation arithmetic on plain nalgebra types: elementary rotations, DCM <-> quaternion, and
-//! rotation vector <-> quaternion with the small-angle series (SPEC §4.1).
+//! rotation vector <-> quaternion with the small-angle series (docs/navigation.md §4.1).
 //!
 //! Quaternions are Hamilton, scalar first: `q = [w, x, y, z]`, `v' = q ⊗ v ⊗ q*`, and the DCM of
 //! `q` maps the same way (`v' = C v`). A `C_a^b` DCM maps coordinates in frame `a` to frame `b`.
@@ -138,7 +138,7 @@ pub fn normalized(w: f64, x: f64, y: f64, z: f64) -> UnitQuaternion<f64> {
     quat_wxyz(w / n, x / n, y / n, z / n)
 }
 
-/// The quaternion `q(φ) = [cos(|φ|/2), sin(|φ|/2) φ/|φ|]` of a rotation vector (SPEC §4.1).
+/// The quaternion `q(φ) = [cos(|φ|/2), sin(|φ|/2) φ/|φ|]` of a rotation vector (docs/navigation.md §4.1).
 ///
 /// Below [`SMALL_ANGLE_RAD`] the series `cos(θ/2) = 1 - θ²/8 + θ⁴/384` and
 /// `sin(θ/2)/θ = 1/2 - θ²/48 + θ⁴/3840` are used, so `φ = 0` and angles of 1e-12 rad are exact.

@@ -11,7 +11,7 @@
 //! | [`Rates`] | mean angular rate over the interval [rad/s] | mean specific force [m/s^2] | `b` |
 //!
 //! For raw (uncompensated) data the same fields hold the sensor outputs in the output units of the
-//! error model (SPEC §1.3: SI after the nominal pulse weight). Mixing the two kinds does not
+//! error model (docs/error-model.md §1.3: SI after the nominal pulse weight). Mixing the two kinds does not
 //! compile:
 //!
 //! ```compile_fail
@@ -42,7 +42,7 @@ pub trait SampleKind:
     /// A short name, `"rates"` or `"increments"`.
     const NAME: &'static str;
     /// The factor that multiplies a bias given in output units per second: 1 for rates, the
-    /// interval in seconds for increments (SPEC §1.4).
+    /// interval in seconds for increments (docs/error-model.md §1.4).
     fn bias_weight(interval_s: f64) -> f64;
 }
 

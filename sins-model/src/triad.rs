@@ -1,18 +1,18 @@
-//! The triad error model `y = S (I + E) x + b` (SPEC §1).
+//! The triad error model `y = S (I + E) x + b` (docs/error-model.md §1).
 //!
 //! For each axis `i`: `y_i = S_i (x_i + Σ_{j≠i} E_ij x_j) + b_i`, i.e.
 //! `y = K x + b` with `K = S (I + E)`, `S = diag(S_x, S_y, S_z)` and `E` zero-diagonal.
 //!
 //! * `x` is the true input in the fixture (body) frame: angular rate [rad/s] for gyros, specific
 //!   force [m/s²] for accelerometers.
-//! * `y` is the output in output units (SI after the nominal pulse weight, SPEC §1.3), so `S ≈ 1`.
+//! * `y` is the output in output units (SI after the nominal pulse weight, docs/error-model.md §1.3), so `S ≈ 1`.
 //! * `E_ij` is a small angle \[rad\]: the input axis of sensor `i` leans toward `+j` when
 //!   `E_ij > 0`. Row `i` of `E` belongs to sensor `i`.
 //! * The bias `b` sits outside the scale factor, in output units; the input-referred bias (drift)
 //!   is `b_i / S_i` ([`TriadModel::input_referred_bias`]).
 //!
 //! For increments over `Δt` the bias integrates: `ΔN = K Δθ + b Δt`; compensation inverts it,
-//! `Δθ̂ = K⁻¹ (ΔN - b Δt)` (SPEC §1.4), with `K⁻¹` precomputed at construction.
+//! `Δθ̂ = K⁻¹ (ΔN - b Δt)` (docs/error-model.md §1.4), with `K⁻¹` precomputed at construction.
 
 use nalgebra::{Matrix3, Vector3};
 
@@ -64,7 +64,7 @@ impl TriadModel {
     pub const CONDITION_LIMIT: f64 = 1e6;
 
     /// The accepted range of a scale factor (output units per input unit). After the nominal
-    /// pulse weight (SPEC §1.3) `S` is within a percent of 1; a pulse-domain scale is at most
+    /// pulse weight (docs/error-model.md §1.3) `S` is within a percent of 1; a pulse-domain scale is at most
     /// about 2e6 counts per rad (0.1″ pulses). Beyond `[1e-8, 1e8]` a value is a unit error or a
     /// corrupted file, and compensating with it would turn every sample into (nearly) zero.
     pub const SCALE_RANGE: (f64, f64) = (1e-8, 1e8);
@@ -163,7 +163,7 @@ impl TriadModel {
         }
     }
 
-    /// Decomposes a fitted `K` into `S` and `E` (SPEC §1.5): `S_i = K_ii`, `E_ij = K_ij / K_ii`.
+    /// Decomposes a fitted `K` into `S` and `E` (docs/error-model.md §1.5): `S_i = K_ii`, `E_ij = K_ij / K_ii`.
     /// The decomposition is exact and unique because `E` has a zero diagonal.
     pub fn from_k(k: &Matrix3<f64>, bias: Vector3<f64>) -> Result<Self> {
         check_finite("K", k.transpose().iter())?;
@@ -259,7 +259,7 @@ impl TriadModel {
     pub fn condition_number(&self) -> f64 {
         one_norm(&self.k) * one_norm(&self.k_inv)
     }
-    /// The symmetric part of `E` (non-orthogonality of the sensor axes, SPEC §1.5 \[O\]).
+    /// The symmetric part of `E` (non-orthogonality of the sensor axes, docs/error-model.md §1.5 \[O\]).
     pub fn non_orthogonality(&self) -> Matrix3<f64> {
         (self.misalignment + self.misalignment.transpose()) * 0.5
     }

@@ -1,4 +1,4 @@
-//! Rotation round trips and the ENU/NED identity (SPEC §4.1).
+//! Rotation round trips and the ENU/NED identity (docs/navigation.md §4.1).
 
 use approx::assert_relative_eq;
 use nalgebra::{Matrix3, Vector3};
@@ -75,7 +75,7 @@ proptest! {
 
     #[test]
     fn enu_ned_identity(e in euler_angles()) {
-        // SPEC §4.1: P C_ENU P equals the NED/FRD construction to machine precision.
+        // docs/navigation.md §4.1: P C_ENU P equals the NED/FRD construction to machine precision.
         let diff = (P * e.dcm_enu() * P - e.dcm_ned()).abs().max();
         prop_assert!(diff < 4e-16, "{diff:e}");
         // The exact permutations agree with the matrix products.

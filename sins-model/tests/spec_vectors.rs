@@ -1,10 +1,10 @@
-//! SPEC §2.10 and §3.6: the worked example's true model, its mean outputs, and compensation.
+//! docs/calibration.md §2.10 and §3.6: the worked example's true model, its mean outputs, and compensation.
 
 use nalgebra::Vector3;
 use sins_model::TriadModel;
 use sins_model::earth::{EARTH_RATE, GravityModel, normal_gravity};
-use sins_model::reference::spec_example_imu as spec_model;
-use sins_model::reference::{SPEC_ACCEL_MEANS as ACCEL_MEANS, SPEC_GYRO_MEANS as GYRO_MEANS};
+use sins_model::reference::example_imu as spec_model;
+use sins_model::reference::{EXAMPLE_ACCEL_MEANS as ACCEL_MEANS, EXAMPLE_GYRO_MEANS as GYRO_MEANS};
 use sins_model::units::{DEG, DEG_PER_H, PPM};
 
 const UP_AXES: [[f64; 3]; 4] = [
@@ -23,7 +23,7 @@ fn w_and_g() -> (f64, f64) {
 #[test]
 fn site_constants_match_spec() {
     let (w, g) = w_and_g();
-    // SPEC quotes w to 14 significant digits and g unrounded.
+    // the notes quote w to 14 significant digits and g unrounded.
     assert!((w - 0.17457979801208).abs() < 1e-14, "w = {w}");
     assert!((g - 9.801696862780561).abs() < 1e-14, "g = {g}");
 }
@@ -52,7 +52,7 @@ fn forward_model_reproduces_the_mean_output_tables() {
     }
 }
 
-/// SPEC §3.6: compensating the mean outputs returns `w u_m` and `g u_m`.
+/// docs/temperature.md §3.6: compensating the mean outputs returns `w u_m` and `g u_m`.
 #[test]
 fn compensation_returns_the_true_inputs() {
     let m = spec_model();

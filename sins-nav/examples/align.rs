@@ -32,10 +32,10 @@ use sins_nav::{
 struct Args {
     /// The PSINS text log (default: the bundled RLG log).
     log: Option<PathBuf>,
-    /// Length of the alignment window [s].
+    /// Length of the alignment window (s).
     #[arg(long, default_value_t = 300.0)]
     seconds: f64,
-    /// Start of the window, from the start of the log [s].
+    /// Start of the window, from the start of the log (s).
     #[arg(long, default_value_t = 0.0)]
     start: f64,
 }

@@ -4,7 +4,7 @@
 //! |---|---|---|---|
 //! | `earth` | WGS-84, Somigliana | Earth model (the generator must use the same) | |
 //! | `algorithm` | two-sample | coning/sculling algorithm | |
-//! | `vertical` | free | vertical channel (SPEC §4.5) | |
+//! | `vertical` | free | vertical channel (docs/navigation.md §4.5) | |
 //! | `nominal_interval_ns` | 1e9 / rate | the IMU's sample interval | > 0 |
 //! | `interval_tolerance` | 0.5 | a sample whose interval field is more than this fraction of the nominal interval away from the time since the previous sample is judged by the time stamps | ≥ 0 |
 //! | `gaps.max_bridge_ns` | 2 s | longest gap bridged with held rates | ≥ 0 |
@@ -18,14 +18,14 @@ use crate::error::{Error, Result};
 /// The update algorithm.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Algorithm {
-    /// Two samples per update, coning and sculling from the pair (SPEC §4.4). The default.
+    /// Two samples per update, coning and sculling from the pair (docs/navigation.md §4.4). The default.
     #[default]
     TwoSample,
     /// One sample per update, coning and sculling from the previous sample.
     OneSample,
 }
 
-/// The vertical channel (SPEC §4.5).
+/// The vertical channel (docs/navigation.md §4.5).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub enum VerticalChannel {
     /// Free inertial height (diverges with a time constant of about 570 s).

@@ -1,4 +1,4 @@
-//! The Earth model of the navigator (SPEC §4.2): WGS-84 radii, Earth rate, transport rate and
+//! The Earth model of the navigator (docs/navigation.md §4.2): WGS-84 radii, Earth rate, transport rate and
 //! normal gravity, in ENU.
 //!
 //! * `R_N = a/√(1 − e² sin²L)` (prime vertical, east), `R_M = R_N (1 − e²)/(1 − e² sin²L)`;
@@ -6,7 +6,7 @@
 //! * `ω_en^n = [−v_N/(R_M + h), v_E/(R_N + h), v_E tan L/(R_N + h)]`;
 //! * `g^n = [0, 0, −γ(L, h)]`, Somigliana with height terms (default) or the GRS80 series.
 //!
-//! A non-rotating switch sets ω = 0 (for the single-channel oracles of SPEC §4.9); the generator
+//! A non-rotating switch sets ω = 0 (for the single-channel oracles of docs/navigation.md §4.9); the generator
 //! and the navigator must use the same model.
 
 use nalgebra::Vector3;

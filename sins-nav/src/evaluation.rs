@@ -1,4 +1,4 @@
-//! Navigation errors against a truth (SPEC §4.7).
+//! Navigation errors against a truth (docs/navigation.md §4.7).
 //!
 //! * Position: `δr_N = (L̂ − L)(R_M + h)`, `δr_E = (λ̂ − λ) cos L (R_N + h)` with the reference `L`
 //!   and `h`; horizontal `√(δr_N² + δr_E²)`; reported in m and in nautical miles (1852 m).

@@ -2,7 +2,7 @@
 //!
 //! A WGS-84 strapdown navigator built so that the errors it shows come from the sensors, never
 //! from the algorithm: two-sample (or one-sample-plus-previous) coning and sculling, Earth and
-//! transport rates at mid-interval, trapezoidal position, normalised quaternion attitude (SPEC
+//! transport rates at mid-interval, trapezoidal position, normalised quaternion attitude (docs/navigation.md
 //! §4.4); streaming analytic, inertial-frame and Kalman fine alignment (§4.6, §4.6.1, §4.8); the
 //! real-time chain of a POS as one type ([`CompensatedNavigator`]: raw sample -> compensator ->
 //! navigator); a trajectory generator producing the exact increments of an ideal IMU (§6.5);
@@ -10,7 +10,7 @@
 //!
 //! ## Conventions
 //!
-//! * **Frames.** Internally ENU navigation axes with RFU body axes (SPEC §4.1). At the API both
+//! * **Frames.** Internally ENU navigation axes with RFU body axes (docs/navigation.md §4.1). At the API both
 //!   conventions are accepted and produced: [`Navigator<NedFrd>`](Navigator) takes FRD
 //!   samples ([`BodySample<Frd>`](sins_model::BodySample)) and reports NED velocity and
 //!   `C_FRD^NED`; the conversion is the exact permutation `P = [[0,1,0],[1,0,0],[0,0,−1]]`, so the

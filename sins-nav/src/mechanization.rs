@@ -1,4 +1,4 @@
-//! Strapdown mechanization in the local-level frame (SPEC §4.3, §4.4).
+//! Strapdown mechanization in the local-level frame (docs/navigation.md §4.3, §4.4).
 //!
 //! **Two-sample update** of length `T = 2Δt` from compensated increments `Δθ_1, Δθ_2, Δv_1, Δv_2`
 //! (Savage; PSINS `insupdate` with two subsamples):
@@ -37,7 +37,7 @@
 //! "Held rates": the specific force of the last good sample in the body, and its angular rate
 //! relative to the navigation frame (`ω_ib^b − C_n^b ω_in^n`, with `C_n^b ω_in^n` of the current
 //! state added back for each bridged piece), so that a gap in a turn does not also freeze the
-//! Earth rate's direction in the body. On the SPEC route at 100 Hz a dropped sample adds
+//! Earth rate's direction in the body. On the docs/experiment.md §6.4 route at 100 Hz a dropped sample adds
 //! millimetres after an hour; 100 dropped samples (1 s) in a 3 °/s turn add
 //! a few metres ([`sins_model::NavStep::bridged_ns`] says how much time was bridged).
 //! | the updated state non-finite or beyond [`crate::MAX_LATITUDE_RAD`] | the update is refused (state kept, its time moved on) | `STATE_INVALID` |

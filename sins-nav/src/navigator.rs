@@ -3,7 +3,7 @@
 //! `Navigator<NedFrd>` takes increments in FRD body axes ([`BodySample<Frd>`]) and reports NED
 //! velocity and `C_FRD^NED`; `Navigator<EnuRfu>` the same in ENU/RFU. Inside, the mechanization
 //! runs in its own body frame (RFU for [`Strapdown`]); the conversion is the exact permutation
-//! `P` (SPEC §4.1), so the same data in either convention give the same trajectory bit for bit.
+//! `P` (docs/navigation.md §4.1), so the same data in either convention give the same trajectory bit for bit.
 //!
 //! ```
 //! use sins_model::frames::{Frd, Vector};

@@ -148,7 +148,10 @@ fn replay_in<C: LocalLevel>(
         value: init.time_s,
         reason: "must be finite",
     })?;
-    if (t0 - samples[0].time_ns).abs() > 1_000 {
+    if t0
+        .checked_sub(samples[0].time_ns)
+        .is_none_or(|d| d.abs() > 1_000)
+    {
         return Err(Error::InvalidParameter {
             what: "initial time",
             value: init.time_s,

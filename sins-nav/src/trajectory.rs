@@ -1,5 +1,5 @@
 //! Trajectory generation: a motion profile -> truth and the exact increments of an ideal IMU
-//! (SPEC §6.5, inverse mechanization).
+//! (docs/experiment.md §6.5, inverse mechanization).
 //!
 //! The vehicle moves level (pitch = roll = 0) with speed `V(t)` and heading `ψ(t)` (clockwise
 //! from North). Speed and heading rate change along raised-cosine ramps, so acceleration and turn
@@ -116,10 +116,10 @@ pub struct MotionProfile {
 }
 
 impl MotionProfile {
-    /// The SPEC §6.4 vehicle run: at 40° N, 116° E, heading North, `static_s` parked, then up to
+    /// The docs/experiment.md §6.4 vehicle run: at 40° N, 116° E, heading North, `static_s` parked, then up to
     /// 15 m/s at 0.5 m/s² and, until `drive_s` of driving, cycles of 570 s straight and a 90°
     /// right turn at 3 °/s (ramps of 2 s).
-    pub fn spec_vehicle(static_s: f64, drive_s: f64) -> Self {
+    pub fn vehicle_route(static_s: f64, drive_s: f64) -> Self {
         let mut segments = vec![Segment::Static {
             duration_s: static_s,
         }];
@@ -153,8 +153,8 @@ impl MotionProfile {
         }
     }
 
-    /// Parked for `duration_s` at the SPEC §6.4 start.
-    pub fn spec_static(duration_s: f64) -> Self {
+    /// Parked for `duration_s` at the docs/experiment.md §6.4 start.
+    pub fn parked(duration_s: f64) -> Self {
         Self {
             lat_rad: 40f64.to_radians(),
             lon_rad: 116f64.to_radians(),

@@ -146,3 +146,58 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+
+    /// The `navigate` and `align` entry points on hostile data: an `Err` or an `Ok`, never a
+    /// panic, and never a non-finite trajectory row.
+    #[test]
+    fn replay_and_alignment_never_panic(
+        samples in prop::collection::vec(hostile_sample(), 3..150)
+    ) {
+        use sins_nav::replay::{Frame, InitialConditions, ReplayOptions, replay};
+        let mut t: i64 = 0;
+        let data: Vec<IncrementSample> = samples
+            .iter()
+            .map(|(dt, interval, v)| {
+                t = t.saturating_add(*dt);
+                IncrementSample::new(
+                    t,
+                    *interval,
+                    Vector3::new(v[0], v[1], v[2]),
+                    Vector3::new(v[3], v[4], v[5] + 0.098),
+                    Default::default(),
+                )
+            })
+            .collect();
+        let init = InitialConditions {
+            time_s: data[0].time_ns as f64 * 1e-9,
+            lat_deg: 40.0,
+            lon_deg: 116.0,
+            h_m: 0.0,
+            vel_mps: [0.0; 3],
+            roll_deg: 0.0,
+            pitch_deg: 0.0,
+            heading_deg: 0.0,
+        };
+        for frame in [Frame::Enu, Frame::Ned] {
+            let options = ReplayOptions {
+                frame,
+                gravity: sins_nav::GravityModel::Somigliana,
+                hold_height: false,
+                algorithm: Algorithm::OneSample,
+            };
+            if let Ok(r) = replay(&data, &init, &options) {
+                for row in &r.rows {
+                    prop_assert!(row.state.lat_rad().is_finite() && row.state.height_m().is_finite());
+                }
+            }
+        }
+        let earth = Earth::wgs84();
+        let _ = sins_nav::coarse_analytic(&data);
+        if let Ok(a) = sins_nav::coarse_inertial(&data, 0.7, 0.0, &earth) {
+            let _ = sins_nav::fine_alignment(&data, &a, 0.7, 2.0, 0.0, &earth, &Default::default());
+        }
+    }
+}

@@ -50,7 +50,7 @@ fn invalid_parameter() {
         Err(Error::InvalidParameter { .. })
     ));
     assert!(matches!(
-        TrajectoryGenerator::new(&MotionProfile::spec_static(10.0), Earth::wgs84(), 0.0),
+        TrajectoryGenerator::new(&MotionProfile::parked(10.0), Earth::wgs84(), 0.0),
         Err(Error::InvalidParameter {
             what: "sample rate",
             ..
@@ -62,7 +62,7 @@ fn invalid_parameter() {
             rate_rad_s: 0.1,
             ramp_s: 5.0,
         }],
-        ..MotionProfile::spec_static(1.0)
+        ..MotionProfile::parked(1.0)
     };
     assert!(matches!(
         TrajectoryGenerator::new(&bad, Earth::wgs84(), 100.0),
@@ -222,7 +222,7 @@ fn replay_generated<C: LocalLevel>(
     algorithm: Algorithm,
 ) -> (Vec<sins_nav::replay::TrajectoryRow>, Vec<NavState>) {
     let earth = Earth::wgs84();
-    let profile = MotionProfile::spec_vehicle(5.0, 120.0);
+    let profile = MotionProfile::vehicle_route(5.0, 120.0);
     let mut generator = TrajectoryGenerator::new(&profile, earth, 100.0).unwrap();
     let start = generator.initial_state();
     let generated: Vec<_> = generator.collect();

@@ -1,5 +1,5 @@
 //! Gaps and bad samples never wedge the navigator: dropped samples (1, 10, 100), a NaN sample and
-//! an absurd one on the SPEC vehicle route, in both algorithms, against the same run with every
+//! an absurd one on the docs/experiment.md §6.4 vehicle route, in both algorithms, against the same run with every
 //! sample; and each flag of the policy on its own.
 
 use nalgebra::Vector3;
@@ -13,7 +13,7 @@ use sins_nav::{
 const RATE_HZ: f64 = 100.0;
 
 fn route() -> (NavState, Vec<GeneratedSample>) {
-    let profile = MotionProfile::spec_vehicle(300.0, 3600.0);
+    let profile = MotionProfile::vehicle_route(300.0, 3600.0);
     let mut generator = TrajectoryGenerator::new(&profile, Earth::wgs84(), RATE_HZ).unwrap();
     (generator.initial_state(), generator.collect())
 }

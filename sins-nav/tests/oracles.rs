@@ -1,4 +1,4 @@
-//! SPEC §4.9 oracles O1 to O7 (O8 and the generator are in `trajectory.rs`).
+//! docs/navigation.md §4.9 oracles O1 to O7 (O8 and the generator are in `trajectory.rs`).
 
 mod common;
 
@@ -219,7 +219,7 @@ fn o6_alignment_errors() {
     let predicted_u = -eps / (wie * lat.cos()) + 50.0 * MICRO_G * lat.tan() / g;
     let predicted_n = 50.0 * MICRO_G / g;
     eprintln!(
-        "O6: φ_U = {:.5}′ (SPEC −2.8393′), φ_N = {:.4}″ (SPEC 10.318″)",
+        "O6: φ_U = {:.5}′ (reference −2.8393′), φ_N = {:.4}″ (reference 10.318″)",
         phi.z / ARCMIN,
         phi.y / ARCSEC
     );
@@ -231,7 +231,7 @@ fn o6_alignment_errors() {
     );
     let phi = align(0.01 * DEG_PER_H, 0.0);
     eprintln!(
-        "O6: ε_E alone: |δψ| = {:.4}′ (SPEC 2.984′)",
+        "O6: ε_E alone: |δψ| = {:.4}′ (reference 2.984′)",
         phi.z.abs() / ARCMIN
     );
     assert!((phi.z.abs() / ARCMIN - 2.984).abs() < 2.984e-3);
@@ -239,7 +239,7 @@ fn o6_alignment_errors() {
 
 /// O7: classical coning, attitude only (non-rotating Earth, no specific force, height held):
 /// the navigator's drift along −x for the two-sample and the one-sample algorithm, and the
-/// uncorrected algorithms of the SPEC table for comparison.
+/// uncorrected algorithms of the reference table for comparison.
 #[test]
 fn o7_classical_coning() {
     use sins_model::frames::{Rfu, Rotation};
@@ -334,7 +334,7 @@ fn o7_classical_coning() {
     ];
     for (name, drift, formula, spec) in cases {
         eprintln!(
-            "O7 {name}: drift {drift:.4e} rad/s, formula {formula:.4e}, SPEC measured {spec:?}"
+            "O7 {name}: drift {drift:.4e} rad/s, formula {formula:.4e}, reference measured {spec:?}"
         );
         assert!(
             (drift / formula - 1.0).abs() < 0.02,
@@ -343,7 +343,7 @@ fn o7_classical_coning() {
         if let Some(m) = spec {
             assert!(
                 (drift / m - 1.0).abs() < 0.02,
-                "{name}: {drift:e} vs SPEC {m:e}"
+                "{name}: {drift:e} vs reference {m:e}"
             );
         }
     }

@@ -1,4 +1,4 @@
-//! The generator and the navigator agree (SPEC O8): a 3600 s vehicle route with turns and
+//! The generator and the navigator agree (docs/navigation.md §4.9 O8): a 3600 s vehicle route with turns and
 //! accelerations, perfect increments, height held.
 
 use sins_model::frames::{Rfu, Vector};
@@ -8,11 +8,11 @@ use sins_nav::{
     VerticalChannel,
 };
 
-/// Navigates the SPEC vehicle route (300 s parked + 3600 s driving) at `rate_hz`; returns the
+/// Navigates the docs/experiment.md §6.4 vehicle route (300 s parked + 3600 s driving) at `rate_hz`; returns the
 /// error track.
 fn route_errors(rate_hz: f64, algorithm: Algorithm) -> ErrorTrack {
     let earth = Earth::wgs84();
-    let profile = MotionProfile::spec_vehicle(300.0, 3600.0);
+    let profile = MotionProfile::vehicle_route(300.0, 3600.0);
     let mut generator = TrajectoryGenerator::new(&profile, earth, rate_hz).unwrap();
     let start = generator.initial_state();
     let mut config = Config::at_rate(rate_hz);
@@ -55,7 +55,7 @@ fn perfect_imu_on_the_vehicle_route() {
                 track.worst.horizontal_m()
             );
         }
-        // SPEC O8: below 10 m at any of these rates (the reference reaches 7 m at 50 Hz).
+        // docs/navigation.md §4.9 O8: below 10 m at any of these rates (the reference reaches 7 m at 50 Hz).
         assert!(track.worst.horizontal_m() < 10.0);
     }
     let one = route_errors(100.0, Algorithm::OneSample);
@@ -70,7 +70,7 @@ fn perfect_imu_on_the_vehicle_route() {
 #[test]
 fn the_same_data_in_either_convention_give_the_same_trajectory() {
     let earth = Earth::wgs84();
-    let profile = MotionProfile::spec_vehicle(10.0, 400.0);
+    let profile = MotionProfile::vehicle_route(10.0, 400.0);
     let mut generator = TrajectoryGenerator::new(&profile, earth, 100.0).unwrap();
     let start = generator.initial_state();
     let mut config = Config::at_rate(100.0);

@@ -18,16 +18,16 @@ use crate::table::NodeTable;
 /// Which temperature model to build.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum ModelSpec {
-    /// The paper's baseline: a least-squares line (SPEC §3.4).
+    /// The paper's baseline: a least-squares line (docs/temperature.md §3.4).
     Linear,
-    /// The paper's method: piecewise-linear interpolation (SPEC §3.3).
+    /// The paper's method: piecewise-linear interpolation (docs/temperature.md §3.3).
     PiecewiseLinear,
-    /// Least-squares polynomial of the given degree (SPEC §3.4).
+    /// Least-squares polynomial of the given degree (docs/temperature.md §3.4).
     Polynomial {
         /// The degree (≤ n − 2).
         degree: usize,
     },
-    /// Gaussian RBF network with ridge (SPEC §3.4).
+    /// Gaussian RBF network with ridge (docs/temperature.md §3.4).
     Rbf,
     /// Monotone cubic Hermite interpolation (beyond the paper).
     Pchip,

@@ -1,4 +1,4 @@
-//! The real-time compensator (SPEC §3.5).
+//! The real-time compensator (docs/temperature.md §3.5).
 //!
 //! Per sample with increments `(ΔN_g, ΔN_a)` over `Δt` (or rates, with `Δt → 1` for the bias)
 //! and temperature `T`:

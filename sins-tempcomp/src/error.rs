@@ -138,10 +138,6 @@ pub enum Error {
     /// The node model at the constant (mean) parameters is not a valid IMU model.
     #[error(transparent)]
     Model(#[from] sins_model::Error),
-    /// JSON that does not parse or misses a field.
-    #[cfg(feature = "std")]
-    #[error("JSON: {0}")]
-    Json(#[from] serde_json::Error),
 }
 
 /// `Result` with this crate's [`Error`].

@@ -1,7 +1,7 @@
 //! # sins-tempcomp
 //!
 //! Temperature compensation of gyro bias, accelerometer bias and accelerometer scale factor by
-//! **piecewise-linear interpolation** in the table of calibration temperatures (SPEC §3, the
+//! **piecewise-linear interpolation** in the table of calibration temperatures (docs/temperature.md §3, the
 //! paper's eqs. 9–10), on a real-time path cheap enough for every sample of a POS, with the
 //! paper's baselines (linear fit, polynomial least squares, RBF network) and one model beyond it
 //! (monotone cubic Hermite, PCHIP), all behind one trait.
@@ -9,13 +9,13 @@
 //! ## Conventions
 //!
 //! * **Temperatures** are sensor readings in °C: the node temperatures are the mean sensor
-//!   temperatures of each calibration point (SPEC §3.1), so the uncalibrated sensor's offset
+//!   temperatures of each calibration point (docs/temperature.md §3.1), so the uncalibrated sensor's offset
 //!   cancels. One IMU temperature, or one per sensor, per sample.
 //! * **Parameters** are indexed as in [`sins_model::ImuModel::params`]: gyro `S` 0–2, `E` 3–8,
 //!   `b` 9–11, accelerometer `S` 12–14, `M` 15–20, `b` 21–23, in SI output units. The paper's
 //!   layout tabulates 9 of them ([`PAPER_LAYOUT`]); the others are held at their node mean.
-//! * **Error model** (SPEC §1): `y = S(I+E)x + b`; compensation of increments
-//!   `Δx̂ = K⁻¹(ΔN − b Δt)` (SPEC §3.5). Body axes are whatever the calibration used (RFU in
+//! * **Error model** (docs/error-model.md §1): `y = S(I+E)x + b`; compensation of increments
+//!   `Δx̂ = K⁻¹(ΔN − b Δt)` (docs/temperature.md §3.5). Body axes are whatever the calibration used (RFU in
 //!   the paper); quaternions do not appear here.
 //! * **Out of range** ([`OutOfRange`]): `Clamp`, `Extrapolate`, or by default
 //!   `ExtrapolateLimited { margin_c: 5.0 }`, always flagged.
@@ -32,7 +32,7 @@
 //! use sins_model::{Celsius, Compensator, IncrementSample, SensorModel, SensorTemperature, TemperatureNode};
 //! use sins_tempcomp::{CloseNodes, NodeTable, OutOfRange, ParameterSet, PiecewiseLinear, ThermalCompensator, PAPER_LAYOUT};
 //!
-//! // Nodes at the SPEC §3.2 sensor temperatures, from the SPEC §6.1 truth sensor.
+//! // Nodes at the docs/temperature.md §3.1 sensor temperatures, from the docs/experiment.md §6.1 truth sensor.
 //! let truth = ThermalTruth::new(2.0);
 //! let nodes: Vec<TemperatureNode> = [-13.0, 2.0, 17.0, 32.0, 42.0, 52.0]
 //!     .iter()

@@ -1,5 +1,5 @@
 //! The paper's baseline: a least-squares straight line per parameter through the node values
-//! (SPEC §3.4): `p(T) = c_0 + c_1 T`, `c_1 = Σ(τ_k − τ̄)(p_k − p̄) / Σ(τ_k − τ̄)²`,
+//! (docs/temperature.md §3.4): `p(T) = c_0 + c_1 T`, `c_1 = Σ(τ_k − τ̄)(p_k − p̄) / Σ(τ_k − τ̄)²`,
 //! `c_0 = p̄ − c_1 τ̄`, evaluated in the equivalent centred form `p̄ + c_1 (T − τ̄)`.
 
 use crate::error::Result;

@@ -140,6 +140,6 @@ pub trait ModelInfo {
     /// A short name (`"pwl"`, `"linear"`, …).
     fn name(&self) -> &'static str;
 
-    /// Floating-point operations per evaluation, counted as in SPEC §3.5 (an `exp` counts one).
+    /// Floating-point operations per evaluation, counted as in docs/temperature.md §3.5 (an `exp` counts one).
     fn flops_per_evaluation(&self) -> usize;
 }

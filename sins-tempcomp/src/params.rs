@@ -37,7 +37,7 @@ pub const PARAM_SENSOR: [u8; 24] = [
     0, 1, 2, 0, 0, 1, 1, 2, 2, 0, 1, 2, 3, 4, 5, 3, 3, 4, 4, 5, 5, 3, 4, 5,
 ];
 
-/// The paper's layout (SPEC §3.1): gyro bias x, y, z; accelerometer bias x, y, z; accelerometer
+/// The paper's layout (docs/temperature.md §3.1): gyro bias x, y, z; accelerometer bias x, y, z; accelerometer
 /// scale factor x, y, z. The compensator has a fast path for exactly this layout.
 pub const PAPER_LAYOUT: [usize; 9] = [9, 10, 11, 21, 22, 23, 12, 13, 14];
 
@@ -47,12 +47,12 @@ pub const FULL_LAYOUT: [usize; 24] = [
 ];
 
 /// The set of parameters that vary with temperature; the others are held at their mean over
-/// the nodes (SPEC §3.1 \[D\]).
+/// the nodes (docs/temperature.md §3.1 \[D\]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct ParameterSet(u32);
 
 impl ParameterSet {
-    /// The paper's choice (SPEC §3.1): gyro bias, accelerometer bias, accelerometer scale factor.
+    /// The paper's choice (docs/temperature.md §3.1): gyro bias, accelerometer bias, accelerometer scale factor.
     pub const PAPER: Self = Self((0b111 << 9) | (0b111 << 12) | (0b111 << 21));
     /// Nothing varies (a constant model at the node means).
     pub const NONE: Self = Self(0);

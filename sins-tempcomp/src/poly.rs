@@ -1,4 +1,4 @@
-//! Least-squares polynomial of degree `d` per parameter (SPEC §3.4), on the normalised
+//! Least-squares polynomial of degree `d` per parameter (docs/temperature.md §3.4), on the normalised
 //! temperature `x = (T − T_c)/T_s`, `T_c = (τ_1 + τ_n)/2`, `T_s = (τ_n − τ_1)/2`; fitted by a
 //! QR factorisation of the `n × (d+1)` Vandermonde matrix (faer) and evaluated by Horner's rule
 //! (`d` multiply-adds per parameter). `d ≤ n − 2` keeps some smoothing.

@@ -1,4 +1,4 @@
-//! Piecewise-linear interpolation in the node table (SPEC §3.3, paper eqs. 9–10).
+//! Piecewise-linear interpolation in the node table (docs/temperature.md §3.3, paper eqs. 9–10).
 //!
 //! For `τ_k ≤ T < τ_{k+1}`: `p(T) = p_k + s_k (T − τ_k)` with precomputed slopes
 //! `s_k = (p_{k+1} − p_k)/(τ_{k+1} − τ_k)`. Below `τ_1` the first segment's line is used, above

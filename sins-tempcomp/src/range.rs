@@ -1,4 +1,4 @@
-//! What happens outside the calibrated temperature range (SPEC §3.3 \[D\]).
+//! What happens outside the calibrated temperature range (docs/temperature.md §3.3 \[D\]).
 
 use sins_model::CompensationFlags;
 

@@ -1,11 +1,11 @@
-//! A Gaussian radial-basis-function network per parameter (SPEC §3.4):
+//! A Gaussian radial-basis-function network per parameter (docs/temperature.md §3.4):
 //! `p(T) = w_0 + Σ_j w_j exp(−(T − τ_j)²/(2σ²))`, with `σ` the mean node spacing, `w_0 = p̄`, and
 //! the weights from the ridge system `(Φ + λI) w = p − w_0`,
 //! `Φ_kj = exp(−(τ_k − τ_j)²/(2σ²))` (λ = 0 interpolates exactly; the default 1e-6 keeps the
 //! solve stable).
 //!
 //! The `n` exponentials depend only on `T`, so one evaluation costs `n` exponentials shared by all
-//! parameters plus `n` multiply-adds per parameter (SPEC §3.5 counts `n` per parameter).
+//! parameters plus `n` multiply-adds per parameter (docs/temperature.md §3.5 counts `n` per parameter).
 
 use faer::Mat;
 use faer::linalg::solvers::Solve;

@@ -1,4 +1,4 @@
-//! The node table: IMU models at calibration temperatures (SPEC §3.1).
+//! The node table: IMU models at calibration temperatures (docs/temperature.md §3.1).
 //!
 //! Storage is fixed-capacity ([`MAX_NODES`] nodes × 24 parameters, about 3 KiB), so the table and
 //! every model built from it live without allocation; only fitting the least-squares and RBF
@@ -11,7 +11,7 @@ use crate::params::ParameterSet;
 
 /// The table's capacity.
 pub const MAX_NODES: usize = 16;
-/// Nodes closer than this \[°C\] are merged (or refused): SPEC §3.1.
+/// Nodes closer than this \[°C\] are merged (or refused): docs/temperature.md §3.1.
 pub const MIN_NODE_SPACING_C: f64 = 0.5;
 /// Absolute zero \[°C\]: no node below it.
 pub const ABSOLUTE_ZERO_C: f64 = -273.15;
@@ -21,7 +21,7 @@ pub const MAX_NODE_TEMPERATURE_C: f64 = 1000.0;
 /// What to do with nodes closer than [`MIN_NODE_SPACING_C`].
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum CloseNodes {
-    /// Average them into one node (temperature and every parameter), as SPEC §3.1, and count
+    /// Average them into one node (temperature and every parameter), as docs/temperature.md §3.1, and count
     /// them ([`NodeTable::merged`]). The default. A chain of close nodes that spans more than
     /// the spacing is refused ([`Error::AmbiguousMerge`]).
     #[default]

@@ -1,4 +1,4 @@
-//! Accuracy against the SPEC §6.1 truth curves over the run temperatures 20–32 °C, and the
+//! Accuracy against the docs/experiment.md §6.1 truth curves over the run temperatures 20–32 °C, and the
 //! comparison of the five models.
 
 mod common;
@@ -47,9 +47,9 @@ fn linear_fit_and_pwl_residuals_have_the_spec_sizes() {
         "PWL residuals over 20–32 °C: gyro ≤ {:.4} °/h, accel ≤ {:.2} µg",
         pwl_g[1], pwl_a[1]
     );
-    // SPEC §6.1: the linear fit leaves residuals of 0.008–0.029 °/h and 32–82 µg over 20–32 °C
+    // docs/experiment.md §6.1: the linear fit leaves residuals of 0.008–0.029 °/h and 32–82 µg over 20–32 °C
     // (the smallest and largest over axes and temperatures), PWL ≤ 0.0036 °/h and ≤ 7.7 µg. The
-    // tolerances are half a unit of the SPEC's last printed digit.
+    // tolerances are half a unit of the the notes' last printed digit.
     assert!(
         (lin_g[0] - 0.008).abs() <= 0.0005 && (lin_g[1] - 0.029).abs() <= 0.0005,
         "{lin_g:?}"

@@ -1,4 +1,4 @@
-//! The real-time compensator: conformance, SPEC §3.5 arithmetic against the true model,
+//! The real-time compensator: conformance, docs/temperature.md §3.5 arithmetic against the true model,
 //! per-sensor temperatures, the general path, and the batch paths (f64 bit-identical, f32 within a
 //! stated tolerance).
 

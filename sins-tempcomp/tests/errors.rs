@@ -169,7 +169,10 @@ fn model_and_json_errors() {
     let json = r#"{"schema_version": 1, "nodes": [{"temperature_c": 0, "gyro": {"scale": [1, 1, -1], "misalignment": [[0,0,0],[0,0,0],[0,0,0]], "bias": [0,0,0]},
                               "accel": {"scale": [1, 1, 1], "misalignment": [[0,0,0],[0,0,0],[0,0,0]], "bias": [0,0,0]}}]}"#;
     let err = NodeTable::from_json(json, ParameterSet::PAPER, CloseNodes::Merge).unwrap_err();
-    assert!(matches!(err, Error::Json(_)), "{err:?}");
+    assert!(
+        matches!(err, Error::Model(sins_model::Error::Parse { line: 1, .. })),
+        "{err:?}"
+    );
     let err: Error = sins_model::Error::TooShort {
         what: "x",
         needed: 1,
@@ -218,6 +221,6 @@ fn json_node_table_from_sins_calib_loads() {
     std::fs::remove_dir_all(&dir).ok();
     assert!(matches!(
         NodeTable::from_json("{\"nodes\": 3}", ParameterSet::PAPER, CloseNodes::Merge),
-        Err(Error::Json(_))
+        Err(Error::Model(sins_model::Error::Parse { .. }))
     ));
 }

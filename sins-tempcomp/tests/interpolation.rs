@@ -1,4 +1,4 @@
-//! SPEC §3.3 interpolation tests: nodes, midpoints, continuity, the out-of-range policies, and
+//! docs/temperature.md §3.3 interpolation tests: nodes, midpoints, continuity, the out-of-range policies, and
 //! the cached segment against a fresh binary search.
 
 mod common;

@@ -1,5 +1,5 @@
 //! Regenerates the small sample inputs shipped with the examples, deterministically, from the
-//! SPEC §6.1 truth sensor and the trajectory generator (public APIs only):
+//! docs/experiment.md §6.1 truth sensor and the trajectory generator (public APIs only):
 //!
 //! ```sh
 //! cargo run --release -p sins-benches --bin make_examples
@@ -134,7 +134,7 @@ fn session(dir: &Path, truth: &ThermalTruth) -> Result<PathBuf, Failure> {
 
 fn drive(dir: &Path, truth: &ThermalTruth) -> Result<(), Failure> {
     let rate_hz = 50.0;
-    let profile = MotionProfile::spec_vehicle(120.0, 120.0);
+    let profile = MotionProfile::vehicle_route(120.0, 120.0);
     let mut generator = TrajectoryGenerator::new(&profile, Earth::wgs84(), rate_hz)?;
     let start = generator.initial_state();
     let generated: Vec<_> = generator.collect();

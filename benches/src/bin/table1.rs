@@ -29,13 +29,13 @@ struct Args {
     /// Monte Carlo seeds.
     #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u64).range(1..))]
     seeds: u64,
-    /// Scale of the nonlinear temperature terms (2 = SPEC §6.1).
+    /// Scale of the nonlinear temperature terms (2 = docs/experiment.md §6.1).
     #[arg(long, default_value_t = 2.0)]
     nl: f64,
     /// No sensor noise (calibration and runs).
     #[arg(long)]
     noise_free: bool,
-    /// IMU rate of the navigation runs [Hz].
+    /// IMU rate of the navigation runs (Hz).
     #[arg(long, default_value_t = 100.0)]
     imu_rate_hz: f64,
     /// Write every figure, per seed, as JSON here (checked before the run, written atomically).

@@ -10,7 +10,7 @@ use sins_calib::{
 use sins_model::units::DEG;
 use sins_model::{ImuModel, SensorModel};
 
-/// The SPEC §2.10 site: L = 40°, h = 0, Somigliana gravity.
+/// The docs/calibration.md §2.10 site: L = 40°, h = 0, Somigliana gravity.
 pub fn site() -> Site {
     Site::from_degrees(40.0, 0.0).unwrap()
 }

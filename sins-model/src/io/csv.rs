@@ -407,6 +407,20 @@ fn parse_row(
     source_name: &str,
     line: usize,
 ) -> Result<(i64, [f64; 7])> {
+    // Fields are counted before any is read (a counting pass vectorises; nothing is collected).
+    let found = text
+        .as_bytes()
+        .iter()
+        .map(|&b| (b == b',') as usize)
+        .sum::<usize>()
+        + 1;
+    if found != expected {
+        return Err(parse_error(
+            source_name,
+            line,
+            format!("expected {expected} comma-separated fields, found {found}"),
+        ));
+    }
     let mut values = [0.0; 7];
     let mut time_ns = 0;
     let mut n = 0;
@@ -416,14 +430,6 @@ fn parse_row(
             Some(p) => (&rest[..p], Some(&rest[p + 1..])),
             None => (rest, None),
         };
-        if n >= expected {
-            let found = text.bytes().filter(|&b| b == b',').count() + 1;
-            return Err(parse_error(
-                source_name,
-                line,
-                format!("expected {expected} comma-separated fields, found {found}"),
-            ));
-        }
         let field = field.trim_ascii();
         if n == 0 {
             time_ns = parse_seconds_to_ns(field).ok_or_else(|| {
@@ -455,13 +461,6 @@ fn parse_row(
             Some(r) => rest = r,
             None => break,
         }
-    }
-    if n != expected {
-        return Err(parse_error(
-            source_name,
-            line,
-            format!("expected {expected} comma-separated fields, found {n}"),
-        ));
     }
     Ok((time_ns, values))
 }

@@ -1,4 +1,4 @@
-//! Analytic coarse alignment (SPEC §4.6): the double vector on the window means.
+//! Analytic coarse alignment (docs/navigation.md §4.6): the double vector on the window means.
 
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use sins_model::BodySample;
@@ -44,7 +44,7 @@ struct Sums {
 
 impl Sums {
     fn means(&self) -> (Vector3<f64>, Vector3<f64>) {
-        let t = ns_to_s(self.end_ns - self.start_ns);
+        let t = ns_to_s(self.end_ns.saturating_sub(self.start_ns));
         (self.dth / t, self.dv / t)
     }
 }
@@ -155,7 +155,7 @@ impl AnalyticAligner {
     }
 }
 
-/// Analytic coarse alignment (SPEC §4.6) over the window of `samples` (RFU body axes), with the
+/// Analytic coarse alignment (docs/navigation.md §4.6) over the window of `samples` (RFU body axes), with the
 /// default motion limits.
 pub fn coarse_analytic(samples: &[sins_model::IncrementSample]) -> Result<Alignment> {
     let mut aligner = AnalyticAligner::new(samples.len(), MotionLimits::default())?;

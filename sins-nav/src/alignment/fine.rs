@@ -1,4 +1,4 @@
-//! Kalman fine alignment on zero velocity (SPEC §4.8 at rest).
+//! Kalman fine alignment on zero velocity (docs/navigation.md §4.8 at rest).
 
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 use sins_model::frames::Rfu;
@@ -189,7 +189,7 @@ impl FineAligner {
     pub fn push(&mut self, sample: &BodySample<Rfu>) -> Result<()> {
         let s = sample.sample();
         check_sample(s, Some(self.nav.last_sample_time_ns()))?;
-        let dt = ns_to_s(s.time_ns - self.nav.state().time_ns);
+        let dt = ns_to_s(s.time_ns.saturating_sub(self.nav.state().time_ns));
         let corrected = s.with_values(s.gyro - self.gyro_bias * dt, s.accel - self.accel_bias * dt);
         let step = self.nav.push(&BodySample::new(corrected));
         if step
@@ -308,7 +308,7 @@ pub fn fine_alignment(
             found: samples.len(),
         });
     }
-    let dt_ns = samples[1].time_ns - samples[0].time_ns;
+    let dt_ns = samples[1].time_ns.saturating_sub(samples[0].time_ns);
     if dt_ns <= 0 {
         return Err(Error::NonIncreasingTime {
             previous_ns: samples[0].time_ns,
@@ -318,7 +318,13 @@ pub fn fine_alignment(
     let position = Position::new(lat_rad, lon_rad, height_m)?;
     // The filter starts at the beginning of these samples with the coarse attitude.
     let mut from = *start;
-    from.time_ns = samples[0].time_ns - samples[0].interval_ns;
+    from.time_ns = samples[0]
+        .time_ns
+        .checked_sub(samples[0].interval_ns)
+        .ok_or(Error::BadInterval {
+            interval_ns: samples[0].interval_ns,
+            nominal_ns: dt_ns,
+        })?;
     let mut aligner = FineAligner::new(&from, &position, earth, dt_ns, config)?;
     for s in samples {
         aligner.push(&BodySample::new(*s))?;

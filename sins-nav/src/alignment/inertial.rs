@@ -1,4 +1,4 @@
-//! Inertial-frame coarse alignment, robust to base sway (SPEC §4.6.1).
+//! Inertial-frame coarse alignment, robust to base sway (docs/navigation.md §4.6.1).
 
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use sins_model::BodySample;
@@ -22,7 +22,7 @@ const CAPACITY: usize = EPOCHS + 4;
 ///
 /// `C_b^{b0}(t)` comes from the gyros alone (one-sample coning with the previous sample);
 /// `v^{b0}(t) = Σ C_b^{b0}(t_{k−1})(Δv_k + ½Δθ_k × Δv_k + 1/12(Δθ_{k−1} × Δv_k + Δv_{k−1} × Δθ_k))`;
-/// `v^{i0}(t)` is the closed form of SPEC §4.6.1; `C_{b0}^{i0}` is the least-squares (Wahba, by
+/// `v^{i0}(t)` is the closed form of docs/navigation.md §4.6.1; `C_{b0}^{i0}` is the least-squares (Wahba, by
 /// SVD) fit of the directions at 40 epochs from `T/2` to `T` (the later epochs carry the heading:
 /// the horizontal part of `v^{i0}` grows as `t²`), weighted by `|v|`; then
 /// `C_b^n(T) = R(u, ωT)ᵀ C_{b0}^{i0} C_b^{b0}(T)`. The standard deviation follows from the fit
@@ -132,7 +132,10 @@ impl InertialAligner {
         let k1 = self.count;
         let epoch = k1 >= self.first_epoch && (k1 - self.first_epoch).is_multiple_of(self.step);
         if (epoch || k1 == self.planned) && self.n_pairs < CAPACITY {
-            self.pairs[self.n_pairs] = (self.v_i0(ns_to_s(s.time_ns - self.t0_ns)), self.v_b0);
+            self.pairs[self.n_pairs] = (
+                self.v_i0(ns_to_s(s.time_ns.saturating_sub(self.t0_ns))),
+                self.v_b0,
+            );
             self.n_pairs += 1;
         }
         Ok(())
@@ -167,7 +170,11 @@ impl InertialAligner {
         };
         let d = (uu * vt).determinant().signum();
         let c_b0_i0 = uu * Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, d)) * vt;
-        let t_total = ns_to_s(self.last_ns.unwrap_or(self.t0_ns) - self.t0_ns);
+        let t_total = ns_to_s(
+            self.last_ns
+                .unwrap_or(self.t0_ns)
+                .saturating_sub(self.t0_ns),
+        );
         let earth_turn = dcm_from_quat(&quat_from_rotation_vector(
             &(self.u * (self.omega * t_total)),
         ));
@@ -208,7 +215,7 @@ impl InertialAligner {
     }
 }
 
-/// Inertial-frame coarse alignment (SPEC §4.6.1) at latitude `lat_rad` with normal gravity of
+/// Inertial-frame coarse alignment (docs/navigation.md §4.6.1) at latitude `lat_rad` with normal gravity of
 /// `earth` at `height_m`, over the window of `samples` (RFU body axes), with the default motion
 /// limits.
 pub fn coarse_inertial(

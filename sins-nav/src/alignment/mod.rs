@@ -1,4 +1,4 @@
-//! Initial alignment on compensated data: analytic coarse (SPEC §4.6), inertial-frame coarse
+//! Initial alignment on compensated data: analytic coarse (docs/navigation.md §4.6), inertial-frame coarse
 //! robust to base sway (§4.6.1), and a Kalman fine alignment on zero velocity (error model §4.8).
 //!
 //! The aligners are **streaming**: push compensated samples (RFU body axes, [`BodySample<Rfu>`])
@@ -12,7 +12,7 @@
 //! Every method returns the attitude at the end of its window and a standard deviation of roll,
 //! pitch and heading. The standard deviations cover the noise and the base motion seen in the
 //! data; a constant sensor bias is not observable from a static window and is not in them (its
-//! effect is SPEC O6: `φ_E = −∇_N/g`, `φ_N = ∇_E/g`, `φ_U = −ε_E/(ω_ie cos L) + ∇_E tan L/g`).
+//! effect is docs/navigation.md §4.9 O6: `φ_E = −∇_N/g`, `φ_N = ∇_E/g`, `φ_U = −ε_E/(ω_ie cos L) + ∇_E tan L/g`).
 //!
 //! **Motion.** Alignment assumes a parked vehicle. Each aligner measures how far the data are
 //! from rest ([`MotionStatistics`], from 1 s means) and refuses, with
@@ -103,9 +103,9 @@ impl Position {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum AlignmentMethod {
-    /// Analytic double vector on the window means (SPEC §4.6).
+    /// Analytic double vector on the window means (docs/navigation.md §4.6).
     Analytic,
-    /// Inertial-frame coarse alignment (SPEC §4.6.1).
+    /// Inertial-frame coarse alignment (docs/navigation.md §4.6.1).
     InertialFrame,
     /// Kalman fine alignment on zero velocity.
     Fine,
@@ -208,7 +208,12 @@ pub(crate) fn euler_sigma(q_b_n: &UnitQuaternion<f64>, p: &Matrix3<f64>) -> Eule
     EulerAngles::new(sd(&forward), sd(&right), math::sqrt(p[(2, 2)].max(0.0)))
 }
 
-/// Checks a sample for an aligner: finite increments and a time after the previous one.
+/// The longest interval, or time step between samples, an aligner accepts \[ns\] (10 s): an
+/// alignment window is a continuous recording at the IMU's rate.
+pub const MAX_STEP_NS: i64 = 10_000_000_000;
+
+/// Checks a sample for an aligner: finite increments, a time after the previous one, an interval
+/// and a step of at most [`MAX_STEP_NS`].
 pub(crate) fn check_sample(
     sample: &sins_model::IncrementSample,
     previous_ns: Option<i64>,
@@ -226,10 +231,17 @@ pub(crate) fn check_sample(
             time_ns: sample.time_ns,
         });
     }
-    if sample.interval_ns <= 0 {
+    let step_ns = previous_ns.map_or(sample.interval_ns, |p| {
+        sample.time_ns.checked_sub(p).unwrap_or(i64::MAX)
+    });
+    if sample.interval_ns <= 0
+        || sample.interval_ns > MAX_STEP_NS
+        || step_ns > MAX_STEP_NS
+        || sample.time_ns.checked_sub(sample.interval_ns).is_none()
+    {
         return Err(Error::BadInterval {
             interval_ns: sample.interval_ns,
-            nominal_ns: previous_ns.map_or(0, |p| sample.time_ns - p),
+            nominal_ns: step_ns,
         });
     }
     Ok(())

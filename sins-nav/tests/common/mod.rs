@@ -11,7 +11,7 @@ use sins_nav::{Algorithm, Config, Earth, NavErrors, NavState, Strapdown, Vertica
 pub const LAT_DEG: f64 = 40.0;
 pub const LON_DEG: f64 = 116.0;
 
-/// A static true state at the SPEC site with the given attitude.
+/// A static true state at the docs/experiment.md §6.4 site with the given attitude.
 pub fn static_truth(euler: EulerAngles) -> NavState {
     NavState::from_euler::<EnuRfu>(
         0,

@@ -1,14 +1,14 @@
-//! Shared fixtures of the sins-tempcomp tests: the SPEC §6.1 truth sensor and its node table.
+//! Shared fixtures of the sins-tempcomp tests: the docs/experiment.md §6.1 truth sensor and its node table.
 #![allow(dead_code)]
 
 use sins_model::reference::ThermalTruth;
 use sins_model::{Celsius, TemperatureNode};
 use sins_tempcomp::{CloseNodes, NodeTable, ParameterSet};
 
-/// The SPEC §3.2 node temperatures (chamber + 12 °C self-heating).
+/// The docs/temperature.md §3.1 node temperatures (chamber + 12 °C self-heating).
 pub const NODES_C: [f64; 6] = [-13.0, 2.0, 17.0, 32.0, 42.0, 52.0];
 
-/// The node table of the SPEC §6.1 truth sensor (NL = 2), noise-free nodes.
+/// The node table of the docs/experiment.md §6.1 truth sensor (NL = 2), noise-free nodes.
 pub fn truth_table() -> NodeTable {
     let truth = ThermalTruth::new(2.0);
     let nodes: Vec<TemperatureNode> = NODES_C

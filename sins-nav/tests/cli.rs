@@ -1,0 +1,292 @@
+//! The command lines behave as users expect: `--help`, unknown flags and bad values (exit 2),
+//! errors in Display form naming the file and line (exit 1), no output left half-written, a
+//! closed stdout ending quietly; and the library entry points under bad input.
+//!
+//! The examples are built by `cargo test` beside the test binaries; they are run from there.
+
+use std::path::PathBuf;
+use std::process::{Command, Stdio};
+
+use sins_model::io::csv::write_increments_csv;
+use sins_nav::replay::InitialConditions;
+use sins_nav::{Earth, Error, MotionProfile, TrajectoryGenerator, coarse_inertial};
+
+fn example(name: &str) -> PathBuf {
+    let exe = std::env::current_exe().unwrap();
+    let profile_dir = exe.parent().unwrap().parent().unwrap();
+    profile_dir.join("examples").join(name)
+}
+
+fn data(file: &str) -> PathBuf {
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/data")).join(file)
+}
+
+fn scratch(tag: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("sins-nav-cli-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+struct Run {
+    status: i32,
+    stdout: String,
+    stderr: String,
+}
+
+fn run(name: &str, args: &[&str]) -> Run {
+    let out = Command::new(example(name))
+        .args(args)
+        .output()
+        .unwrap_or_else(|e| panic!("{name}: {e} (built by cargo test?)"));
+    Run {
+        status: out.status.code().unwrap_or(-1),
+        stdout: String::from_utf8_lossy(&out.stdout).into(),
+        stderr: String::from_utf8_lossy(&out.stderr).into(),
+    }
+}
+
+#[test]
+fn navigate_arguments() {
+    let r = run("navigate", &["--help"]);
+    assert_eq!(r.status, 0);
+    assert!(r.stdout.contains("--accept-gaps") && r.stdout.contains("TRAJ.csv"));
+    for bad in [
+        vec!["--bogus", "1"],
+        vec!["--frame", "up", "--out", "x.csv", "--psins", "x.imu"],
+        vec!["--imu", "a.csv", "--init", "i.json", "--frame", "enu"],
+        vec!["--imu"],
+    ] {
+        let r = run("navigate", &bad);
+        assert_eq!(r.status, 2, "{bad:?}: {}", r.stderr);
+    }
+}
+
+#[test]
+fn navigate_runs_the_shipped_data_and_refuses_bad_files_without_output() {
+    let dir = scratch("navigate");
+    let out = dir.join("traj.csv");
+    let (imu, init) = (data("drive.csv"), data("drive_init.json"));
+    let r = run(
+        "navigate",
+        &[
+            "--imu",
+            imu.to_str().unwrap(),
+            "--init",
+            init.to_str().unwrap(),
+            "--frame",
+            "enu",
+            "--vertical",
+            "hold",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
+    assert_eq!(r.status, 0, "{}", r.stderr);
+    let text = std::fs::read_to_string(&out).unwrap();
+    let last: Vec<f64> = text
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .map(|f| f.parse().unwrap())
+        .collect();
+    assert_eq!(last.len(), 10);
+    // Written with every digit: the latitude has more than the 10 decimals of old.
+    assert!(
+        text.lines()
+            .last()
+            .unwrap()
+            .split(',')
+            .nth(1)
+            .unwrap()
+            .len()
+            > 14
+    );
+    // A CSV with a dropped row: exit 1, the file and line named, no new output.
+    std::fs::remove_file(&out).unwrap();
+    let csv = std::fs::read_to_string(&imu).unwrap();
+    let dropped: String = csv
+        .lines()
+        .enumerate()
+        .filter(|(k, _)| *k != 2000)
+        .map(|(_, l)| format!("{l}\n"))
+        .collect();
+    let bad = dir.join("dropped.csv");
+    std::fs::write(&bad, dropped).unwrap();
+    let args = |imu: &PathBuf, extra: &[&str]| {
+        let mut a = vec![
+            "--imu".to_string(),
+            imu.display().to_string(),
+            "--init".into(),
+            init.display().to_string(),
+            "--frame".into(),
+            "enu".into(),
+            "--out".into(),
+            out.display().to_string(),
+        ];
+        a.extend(extra.iter().map(|s| s.to_string()));
+        a
+    };
+    let a = args(&bad, &[]);
+    let r = run(
+        "navigate",
+        &a.iter().map(|s| s.as_str()).collect::<Vec<_>>(),
+    );
+    assert_eq!(r.status, 1);
+    assert!(
+        r.stderr.contains("dropped.csv:2001:") && r.stderr.contains("gap"),
+        "{}",
+        r.stderr
+    );
+    assert!(!out.exists(), "no output on failure");
+    // Accepted: bridged, reported, written; refused again with --strict.
+    let a = args(&bad, &["--accept-gaps"]);
+    let r = run(
+        "navigate",
+        &a.iter().map(|s| s.as_str()).collect::<Vec<_>>(),
+    );
+    assert_eq!(r.status, 0, "{}", r.stderr);
+    assert!(r.stderr.contains("1 gap(s) bridged"), "{}", r.stderr);
+    std::fs::remove_file(&out).unwrap();
+    let a = args(&bad, &["--accept-gaps", "--strict"]);
+    let r = run(
+        "navigate",
+        &a.iter().map(|s| s.as_str()).collect::<Vec<_>>(),
+    );
+    assert_eq!(r.status, 1);
+    assert!(!out.exists());
+    // An INIT.json with an unknown key: the file, the line and the key named.
+    let bad_init = dir.join("init.json");
+    std::fs::write(&bad_init, "{\"time_s\": 0,\n \"lat\": 40}").unwrap();
+    let r = run(
+        "navigate",
+        &[
+            "--imu",
+            imu.to_str().unwrap(),
+            "--init",
+            bad_init.to_str().unwrap(),
+            "--frame",
+            "enu",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
+    assert_eq!(r.status, 1);
+    assert!(
+        r.stderr.contains("init.json:2:") && r.stderr.contains("unknown field `lat`"),
+        "{}",
+        r.stderr
+    );
+    // An output directory that does not exist is refused before anything is read.
+    let r = run(
+        "navigate",
+        &[
+            "--imu",
+            imu.to_str().unwrap(),
+            "--init",
+            init.to_str().unwrap(),
+            "--frame",
+            "enu",
+            "--out",
+            "/nonexistent/traj.csv",
+        ],
+    );
+    assert_eq!(r.status, 1);
+    assert!(
+        r.stderr.contains("cannot write /nonexistent/traj.csv"),
+        "{}",
+        r.stderr
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn the_lasergyro_log_navigates_from_its_psins_form() {
+    let dir = scratch("psins");
+    let out = dir.join("traj.csv");
+    let log = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../sins-model/tests/data/lasergyro/lasergyro.imu"
+    );
+    let r = run(
+        "navigate",
+        &[
+            "--psins",
+            log,
+            "--frame",
+            "enu",
+            "--vertical",
+            "hold",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
+    assert_eq!(r.status, 0, "{}", r.stderr);
+    assert!(r.stderr.contains("92359 updates"), "{}", r.stderr);
+    let r = run(
+        "navigate",
+        &[
+            "--psins",
+            log,
+            "--frame",
+            "ned",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
+    assert_eq!(r.status, 1);
+    assert!(r.stderr.contains("RFU"), "{}", r.stderr);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn align_arguments_and_a_closed_stdout() {
+    assert_eq!(run("align", &["--help"]).status, 0);
+    let r = run("align", &["--seconds", "abc"]);
+    assert_eq!(r.status, 2);
+    assert!(r.stderr.contains("invalid value 'abc'"), "{}", r.stderr);
+    // The reader goes away after the first bytes: the program ends quietly, no panic.
+    let mut child = Command::new(example("align"))
+        .args(["--seconds", "60"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+}
+
+#[test]
+fn alignment_at_an_impossible_latitude_is_refused() {
+    let mut generator =
+        TrajectoryGenerator::new(&MotionProfile::parked(100.0), Earth::wgs84(), 100.0).unwrap();
+    let _ = generator.initial_state();
+    let samples: Vec<_> = generator.map(|g| g.imu).collect();
+    for lat in [f64::NAN, 2.0, f64::INFINITY] {
+        let err = coarse_inertial(&samples, lat, 0.0, &Earth::wgs84()).unwrap_err();
+        assert!(
+            matches!(
+                err,
+                Error::InvalidParameter {
+                    what: "latitude",
+                    ..
+                }
+            ),
+            "{lat}: {err}"
+        );
+    }
+    // The initial-conditions reader names the file on a bad value.
+    let err = InitialConditions::from_json("{\"time_s\": \"x\"}", "INIT.json").unwrap_err();
+    assert!(err.to_string().starts_with("INIT.json:1:"), "{err}");
+    // A CSV made of the generator's samples round-trips to the same bits.
+    let mut csv = Vec::new();
+    write_increments_csv(&mut csv, &samples, false).unwrap();
+    let back = sins_model::io::csv::parse_increments_csv(csv.as_slice(), "mem").unwrap();
+    for (a, b) in samples.iter().zip(&back.samples).skip(1) {
+        assert_eq!(a.gyro, b.gyro);
+        assert_eq!(a.accel, b.accel);
+    }
+}
