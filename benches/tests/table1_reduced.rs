@@ -76,3 +76,25 @@ fn reduced_table1_with_noise_is_deterministic() {
     let truth = CaseKey::new(PlanKind::FourDirection, Compensation::Truth);
     assert!(a[&ScenarioKind::Vehicle][&truth].pos_nmi > 0.0);
 }
+
+#[test]
+fn table1_checks_its_outputs_before_the_run() {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_table1"))
+        .args(["--json", "/nonexistent/x.json"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("cannot write /nonexistent/x.json"),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("seed"), "refused before the run: {stderr}");
+    for bad in [&["--seeds", "0"][..], &["--bogus"], &["--nl", "x"]] {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_table1"))
+            .args(bad)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{bad:?}");
+    }
+}

@@ -90,6 +90,16 @@ fn irregular_steps_and_duplicates() {
 }
 
 #[test]
+fn time_steps_that_overflow_are_refused() {
+    let text = "time,dtheta_x,dtheta_y,dtheta_z,dv_x,dv_y,dv_z\n-9000000000,0,0,0,0,0,0\n9000000000,0,0,0,0,0,0\n";
+    let err = parse_increments_csv(text.as_bytes(), "t.csv").unwrap_err();
+    assert!(
+        err.to_string().contains("t.csv:3: time step overflows"),
+        "{err}"
+    );
+}
+
+#[test]
 fn a_byte_order_mark_is_accepted() {
     let text = format!("\u{feff}{}", csv_rows(10, 10_000_000, &[]));
     assert_eq!(

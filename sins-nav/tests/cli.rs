@@ -278,6 +278,23 @@ fn alignment_at_an_impossible_latitude_is_refused() {
             "{lat}: {err}"
         );
     }
+    // NaN attitude angles are refused.
+    for e in [
+        sins_model::EulerAngles::new(f64::NAN, 0.0, 0.0),
+        sins_model::EulerAngles::new(0.0, 0.0, f64::INFINITY),
+    ] {
+        assert!(matches!(
+            sins_nav::NavState::from_euler::<sins_model::EnuRfu>(
+                0,
+                0.7,
+                2.0,
+                0.0,
+                sins_model::frames::Vector::zeros(),
+                e
+            ),
+            Err(Error::InvalidParameter { .. })
+        ));
+    }
     // The initial-conditions reader names the file on a bad value.
     let err = InitialConditions::from_json("{\"time_s\": \"x\"}", "INIT.json").unwrap_err();
     assert!(err.to_string().starts_with("INIT.json:1:"), "{err}");

@@ -1,0 +1,86 @@
+//! The `calibrate` and `ferraris` command lines (the examples are built by `cargo test`).
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn example(name: &str) -> PathBuf {
+    let exe = std::env::current_exe().unwrap();
+    exe.parent()
+        .unwrap()
+        .parent()
+        .unwrap()
+        .join("examples")
+        .join(name)
+}
+
+fn run(name: &str, args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(example(name)).args(args).output().unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into(),
+        String::from_utf8_lossy(&out.stderr).into(),
+    )
+}
+
+#[test]
+fn calibrate_command_line() {
+    let (status, stdout, _) = run("calibrate", &["--help"]);
+    assert_eq!(status, 0);
+    assert!(stdout.contains("SESSION"), "{stdout}");
+    assert_eq!(run("calibrate", &[]).0, 2, "a session is required");
+    assert_eq!(run("calibrate", &["s.json", "--bogus"]).0, 2);
+    let (status, _, stderr) = run("calibrate", &["/nonexistent/session.json"]);
+    assert_eq!(status, 1);
+    assert!(
+        stderr.contains("cannot read /nonexistent/session.json"),
+        "{stderr}"
+    );
+    // The shipped session calibrates into the shipped node table, bit for bit.
+    let session = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/data/session.json");
+    let dir = std::env::temp_dir().join(format!("sins-calib-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("nodes.json");
+    let (status, _, stderr) = run("calibrate", &[session, "--out", out.to_str().unwrap()]);
+    assert_eq!(status, 0, "{stderr}");
+    let shipped = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../sins-tempcomp/examples/data/nodes.json"
+    ))
+    .unwrap();
+    assert_eq!(std::fs::read_to_string(&out).unwrap(), shipped);
+    // A session with an unknown key: the file, line and key named; nothing written.
+    std::fs::remove_file(&out).unwrap();
+    let bad = dir.join("bad.json");
+    std::fs::write(
+        &bad,
+        "{\"site\": {\"latitude_deg\": 40,\n \"heigth_m\": 0}, \"points\": []}",
+    )
+    .unwrap();
+    let (status, _, stderr) = run(
+        "calibrate",
+        &[bad.to_str().unwrap(), "--out", out.to_str().unwrap()],
+    );
+    assert_eq!(status, 1);
+    assert!(
+        stderr.contains("bad.json:2:") && stderr.contains("heigth_m"),
+        "{stderr}"
+    );
+    assert!(!out.exists());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn ferraris_command_line() {
+    assert_eq!(run("ferraris", &["--help"]).0, 0);
+    let (status, _, stderr) = run("ferraris", &["--rate-hz", "abc"]);
+    assert_eq!(status, 2);
+    assert!(stderr.contains("invalid value 'abc'"), "{stderr}");
+    assert_eq!(
+        run("ferraris", &["--csv", "x.csv"]).0,
+        2,
+        "--csv needs --sections"
+    );
+    let (status, stdout, _) = run("ferraris", &[]);
+    assert_eq!(status, 0);
+    assert!(stdout.contains("after calibration"));
+}
