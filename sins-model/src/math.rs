@@ -34,6 +34,8 @@ unary! {
     asin => asin;
     /// Exponential `e^x`.
     exp => exp;
+    /// Natural logarithm.
+    ln => log;
     /// Nearest integer, halfway cases away from zero.
     round => round;
     /// Largest integer not greater than `x`.

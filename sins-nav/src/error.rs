@@ -75,6 +75,51 @@ pub enum Error {
         /// What the navigator reported.
         flags: sins_model::NavFlags,
     },
+    /// A measurement later than the filter's time: push the IMU samples up to it first.
+    #[error(
+        "measurement at {time_ns} ns is after the filter's time {filter_time_ns} ns (push the IMU samples up to it first)"
+    )]
+    MeasurementAhead {
+        /// The measurement's time \[ns\].
+        time_ns: i64,
+        /// The filter's time \[ns\].
+        filter_time_ns: i64,
+    },
+    /// A measurement older than the filter's recent states.
+    #[error("measurement at {time_ns} ns is older than the oldest recent state ({oldest_ns} ns)")]
+    MeasurementTooOld {
+        /// The measurement's time \[ns\].
+        time_ns: i64,
+        /// The oldest state kept \[ns\].
+        oldest_ns: i64,
+    },
+    /// A measurement value that cannot be used (NaN, a sigma not positive, a latitude beyond
+    /// the poles' limit).
+    #[error("invalid measurement: {what} = {value}: {reason}")]
+    InvalidMeasurement {
+        /// Which value.
+        what: &'static str,
+        /// The value.
+        value: f64,
+        /// The valid range.
+        reason: &'static str,
+    },
+    /// The smoother's output pass could not follow its record.
+    #[error("smoother: {reason}")]
+    Smoother {
+        /// Why.
+        reason: &'static str,
+    },
+    /// An output that could not be written.
+    #[cfg(feature = "std")]
+    #[error("cannot write {what}: {source}")]
+    Output {
+        /// Which output.
+        what: &'static str,
+        /// The underlying error.
+        #[source]
+        source: std::io::Error,
+    },
     /// An error from the model crate (a reader, a JSON document).
     #[error(transparent)]
     Model(#[from] sins_model::Error),

@@ -75,6 +75,9 @@ mod config;
 pub mod earth;
 mod error;
 pub mod evaluation;
+pub mod filter;
+#[cfg(feature = "std")]
+pub mod integrate;
 pub mod mechanization;
 mod navigator;
 #[cfg(feature = "std")]

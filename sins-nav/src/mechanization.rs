@@ -131,16 +131,25 @@ impl Strapdown {
 
     /// Corrects the state in place without touching the pair being built or the time base (the
     /// closed-loop feedback of a filter between samples). `f` receives the state and may change
-    /// anything but the time.
-    pub fn correct_state(&mut self, f: impl FnOnce(&mut NavState)) {
+    /// anything but the time; the extrapolation history moves by the same velocity, latitude
+    /// and height corrections, so the next update's mid-interval extrapolation is undisturbed.
+    /// Returns false, changing nothing, when the corrected state would be invalid.
+    pub fn correct_state(&mut self, f: impl FnOnce(&mut NavState)) -> bool {
         let time = self.state.time_ns;
         let mut s = self.state;
         f(&mut s);
         s.time_ns = time;
-        if s.is_valid() {
-            self.state = s;
-            self.previous = (s.vel_enu_mps, s.lat_rad, s.height_m);
+        if !s.is_valid() {
+            return false;
         }
+        let (pv, pl, ph) = self.previous;
+        self.previous = (
+            pv + (s.vel_enu_mps - self.state.vel_enu_mps),
+            pl + (s.lat_rad - self.state.lat_rad),
+            ph + (s.height_m - self.state.height_m),
+        );
+        self.state = s;
+        true
     }
 
     /// True when a two-sample pair is half built (the state lags the last sample by one).

@@ -11,6 +11,8 @@
 //! | `sins-tempcomp/examples/data/nodes.json` | the node table `calibrate` makes of it | the README's chain |
 //! | `sins-nav/examples/data/drive_raw.csv` | raw increments with temperature, RFU, 50 Hz: 120 s parked, 120 s driving | the README's chain |
 //! | `sins-nav/examples/data/drive.csv`, `drive_init.json` | ideal (compensated) increments of the same drive and its start | `navigate` |
+//! | `sins-nav/examples/data/drive_tactical.csv` | the same drive as a tactical IMU sees it after compensation: biases 0.5 °/h and 200 µg, scale factors 200 ppm, ARW 0.003 °/√h, VRW 0.03 m/s/√h | `integrate` |
+//! | `sins-nav/examples/data/drive_gnss.csv`, `drive_filter.json` | 1 Hz GNSS fixes of an antenna 1.5 m from the IMU (σ 0.05 m / 0.1 m, an outage from 170 s to 200 s) and the filter settings | `integrate` |
 //!
 //! Every float is written in its shortest round-trip form.
 
@@ -168,6 +170,98 @@ fn drive(dir: &Path, truth: &ThermalTruth) -> Result<(), Failure> {
         })
         .collect();
     write_csv(&dir.join("drive_raw.csv"), &with_start_row(&raw), true)?;
+    tactical_drive(dir, &generated)?;
+    Ok(())
+}
+
+/// The drive through a tactical IMU's residual errors, and GNSS fixes of an antenna on a lever
+/// arm, for `integrate`.
+fn tactical_drive(dir: &Path, generated: &[sins_nav::GeneratedSample]) -> Result<(), Failure> {
+    use nalgebra::Vector3;
+    use rand::SeedableRng;
+    use rand_distr::{Distribution, StandardNormal};
+    use sins_model::units::{DEG_PER_H, MICRO_G, PPM};
+    let gyro_bias = Vector3::new(0.5, -0.3, 0.4) * DEG_PER_H;
+    let accel_bias = Vector3::new(150.0, -100.0, 200.0) * MICRO_G;
+    let gyro_scale = Vector3::new(200.0, -150.0, 100.0) * PPM;
+    let accel_scale = Vector3::new(-100.0, 200.0, 150.0) * PPM;
+    // 0.03 m/s/√h = 5e-4 (m/s²)/√Hz.
+    let mut noise = ImuNoise::new(
+        &NoiseSpec::white(0.003, 5e-4 / sins_model::units::MICRO_G),
+        2027,
+    )?;
+    let one = Vector3::repeat(1.0);
+    let tactical: Vec<IncrementSample> = generated
+        .iter()
+        .map(|g| {
+            let s = g.imu;
+            let dt = s.interval_s();
+            let mut r = s.with_values(
+                (one + gyro_scale).component_mul(&s.gyro) + gyro_bias * dt,
+                (one + accel_scale).component_mul(&s.accel) + accel_bias * dt,
+            );
+            noise.add_to(&mut r);
+            r
+        })
+        .collect();
+    write_csv(
+        &dir.join("drive_tactical.csv"),
+        &with_start_row(&tactical),
+        false,
+    )?;
+    let lever = Vector3::new(0.0, 1.2, 0.9); // RFU: 1.2 m forward, 0.9 m up
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(2028);
+    let mut normal = || -> f64 { StandardNormal.sample(&mut rng) };
+    let earth = Earth::wgs84();
+    let mut csv = String::from("time,lat_deg,lon_deg,h_m,sigma_n_m,sigma_e_m,sigma_d_m\n");
+    let mut buffer = zmij::Buffer::new();
+    let mut push = |csv: &mut String, x: f64| {
+        csv.push(',');
+        csv.push_str(buffer.format(x));
+    };
+    for g in generated
+        .iter()
+        .filter(|g| g.truth.time_ns() % 1_000_000_000 == 0)
+    {
+        let t = g.truth.time_ns() / 1_000_000_000;
+        if (170..200).contains(&t) {
+            continue; // an outage
+        }
+        let truth = &g.truth;
+        let q = earth.quantities(truth.lat_rad(), truth.height_m(), &Vector3::zeros());
+        let enu = truth.attitude_enu().dcm() * lever
+            + Vector3::new(0.05 * normal(), 0.05 * normal(), 0.1 * normal());
+        csv.push_str(&t.to_string());
+        push(
+            &mut csv,
+            (truth.lat_rad() + enu.y / (q.r_m + truth.height_m())) / DEG,
+        );
+        push(
+            &mut csv,
+            (truth.lon_rad() + enu.x / ((q.r_n + truth.height_m()) * truth.lat_rad().cos())) / DEG,
+        );
+        push(&mut csv, truth.height_m() + enu.z);
+        for s in [0.05, 0.05, 0.1] {
+            push(&mut csv, s);
+        }
+        csv.push('\n');
+    }
+    write_text(&dir.join("drive_gnss.csv"), &csv)?;
+    let config = serde_json::json!({
+        "imu": {"arw_deg_per_sqrt_h": 0.003, "vrw_mps_per_sqrt_h": 0.03,
+                "gyro_bias_sigma_deg_per_h": 0.027, "gyro_bias_tau_s": 3600,
+                "accel_bias_sigma_ug": 15, "accel_bias_tau_s": 3600,
+                "gyro_scale_sigma_ppm": 300, "accel_scale_sigma_ppm": 300},
+        "initial_sigma": {"position_m": [1, 1, 2], "velocity_mps": [0.1, 0.1, 0.1],
+                          "attitude_deg": [0.1, 0.1, 1.0], "gyro_bias_deg_per_h": [1, 1, 1],
+                          "accel_bias_ug": [300, 300, 300], "gyro_scale_ppm": [300, 300, 300],
+                          "accel_scale_ppm": [300, 300, 300]},
+        "lever_arm_m": [0.0, 1.2, 0.9], "estimate_scale_factors": true, "gating_sigma": 5.0
+    });
+    write_text(
+        &dir.join("drive_filter.json"),
+        &(serde_json::to_string_pretty(&config)? + "\n"),
+    )?;
     Ok(())
 }
 

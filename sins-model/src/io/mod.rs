@@ -33,7 +33,7 @@ pub(crate) fn open(path: &Path) -> Result<BufReader<File>> {
 
 /// At most 40 characters of `text`, quoted, with an ellipsis when cut: what an error echoes of a
 /// field (a 200 MB field must not be echoed whole).
-pub(crate) fn excerpt(text: &str) -> String {
+pub fn excerpt(text: &str) -> String {
     const MAX: usize = 40;
     let mut chars = text.chars();
     let head: String = chars.by_ref().take(MAX).collect();

@@ -1,0 +1,156 @@
+//! GNSS/INS integration of a recorded log: forward Kalman filter, optionally smoothed, with a
+//! one-sigma on every output.
+//!
+//! ```sh
+//! cargo run --release -p sins-nav --example integrate -- --imu IMU.csv --gnss GNSS.csv \
+//!     --init INIT.json --config CONFIG.json --frame ned|enu [--smooth] --out TRAJ.csv \
+//!     [--states STATES.csv] [--accept-gaps]
+//! ```
+//!
+//! * `IMU.csv`, `INIT.json`: exactly as for `navigate` (compensated increments in the body
+//!   axes of `--frame`; the initial conditions at the first row, whose increment is not
+//!   integrated).
+//! * `GNSS.csv`: `time,lat_deg,lon_deg,h_m,sigma_n_m,sigma_e_m,sigma_d_m`, optionally followed
+//!   by `vn_mps,ve_mps,vd_mps,sigma_vn_mps,sigma_ve_mps,sigma_vd_mps`; sigmas north/east/down
+//!   whatever `--frame`; rows in increasing time; a gap in the rows is an outage.
+//! * `CONFIG.json`: the filter settings (`imu`, `initial_sigma`, `lever_arm_m`,
+//!   `estimate_scale_factors`, `estimate_lever_arm`, `gating_sigma`, `covariance_interval_s`,
+//!   `smoother_interval_s`, `non_holonomic`), every key optional with a documented default
+//!   (`sins_nav::integrate::ConfigFile`), an unknown key an error naming it.
+//! * `TRAJ.csv`: `navigate`'s columns then `sigma_p1_m,sigma_p2_m,sigma_p3_m,sigma_v1_mps,
+//!   sigma_v2_mps,sigma_v3_mps,sigma_roll_deg,sigma_pitch_deg,sigma_heading_deg` (axes of
+//!   `--frame`), one row per navigation update; `STATES.csv`: biases and scale factors with
+//!   their sigmas in the body axes of `--frame`, one row per GNSS epoch.
+//!
+//! Every float is written in its shortest round-trip form; outputs are written atomically (an
+//! error leaves no file). Errors name the file, the line and the field; exit status 1 for bad
+//! data, 2 for bad arguments. Gated GNSS epochs are counted and reported on stderr.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, ValueEnum};
+use sins_model::io::csv::{CsvGaps, read_increments_csv_with};
+use sins_model::io::output::{AtomicFile, check_output_path};
+use sins_nav::integrate::{ConfigFile, IntegrateOptions, integrate, read_gnss_csv};
+use sins_nav::replay::{Frame, InitialConditions};
+
+#[derive(Clone, Copy, ValueEnum)]
+enum FrameArg {
+    /// NED navigation axes, FRD body axes.
+    Ned,
+    /// ENU navigation axes, RFU body axes.
+    Enu,
+}
+
+/// GNSS/INS integration (error-state Kalman filter, RTS smoother) of a log of compensated
+/// increments and GNSS fixes.
+#[derive(Parser)]
+#[command(version)]
+struct Args {
+    /// The increments CSV (body axes of --frame).
+    #[arg(long, value_name = "IMU.csv")]
+    imu: PathBuf,
+    /// The GNSS fixes CSV.
+    #[arg(long, value_name = "GNSS.csv")]
+    gnss: PathBuf,
+    /// The initial conditions at the first IMU row.
+    #[arg(long, value_name = "INIT.json")]
+    init: PathBuf,
+    /// The filter settings.
+    #[arg(long, value_name = "CONFIG.json")]
+    config: PathBuf,
+    /// The local-level convention of the input and output.
+    #[arg(long, value_enum)]
+    frame: FrameArg,
+    /// Write the smoothed trajectory (forward filter and RTS smoother) instead of the forward
+    /// filter's.
+    #[arg(long)]
+    smooth: bool,
+    /// The trajectory CSV to write.
+    #[arg(long, value_name = "TRAJ.csv")]
+    out: PathBuf,
+    /// The sensor-error states CSV to write.
+    #[arg(long, value_name = "STATES.csv")]
+    states: Option<PathBuf>,
+    /// Accept gaps and irregular time steps in the IMU CSV (reported, then bridged).
+    #[arg(long)]
+    accept_gaps: bool,
+}
+
+fn main() -> ExitCode {
+    let args = Args::parse();
+    match run(&args) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("integrate: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
+    check_output_path(&args.out)?;
+    if let Some(s) = &args.states {
+        check_output_path(s)?;
+    }
+    let frame = match args.frame {
+        FrameArg::Ned => Frame::Ned,
+        FrameArg::Enu => Frame::Enu,
+    };
+    let config = ConfigFile::read(&args.config)?;
+    let init = InitialConditions::read(&args.init)?;
+    let gnss = read_gnss_csv(&args.gnss)?;
+    let gaps = if args.accept_gaps {
+        CsvGaps::Accept
+    } else {
+        CsvGaps::Refuse
+    };
+    let imu = read_increments_csv_with(&args.imu, gaps)?;
+    for g in &imu.irregularities {
+        eprintln!(
+            "integrate: {}:{}: accepted {:?} (time step {} ns, nominal {} ns)",
+            args.imu.display(),
+            g.line,
+            g.kind,
+            g.step_ns,
+            imu.nominal_interval_ns
+        );
+    }
+    let mut traj = AtomicFile::create(&args.out)?;
+    let mut states = args.states.as_ref().map(AtomicFile::create).transpose()?;
+    let t0 = std::time::Instant::now();
+    let summary = integrate(
+        &imu.samples,
+        &gnss,
+        &init,
+        &config,
+        &IntegrateOptions {
+            frame,
+            smooth: args.smooth,
+        },
+        &mut traj,
+        states.as_mut().map(|s| s as &mut dyn std::io::Write),
+    )?;
+    if let Some(s) = states {
+        s.commit()?;
+    }
+    traj.commit()?;
+    eprintln!(
+        "integrate: {} rows written to {} ({}) in {:.2} s; {} GNSS epochs applied, {} rejected by the gate; mean NIS {:.3}",
+        summary.rows,
+        args.out.display(),
+        if args.smooth { "smoothed" } else { "forward" },
+        t0.elapsed().as_secs_f64(),
+        summary.applied,
+        summary.rejected,
+        summary.mean_nis
+    );
+    if summary.bridged_gaps + summary.replaced_samples > 0 {
+        eprintln!(
+            "integrate: warning: {} gap(s) bridged and {} sample(s) replaced with held rates",
+            summary.bridged_gaps, summary.replaced_samples
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,341 @@
+//! Settings of the integration filter: the sensor-error model, the initial uncertainty, the
+//! lever arm, the estimated states and the filter's cadence (docs/filter.md §8.2, §8.7).
+//!
+//! Units are SI throughout (rad, m, s); body-axis quantities are in the mechanization's RFU axes
+//! (convert with [`body_to_rfu`] and [`body_sigmas_to_rfu`]), navigation-axis sigmas are given
+//! north/east/down as a GNSS receiver reports them. The defaults are those of the `integrate`
+//! example's configuration file (a tactical-grade IMU).
+
+use nalgebra::Vector3;
+use sins_model::frames::{BodyFrame, Vector};
+use sins_model::units::{DEG, DEG_PER_H, DEG_PER_SQRT_H, MICRO_G, PPM};
+
+use super::states::{ActiveStates, StateBlock};
+use crate::error::{Error, Result};
+
+/// How a sensor error evolves: a random constant or a first-order Gauss-Markov process.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ErrorProcess {
+    /// Constant over the run, unknown: `ẋ = 0`, no process noise.
+    RandomConstant,
+    /// `ẋ = −x/τ + w`, `E[w w] = 2σ²/τ`: stationary standard deviation `sigma` (in the unit of
+    /// the quantity) and correlation time `correlation_time_s`.
+    GaussMarkov {
+        /// Stationary standard deviation.
+        sigma: f64,
+        /// Correlation time τ \[s\].
+        correlation_time_s: f64,
+    },
+}
+
+impl ErrorProcess {
+    /// `1/τ` (0 for a random constant) \[1/s\].
+    #[inline]
+    pub fn decay_rate(&self) -> f64 {
+        match *self {
+            ErrorProcess::RandomConstant => 0.0,
+            ErrorProcess::GaussMarkov {
+                correlation_time_s, ..
+            } => 1.0 / correlation_time_s,
+        }
+    }
+
+    /// The power spectral density of the driving noise, `2σ²/τ` (0 for a random constant).
+    #[inline]
+    pub fn driving_psd(&self) -> f64 {
+        match *self {
+            ErrorProcess::RandomConstant => 0.0,
+            ErrorProcess::GaussMarkov {
+                sigma,
+                correlation_time_s,
+            } => 2.0 * sigma * sigma / correlation_time_s,
+        }
+    }
+
+    fn validate(&self, what: &'static str) -> Result<()> {
+        if let ErrorProcess::GaussMarkov {
+            sigma,
+            correlation_time_s,
+        } = *self
+        {
+            if !(sigma.is_finite() && sigma >= 0.0) {
+                return Err(Error::InvalidParameter {
+                    what,
+                    value: sigma,
+                    reason: "Gauss-Markov sigma must be finite and >= 0",
+                });
+            }
+            if !(correlation_time_s.is_finite() && correlation_time_s > 0.0) {
+                return Err(Error::InvalidParameter {
+                    what,
+                    value: correlation_time_s,
+                    reason: "Gauss-Markov correlation time must be finite and > 0",
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The stochastic model of the (compensated) IMU's residual errors.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ImuErrorModel {
+    /// Gyro angle random walk \[rad/√s\].
+    pub gyro_arw: f64,
+    /// Accelerometer velocity random walk \[(m/s)/√s\].
+    pub accel_vrw: f64,
+    /// Gyro bias \[rad/s\].
+    pub gyro_bias: ErrorProcess,
+    /// Accelerometer bias \[m/s²\].
+    pub accel_bias: ErrorProcess,
+    /// Gyro scale-factor error \[1\].
+    pub gyro_scale: ErrorProcess,
+    /// Accelerometer scale-factor error \[1\].
+    pub accel_scale: ErrorProcess,
+}
+
+impl Default for ImuErrorModel {
+    /// ARW 0.003 °/√h, VRW 0.03 m/s/√h, biases Gauss-Markov 0.027 °/h and 15 µg with τ = 3600 s,
+    /// scale factors random constants.
+    fn default() -> Self {
+        Self {
+            gyro_arw: 0.003 * DEG_PER_SQRT_H,
+            accel_vrw: 0.03 / 60.0,
+            gyro_bias: ErrorProcess::GaussMarkov {
+                sigma: 0.027 * DEG_PER_H,
+                correlation_time_s: 3600.0,
+            },
+            accel_bias: ErrorProcess::GaussMarkov {
+                sigma: 15.0 * MICRO_G,
+                correlation_time_s: 3600.0,
+            },
+            gyro_scale: ErrorProcess::RandomConstant,
+            accel_scale: ErrorProcess::RandomConstant,
+        }
+    }
+}
+
+/// One standard deviation of every state at the start.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct InitialUncertainty {
+    /// Position \[m\], north, east, down.
+    pub position_ned_m: [f64; 3],
+    /// Velocity \[m/s\], north, east, down.
+    pub velocity_ned_mps: [f64; 3],
+    /// Attitude \[rad\]: roll, pitch, heading (mapped onto φ at the initial attitude).
+    pub attitude_rad: [f64; 3],
+    /// Gyro bias \[rad/s\], RFU body axes.
+    pub gyro_bias_rfu: [f64; 3],
+    /// Accelerometer bias \[m/s²\], RFU.
+    pub accel_bias_rfu: [f64; 3],
+    /// Gyro scale factor \[1\], RFU.
+    pub gyro_scale_rfu: [f64; 3],
+    /// Accelerometer scale factor \[1\], RFU.
+    pub accel_scale_rfu: [f64; 3],
+    /// Lever arm \[m\], RFU (used when the lever arm is estimated).
+    pub lever_arm_rfu_m: [f64; 3],
+}
+
+impl Default for InitialUncertainty {
+    /// Position 1, 1, 2 m; velocity 0.1 m/s; roll and pitch 0.1°, heading 1°; gyro bias 1 °/h;
+    /// accelerometer bias 300 µg; scale factors 300 ppm; lever arm 0.1 m.
+    fn default() -> Self {
+        Self {
+            position_ned_m: [1.0, 1.0, 2.0],
+            velocity_ned_mps: [0.1; 3],
+            attitude_rad: [0.1 * DEG, 0.1 * DEG, 1.0 * DEG],
+            gyro_bias_rfu: [1.0 * DEG_PER_H; 3],
+            accel_bias_rfu: [300.0 * MICRO_G; 3],
+            gyro_scale_rfu: [300.0 * PPM; 3],
+            accel_scale_rfu: [300.0 * PPM; 3],
+            lever_arm_rfu_m: [0.1; 3],
+        }
+    }
+}
+
+/// Settings of [`super::GnssIns`] (see the module docs for units).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FilterConfig {
+    /// The sensor-error model.
+    pub imu: ImuErrorModel,
+    /// The initial standard deviations.
+    pub initial: InitialUncertainty,
+    /// The GNSS antenna's position from the IMU \[m\], RFU body axes.
+    pub lever_arm_rfu_m: Vector3<f64>,
+    /// The estimated state blocks.
+    pub states: ActiveStates,
+    /// Innovation gate: an epoch whose normalised innovation squared exceeds the chi-square
+    /// quantile with the tail probability of a `gating_sigma`-sigma normal deviate is rejected
+    /// and counted. `None`: no gate.
+    pub gating_sigma: Option<f64>,
+    /// Time between covariance propagations \[ns\] (the transition matrix is accumulated over
+    /// the samples in between). Measurements propagate to their own time in any case.
+    pub covariance_interval_ns: i64,
+    /// With smoothing, the longest time between two smoother epochs \[ns\] (outages are recorded
+    /// at this interval; every measurement is an epoch as well).
+    pub smoother_interval_ns: i64,
+}
+
+impl Default for FilterConfig {
+    /// The defaults of the parts, no lever arm, 21 states (core and scale factors), a 5-sigma
+    /// gate, covariance every 0.1 s, smoother epochs at least every 1 s.
+    fn default() -> Self {
+        Self {
+            imu: ImuErrorModel::default(),
+            initial: InitialUncertainty::default(),
+            lever_arm_rfu_m: Vector3::zeros(),
+            states: ActiveStates::core()
+                .with(StateBlock::GyroScale, true)
+                .with(StateBlock::AccelScale, true),
+            gating_sigma: Some(5.0),
+            covariance_interval_ns: 100_000_000,
+            smoother_interval_ns: 1_000_000_000,
+        }
+    }
+}
+
+impl FilterConfig {
+    /// The same configuration with a lever arm given in body frame `B`'s axes.
+    pub fn with_lever_arm<B: BodyFrame>(mut self, lever_arm_m: Vector<B>) -> Self {
+        self.lever_arm_rfu_m = body_to_rfu(&lever_arm_m);
+        self
+    }
+
+    /// Checks every value.
+    pub fn validate(&self) -> Result<()> {
+        let positive = |what: &'static str, value: f64| {
+            if value.is_finite() && value > 0.0 {
+                Ok(())
+            } else {
+                Err(Error::InvalidParameter {
+                    what,
+                    value,
+                    reason: "must be finite and > 0",
+                })
+            }
+        };
+        let non_negative = |what: &'static str, value: f64| {
+            if value.is_finite() && value >= 0.0 {
+                Ok(())
+            } else {
+                Err(Error::InvalidParameter {
+                    what,
+                    value,
+                    reason: "must be finite and >= 0",
+                })
+            }
+        };
+        non_negative("gyro angle random walk", self.imu.gyro_arw)?;
+        non_negative("accelerometer velocity random walk", self.imu.accel_vrw)?;
+        self.imu.gyro_bias.validate("gyro bias process")?;
+        self.imu.accel_bias.validate("accelerometer bias process")?;
+        self.imu.gyro_scale.validate("gyro scale-factor process")?;
+        self.imu
+            .accel_scale
+            .validate("accelerometer scale-factor process")?;
+        let i = &self.initial;
+        let groups: [(&'static str, &[f64; 3], StateBlock); 8] = [
+            (
+                "initial position sigma",
+                &i.position_ned_m,
+                StateBlock::Position,
+            ),
+            (
+                "initial velocity sigma",
+                &i.velocity_ned_mps,
+                StateBlock::Velocity,
+            ),
+            (
+                "initial attitude sigma",
+                &i.attitude_rad,
+                StateBlock::Attitude,
+            ),
+            (
+                "initial gyro bias sigma",
+                &i.gyro_bias_rfu,
+                StateBlock::GyroBias,
+            ),
+            (
+                "initial accelerometer bias sigma",
+                &i.accel_bias_rfu,
+                StateBlock::AccelBias,
+            ),
+            (
+                "initial gyro scale sigma",
+                &i.gyro_scale_rfu,
+                StateBlock::GyroScale,
+            ),
+            (
+                "initial accelerometer scale sigma",
+                &i.accel_scale_rfu,
+                StateBlock::AccelScale,
+            ),
+            (
+                "initial lever-arm sigma",
+                &i.lever_arm_rfu_m,
+                StateBlock::LeverArm,
+            ),
+        ];
+        for (what, values, block) in groups {
+            if self.states.contains(block) {
+                for &v in values {
+                    positive(what, v)?;
+                }
+            }
+        }
+        for (k, &v) in self.lever_arm_rfu_m.iter().enumerate() {
+            if !(v.is_finite() && v.abs() <= 1000.0) {
+                return Err(Error::InvalidParameter {
+                    what: ["lever arm x", "lever arm y", "lever arm z"][k],
+                    value: v,
+                    reason: "must be finite and within 1000 m",
+                });
+            }
+        }
+        if let Some(g) = self.gating_sigma {
+            positive("gating sigma", g)?;
+        }
+        positive("covariance interval", self.covariance_interval_ns as f64)?;
+        positive("smoother interval", self.smoother_interval_ns as f64)?;
+        if self.covariance_interval_ns > 10_000_000_000 {
+            return Err(Error::InvalidParameter {
+                what: "covariance interval",
+                value: self.covariance_interval_ns as f64,
+                reason: "must be at most 10 s (the second-order transition matrix)",
+            });
+        }
+        Ok(())
+    }
+}
+
+/// A body-axis vector of frame `B` in RFU axes.
+pub fn body_to_rfu<B: BodyFrame>(v: &Vector<B>) -> Vector3<f64> {
+    B::to_rfu(v.raw())
+}
+
+/// Per-axis quantities that change axes without a sign (standard deviations, scale-factor
+/// errors) given in the body axes of frame `B`, in RFU order: `|P| x` for the signed permutation
+/// `P` from `B` to RFU.
+pub fn body_sigmas_to_rfu<B: BodyFrame>(values: [f64; 3]) -> [f64; 3] {
+    unsigned_permutation(B::to_rfu, values)
+}
+
+/// Per-axis quantities in RFU order, in the body axes of frame `B` (the inverse of
+/// [`body_sigmas_to_rfu`]).
+pub fn rfu_sigmas_to_body<B: BodyFrame>(values: [f64; 3]) -> [f64; 3] {
+    unsigned_permutation(B::from_rfu, values)
+}
+
+/// `|P| x` where `P` is the (signed permutation) matrix of `map`.
+fn unsigned_permutation(map: fn(&Vector3<f64>) -> Vector3<f64>, x: [f64; 3]) -> [f64; 3] {
+    let mut out = [0.0; 3];
+    for i in 0..3 {
+        let mut e = Vector3::zeros();
+        e[i] = 1.0;
+        let column = map(&e);
+        for j in 0..3 {
+            out[j] += column[j].abs() * x[i];
+        }
+    }
+    out
+}

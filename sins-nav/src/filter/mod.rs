@@ -1,0 +1,73 @@
+//! GNSS/INS integration: an error-state Kalman filter in closed loop with the strapdown
+//! mechanization, a Rauch-Tung-Striebel smoother, and the error model they share
+//! (docs/filter.md).
+//!
+//! * [`GnssIns`]: the streaming forward filter. It is a [`sins_model::Mechanization`], so it
+//!   sits wherever a [`crate::Strapdown`] does: in a [`crate::Navigator`] of either convention,
+//!   at the end of a [`crate::CompensatedNavigator`] chain. IMU samples go through `push`; GNSS
+//!   epochs ([`GnssEpoch`]), zero-velocity updates and the non-holonomic constraint through
+//!   their own calls, each returning a [`MeasurementReport`] (innovation, NIS, gate, accepted).
+//! * [`SmootherLog`] / [`SmoothedRun`]: the smoother, over epochs recorded by the forward pass;
+//!   memory grows with epochs (about one per second), not with IMU samples.
+//! * [`model`]: `F`, `G`, `Q` in either convention ([`continuous_model`]), shared with the
+//!   error budget.
+//! * [`chi_square`]: the distribution behind the gate and the consistency tests.
+//!
+//! ## Conventions
+//!
+//! * States (24, [`states`]): position error δr \[m\], velocity error δv \[m/s\], attitude error φ
+//!   \[rad\] in ENU navigation axes; residual gyro and accelerometer biases \[rad/s, m/s²\],
+//!   scale-factor errors \[1\] and the lever-arm error \[m\] in RFU body axes. Errors are
+//!   computed − true; `C_b^{n̂} = (I − [φ×]) C_b^n`. Blocks not estimated are frozen.
+//! * The filter's inputs are *compensated* samples (a calibration and temperature model
+//!   already applied); its estimates are the errors those samples still have, and it corrects
+//!   them itself: `Δθ' = (Δθ − b̂_g Δt) ⊘ (1 + ŝ_g)`.
+//! * GNSS sigmas are north, east, down, as receivers report them; the lever arm goes from the
+//!   IMU to the antenna in body axes ([`FilterConfig::with_lever_arm`] for either body frame).
+//!
+//! ```
+//! use sins_model::frames::Vector;
+//! use sins_model::{BodySample, EnuRfu, EulerAngles, Mechanization};
+//! use sins_nav::filter::{FilterConfig, GnssEpoch, GnssIns};
+//! use sins_nav::{Config, Earth, NavState, TrajectoryGenerator, MotionProfile};
+//!
+//! // A parked IMU (perfect data) with a GNSS fix every second.
+//! let profile = MotionProfile::parked(10.0);
+//! let mut generator = TrajectoryGenerator::new(&profile, Earth::wgs84(), 100.0)?;
+//! let start = generator.initial_state();
+//! let mut filter = GnssIns::new(Config::at_rate(100.0), start, FilterConfig::default())?;
+//! for g in generator {
+//!     filter.push(&BodySample::new(g.imu));
+//!     if g.imu.time_ns % 1_000_000_000 == 0 && filter.state().time_ns() == g.imu.time_ns {
+//!         let fix = GnssEpoch {
+//!             time_ns: g.imu.time_ns,
+//!             lat_rad: g.truth.lat_rad(), lon_rad: g.truth.lon_rad(), height_m: g.truth.height_m(),
+//!             sigma_ned_m: [0.05, 0.05, 0.1], velocity: None,
+//!         };
+//!         assert!(filter.push_gnss(&fix)?.accepted);
+//!     }
+//! }
+//! assert!(filter.sigmas().position_enu_m.x < 0.1);
+//! # Ok::<(), sins_nav::Error>(())
+//! ```
+
+pub mod chi_square;
+mod config;
+mod errors;
+mod gnss_ins;
+pub mod history;
+mod measurement;
+pub mod model;
+mod smoother;
+pub mod states;
+
+pub use config::{
+    ErrorProcess, FilterConfig, ImuErrorModel, InitialUncertainty, body_sigmas_to_rfu, body_to_rfu,
+    rfu_sigmas_to_body,
+};
+pub use errors::{euler_error_map, euler_sigmas, navigation_error};
+pub use gnss_ins::{FilterStatistics, GnssIns, NavSigmas, SensorErrors};
+pub use measurement::{GnssEpoch, GnssVelocity, MeasurementKind, MeasurementReport};
+pub use model::{ContinuousModel, LinearizationPoint, continuous_model};
+pub use smoother::{SmoothedEpoch, SmoothedRow, SmoothedRun, SmootherLog};
+pub use states::{ActiveStates, STATES, StateBlock, StateMatrix, StateVector};

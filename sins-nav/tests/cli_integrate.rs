@@ -1,0 +1,371 @@
+//! The `integrate` command line (docs/filter.md §8.10): the shipped tactical drive, forward and
+//! smoothed, against the truth it was made from; NED and ENU giving the same trajectory; every
+//! float reading back to itself; and every kind of bad input refused with the file, the line and
+//! the field named, exit status 1 and no output file.
+//!
+//! The examples are built by `cargo test` beside the test binaries; they are run from there.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use sins_model::io::csv::{read_increments_csv, write_increments_csv};
+use sins_nav::{Earth, MotionProfile, TrajectoryGenerator};
+
+fn example(name: &str) -> PathBuf {
+    let exe = std::env::current_exe().unwrap();
+    exe.parent()
+        .unwrap()
+        .parent()
+        .unwrap()
+        .join("examples")
+        .join(name)
+}
+
+fn data(file: &str) -> PathBuf {
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/data")).join(file)
+}
+
+fn scratch(tag: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("sins-nav-integrate-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+struct Run {
+    status: i32,
+    stdout: String,
+    stderr: String,
+}
+
+fn integrate(args: &[&str]) -> Run {
+    let out = Command::new(example("integrate"))
+        .args(args)
+        .output()
+        .unwrap_or_else(|e| panic!("integrate: {e} (built by cargo test?)"));
+    Run {
+        status: out.status.code().unwrap_or(-1),
+        stdout: String::from_utf8_lossy(&out.stdout).into(),
+        stderr: String::from_utf8_lossy(&out.stderr).into(),
+    }
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// The standard arguments with the given files.
+fn args<'a>(
+    imu: &'a Path,
+    gnss: &'a Path,
+    init: &'a Path,
+    config: &'a Path,
+    frame: &'a str,
+    out: &'a Path,
+) -> Vec<&'a str> {
+    vec![
+        "--imu",
+        s(imu),
+        "--gnss",
+        s(gnss),
+        "--init",
+        s(init),
+        "--config",
+        s(config),
+        "--frame",
+        frame,
+        "--out",
+        s(out),
+    ]
+}
+
+fn read_rows(path: &Path) -> Vec<Vec<f64>> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(|f| f.parse().unwrap()).collect())
+        .collect()
+}
+
+#[test]
+fn integrate_arguments() {
+    let r = integrate(&["--help"]);
+    assert_eq!(r.status, 0);
+    for flag in [
+        "--gnss",
+        "--smooth",
+        "--states",
+        "STATES.csv",
+        "CONFIG.json",
+    ] {
+        assert!(r.stdout.contains(flag), "{flag}");
+    }
+    for bad in [
+        vec!["--bogus"],
+        vec!["--imu", "a.csv"],
+        vec![
+            "--imu", "a", "--gnss", "b", "--init", "c", "--config", "d", "--frame", "up", "--out",
+            "e",
+        ],
+    ] {
+        assert_eq!(integrate(&bad).status, 2, "{bad:?}");
+    }
+}
+
+#[test]
+fn the_shipped_drive_forward_and_smoothed_against_its_truth() {
+    let dir = scratch("drive");
+    let (imu, gnss, init, config) = (
+        data("drive_tactical.csv"),
+        data("drive_gnss.csv"),
+        data("drive_init.json"),
+        data("drive_filter.json"),
+    );
+    let profile = MotionProfile::vehicle_route(120.0, 120.0);
+    let mut generator = TrajectoryGenerator::new(&profile, Earth::wgs84(), 50.0).unwrap();
+    let _ = generator.initial_state();
+    let truth: Vec<_> = generator.map(|g| g.truth).collect();
+    let mut errors = Vec::new();
+    for smooth in [false, true] {
+        let out = dir.join(format!("traj_{smooth}.csv"));
+        let states = dir.join(format!("states_{smooth}.csv"));
+        let mut a = args(&imu, &gnss, &init, &config, "enu", &out);
+        a.extend(["--states", s(&states)]);
+        if smooth {
+            a.push("--smooth");
+        }
+        let r = integrate(&a);
+        assert_eq!(r.status, 0, "{}", r.stderr);
+        assert!(r.stderr.contains("0 rejected"), "{}", r.stderr);
+        let text = std::fs::read_to_string(&out).unwrap();
+        let header = text.lines().next().unwrap();
+        assert!(header.ends_with("sigma_roll_deg,sigma_pitch_deg,sigma_heading_deg"));
+        // Every float is the shortest text of its value.
+        let mut buffer = zmij::Buffer::new();
+        for line in text.lines().skip(1).step_by(97) {
+            for field in line.split(',').skip(1) {
+                let v: f64 = field.parse().unwrap();
+                assert_eq!(buffer.format(v), field);
+            }
+        }
+        let rows = read_rows(&out);
+        assert_eq!(rows.len(), 6000);
+        let states_rows = read_rows(&states);
+        assert_eq!(states_rows.len(), 210);
+        assert_eq!(states_rows[0].len(), 25);
+        // Horizontal error against the truth, inside the outage (170 s to 200 s) and overall,
+        // and the rows inside their own 3 sigma.
+        let (mut rms_all, mut rms_outage, mut n_all, mut n_outage, mut outside) =
+            (0.0, 0.0, 0, 0, 0);
+        for row in &rows {
+            let k = (row[0] * 50.0).round() as usize - 1;
+            let t = &truth[k];
+            let q = Earth::wgs84().quantities(t.lat_rad(), 0.0, &Default::default());
+            let dn = (row[1].to_radians() - t.lat_rad()) * q.r_m;
+            let de = (row[2].to_radians() - t.lon_rad()) * q.r_n * t.lat_rad().cos();
+            let e2 = dn * dn + de * de;
+            if dn.abs() > 3.0 * row[11] || de.abs() > 3.0 * row[10] {
+                outside += 1;
+            }
+            rms_all += e2;
+            n_all += 1;
+            if (170.0..200.0).contains(&row[0]) {
+                rms_outage += e2;
+                n_outage += 1;
+            }
+        }
+        let (rms_all, rms_outage) = (
+            (rms_all / n_all as f64).sqrt(),
+            (rms_outage / n_outage as f64).sqrt(),
+        );
+        eprintln!(
+            "shipped drive, {}: RMS horizontal error {rms_all:.3} m, in the 30 s outage {rms_outage:.3} m; rows beyond 3 sigma: {outside} of {n_all}",
+            if smooth { "smoothed" } else { "forward" }
+        );
+        assert!(outside * 100 <= n_all, "{outside} of {n_all}");
+        errors.push((rms_all, rms_outage));
+    }
+    assert!(errors[1].1 < errors[0].1 / 3.0);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn ned_and_enu_give_the_same_trajectory() {
+    let dir = scratch("frames");
+    // The same data in FRD axes: x and y swapped, z negated; the lever arm likewise.
+    let enu = read_increments_csv(data("drive_tactical.csv")).unwrap();
+    let p = |v: nalgebra::Vector3<f64>| nalgebra::Vector3::new(v.y, v.x, -v.z);
+    let frd: Vec<_> = enu
+        .samples
+        .iter()
+        .map(|s| s.with_values(p(s.gyro), p(s.accel)))
+        .collect();
+    let imu_frd = dir.join("imu_frd.csv");
+    let mut f = std::fs::File::create(&imu_frd).unwrap();
+    write_increments_csv(&mut f, &frd, false).unwrap();
+    let config: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(data("drive_filter.json")).unwrap()).unwrap();
+    let mut ned_config = config.clone();
+    ned_config["lever_arm_m"] = serde_json::json!([1.2, 0.0, -0.9]);
+    let config_ned = dir.join("filter_ned.json");
+    std::fs::write(&config_ned, ned_config.to_string()).unwrap();
+    let (out_enu, out_ned) = (dir.join("enu.csv"), dir.join("ned.csv"));
+    let (gnss, init) = (data("drive_gnss.csv"), data("drive_init.json"));
+    let r = integrate(&args(
+        &data("drive_tactical.csv"),
+        &gnss,
+        &init,
+        &data("drive_filter.json"),
+        "enu",
+        &out_enu,
+    ));
+    assert_eq!(r.status, 0, "{}", r.stderr);
+    let r = integrate(&args(&imu_frd, &gnss, &init, &config_ned, "ned", &out_ned));
+    assert_eq!(r.status, 0, "{}", r.stderr);
+    let (a, b) = (read_rows(&out_enu), read_rows(&out_ned));
+    assert_eq!(a.len(), b.len());
+    for (x, y) in a.iter().zip(&b) {
+        // Position, attitude and every sigma identical; velocity permuted.
+        for k in [0, 1, 2, 3, 7, 8, 9, 12, 15, 16, 17, 18] {
+            assert_eq!(x[k], y[k], "column {k} at {}", x[0]);
+        }
+        assert_eq!((x[4], x[5], x[6]), (y[5], y[4], -y[6]));
+        assert_eq!((x[10], x[11]), (y[11], y[10]));
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn bad_inputs_name_the_file_line_and_field_and_leave_no_output() {
+    let dir = scratch("bad");
+    let out = dir.join("traj.csv");
+    let (imu, init, config) = (
+        data("drive_tactical.csv"),
+        data("drive_init.json"),
+        data("drive_filter.json"),
+    );
+    let good = std::fs::read_to_string(data("drive_gnss.csv")).unwrap();
+    let lines: Vec<&str> = good.lines().collect();
+    let with = |edit: &dyn Fn(&mut Vec<String>)| {
+        let mut l: Vec<String> = lines.iter().map(|s| s.to_string()).collect();
+        edit(&mut l);
+        l.join("\n") + "\n"
+    };
+    let cases: Vec<(&str, String, &str)> = vec![
+        ("out of order", with(&|l| l.swap(5, 6)), ":7: time stamp"),
+        (
+            "duplicated",
+            with(&|l| {
+                let d = l[5].clone();
+                l.insert(6, d)
+            }),
+            ":7: time stamp",
+        ),
+        (
+            "NaN",
+            with(&|l| l[3] = l[3].replacen(",0.05,", ",NaN,", 1)),
+            ":4: field `sigma_n_m`: not finite",
+        ),
+        (
+            "zero sigma",
+            with(&|l| l[3] = l[3].replace(",0.1", ",0")),
+            ":4: field `sigma_d_m`: a sigma must be > 0",
+        ),
+        (
+            "negative sigma",
+            with(&|l| l[8] = l[8].replacen(",0.05,", ",-0.05,", 1)),
+            ":9: field `sigma_n_m`: a sigma must be > 0",
+        ),
+        (
+            "after the IMU",
+            with(&|l| l.push("300,40,116,0,0.05,0.05,0.1".into())),
+            ":212: field `time`: 300 s is outside the IMU data",
+        ),
+        (
+            "missing column",
+            with(&|l| l[0] = "time,lat_deg,lon_deg,h_m,sigma_n_m,sigma_e_m".into()),
+            ":1: missing column `sigma_d_m`",
+        ),
+        (
+            "extra column",
+            with(&|l| l[0] = format!("{},extra", l[0])),
+            ":1: column 8 is \"extra\", expected `vn_mps`",
+        ),
+        (
+            "missing field",
+            with(&|l| l[10] = l[10].rsplit_once(',').unwrap().0.to_string()),
+            ":11: 6 fields, expected 7 (missing field `sigma_d_m`)",
+        ),
+        (
+            "extra field",
+            with(&|l| l[10] = format!("{},1", l[10])),
+            ":11: 8 fields, expected 7 (extra fields)",
+        ),
+        (
+            "not a number",
+            with(&|l| l[2] = l[2].replacen(",40.", ",4O.", 1)),
+            ":3: field `lat_deg`: not a number: \"4O.",
+        ),
+    ];
+    for (what, text, expected) in &cases {
+        let gnss = dir.join("gnss.csv");
+        std::fs::write(&gnss, text).unwrap();
+        let r = integrate(&args(&imu, &gnss, &init, &config, "enu", &out));
+        assert_eq!(r.status, 1, "{what}: {}", r.stderr);
+        assert!(
+            r.stderr.contains("gnss.csv") && r.stderr.contains(expected),
+            "{what}: {}",
+            r.stderr
+        );
+        assert!(!out.exists(), "{what}: no output on failure");
+    }
+    // An unknown configuration key, named with its line.
+    let bad_config = dir.join("config.json");
+    std::fs::write(
+        &bad_config,
+        "{\"imu\": {\n \"arw_deg_per_sqrt_hr\": 0.003}}",
+    )
+    .unwrap();
+    let r = integrate(&args(
+        &imu,
+        &data("drive_gnss.csv"),
+        &init,
+        &bad_config,
+        "enu",
+        &out,
+    ));
+    assert_eq!(r.status, 1);
+    assert!(
+        r.stderr.contains("config.json:2:")
+            && r.stderr.contains("unknown field `arw_deg_per_sqrt_hr`"),
+        "{}",
+        r.stderr
+    );
+    // A configuration value out of range.
+    std::fs::write(&bad_config, "{\"gating_sigma\": -1}").unwrap();
+    let r = integrate(&args(
+        &imu,
+        &data("drive_gnss.csv"),
+        &init,
+        &bad_config,
+        "enu",
+        &out,
+    ));
+    assert_eq!(r.status, 1);
+    assert!(r.stderr.contains("gating sigma"), "{}", r.stderr);
+    assert!(!out.exists());
+    // A minimal configuration: every key takes its default.
+    std::fs::write(&bad_config, "{}").unwrap();
+    let r = integrate(&args(
+        &imu,
+        &data("drive_gnss.csv"),
+        &init,
+        &bad_config,
+        "enu",
+        &out,
+    ));
+    assert_eq!(r.status, 0, "{}", r.stderr);
+    assert!(out.exists());
+    let _ = r.stdout;
+    std::fs::remove_dir_all(&dir).ok();
+}
