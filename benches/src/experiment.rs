@@ -268,6 +268,10 @@ pub struct RunErrors {
     pub pos_nmi: f64,
     /// Largest horizontal error over the run \[nmi\].
     pub max_pos_nmi: f64,
+    /// Signed north error at the end \[m\].
+    pub north_m: f64,
+    /// Signed east error at the end \[m\].
+    pub east_m: f64,
 }
 
 impl RunErrors {
@@ -277,6 +281,8 @@ impl RunErrors {
             lon_nmi: t.last.east_nmi(),
             pos_nmi: t.last.horizontal_nmi(),
             max_pos_nmi: t.max_horizontal_nmi(),
+            north_m: t.last.north_m,
+            east_m: t.last.east_m,
         }
     }
 
@@ -289,6 +295,8 @@ impl RunErrors {
             lon_nmi: sum(|r| r.lon_nmi),
             pos_nmi: sum(|r| r.pos_nmi),
             max_pos_nmi: sum(|r| r.max_pos_nmi),
+            north_m: sum(|r| r.north_m),
+            east_m: sum(|r| r.east_m),
         }
     }
 }
@@ -472,8 +480,8 @@ pub fn scenarios(config: &ExperimentConfig) -> Result<[Scenario; 2], sins_nav::E
 }
 
 /// The raw samples of a scenario for one seed: the truth sensor at the run temperature plus the
-/// seed's noise (drawn once, used by every method).
-fn raw_samples(
+/// seed's noise (drawn once, used by every method; `stream` selects the noise stream).
+pub fn raw_samples(
     config: &ExperimentConfig,
     truth: &ThermalTruth,
     scenario: &Scenario,
@@ -498,7 +506,7 @@ fn raw_samples(
 
 /// Aligns over the static window (analytic coarse alignment on compensated samples) and
 /// navigates the rest through the real-time chain; returns the error track.
-fn navigate<C: Compensator>(
+pub fn navigate<C: Compensator>(
     config: &ExperimentConfig,
     scenario: &Scenario,
     raw: &[IncrementSample],

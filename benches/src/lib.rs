@@ -8,11 +8,13 @@
 //! quaternions, integer-nanosecond time stamps, temperatures in °C (sensor readings).
 //!
 //! * [`experiment`]: the paper's Table 1 in simulation (binary `table1`).
+//! * [`budget`]: its error budget by linear covariance analysis (binary `budget`).
 //! * [`plots`]: its SVG figures.
 //! * [`baseline`]: the naive implementations the benchmarks compare against.
 //! * [`workload`]: seeded, realistic inputs for the benchmarks.
 
 pub mod baseline;
+pub mod budget;
 pub mod experiment;
 pub mod plots;
 pub mod workload;

@@ -70,6 +70,7 @@
 extern crate alloc;
 
 pub mod alignment;
+pub mod analysis;
 mod chain;
 mod config;
 pub mod earth;
