@@ -51,18 +51,28 @@ fn json_contract_plots_and_errors() {
             assert!(p[key].is_f64(), "{scenario}: {key}");
         }
         let shares = case["budget"].as_object().unwrap();
-        assert!(shares.contains_key("gyro bias x") && shares.contains_key("initial alignment (noise)"));
+        assert!(
+            shares.contains_key("gyro bias x") && shares.contains_key("initial alignment (noise)")
+        );
         let sum: f64 = shares
             .values()
             .map(|s| s.as_f64().unwrap().powi(2) * s.as_f64().unwrap().signum())
             .sum();
-        let ms = p["north_rms_m"].as_f64().unwrap().powi(2) + p["east_rms_m"].as_f64().unwrap().powi(2);
-        assert!((sum - ms).abs() <= 1e-6 * ms, "{scenario}: {sum} against {ms}");
+        let ms =
+            p["north_rms_m"].as_f64().unwrap().powi(2) + p["east_rms_m"].as_f64().unwrap().powi(2);
+        assert!(
+            (sum - ms).abs() <= 1e-6 * ms,
+            "{scenario}: {sum} against {ms}"
+        );
         // Only the case asked for, plus the true curves.
         assert_eq!(v["scenarios"][scenario].as_object().unwrap().len(), 2);
     }
     for scenario in ["vehicle", "static"] {
-        assert!(plots.join(format!("predicted_error_{scenario}.svg")).exists());
+        assert!(
+            plots
+                .join(format!("predicted_error_{scenario}.svg"))
+                .exists()
+        );
     }
     // Bad arguments and values.
     assert_eq!(budget(&["--plan", "four-direction"]).0, 2);
