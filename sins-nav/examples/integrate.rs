@@ -23,14 +23,16 @@
 //!   their sigmas in the body axes of `--frame`, one row per GNSS epoch.
 //!
 //! Every float is written in its shortest round-trip form; outputs are written atomically (an
-//! error leaves no file). Errors name the file, the line and the field; exit status 1 for bad
+//! error leaves no file). The IMU log is read in passes, never held in memory: memory grows with
+//! the smoother's epochs (about 15 KB per second of data), not with the samples. Errors name the file, the line and the field; exit status 1 for bad
 //! data, 2 for bad arguments. Gated GNSS epochs are counted and reported on stderr.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, ValueEnum};
-use sins_model::io::csv::{CsvGaps, read_increments_csv_with};
+use sins_model::io::csv::CsvGaps;
+use sins_model::io::csv_stream::IncrementCsvStream;
 use sins_model::io::output::{AtomicFile, check_output_path};
 use sins_nav::integrate::{ConfigFile, IntegrateOptions, integrate, read_gnss_csv};
 use sins_nav::replay::{Frame, InitialConditions};
@@ -106,22 +108,23 @@ fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
     } else {
         CsvGaps::Refuse
     };
-    let imu = read_increments_csv_with(&args.imu, gaps)?;
-    for g in &imu.irregularities {
+    // Read in passes: the log is never held in memory (the smoother reads it twice).
+    let imu = IncrementCsvStream::open(&args.imu, gaps)?;
+    for g in imu.irregularities() {
         eprintln!(
             "integrate: {}:{}: accepted {:?} (time step {} ns, nominal {} ns)",
             args.imu.display(),
             g.line,
             g.kind,
             g.step_ns,
-            imu.nominal_interval_ns
+            imu.nominal_interval_ns()
         );
     }
     let mut traj = AtomicFile::create(&args.out)?;
     let mut states = args.states.as_ref().map(AtomicFile::create).transpose()?;
     let t0 = std::time::Instant::now();
     let summary = integrate(
-        &imu.samples,
+        &imu,
         &gnss,
         &init,
         &config,

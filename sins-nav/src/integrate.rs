@@ -22,6 +22,7 @@ use std::vec::Vec;
 use serde::Deserialize;
 use sins_model::frames::{BodyFrame, Vector};
 use sins_model::io::csv::{parse_seconds_to_ns, push_f64, push_ns_as_seconds};
+use sins_model::io::csv_stream::{IncrementCsvStream, IncrementRows};
 use sins_model::io::excerpt;
 use sins_model::units::{DEG, DEG_PER_H, DEG_PER_SQRT_H, MICRO_G, PPM, s_to_ns};
 use sins_model::{BodySample, EnuRfu, EulerAngles, IncrementSample, LocalLevel, NavFlags, NedFrd};
@@ -533,12 +534,69 @@ fn push_states_row<B: BodyFrame>(
     }
 }
 
-/// Integrates `samples` (body axes of `options.frame`) with `gnss` from `init`, writing the
+/// The IMU data of an integration: its rows, as often as a pass needs them (the smoother reads
+/// them twice), with their span and nominal interval known beforehand. Implemented for samples
+/// in memory and for [`IncrementCsvStream`] (a file read in passes: memory does not grow with the
+/// log).
+pub trait ImuSource {
+    /// One pass over the rows.
+    type Rows<'a>: Iterator<Item = sins_model::Result<IncrementSample>>
+    where
+        Self: 'a;
+    /// A new pass over the rows, the first (start) row included.
+    fn rows(&self) -> Result<Self::Rows<'_>>;
+    /// Number of rows.
+    fn row_count(&self) -> usize;
+    /// The first and the last row's times \[ns\].
+    fn span_ns(&self) -> (i64, i64);
+    /// The nominal sample interval \[ns\].
+    fn nominal_interval_ns(&self) -> i64;
+}
+
+impl ImuSource for [IncrementSample] {
+    type Rows<'a> = core::iter::Map<
+        core::iter::Copied<core::slice::Iter<'a, IncrementSample>>,
+        fn(IncrementSample) -> sins_model::Result<IncrementSample>,
+    >;
+    fn rows(&self) -> Result<Self::Rows<'_>> {
+        Ok(self.iter().copied().map(Ok as fn(_) -> _))
+    }
+    fn row_count(&self) -> usize {
+        self.len()
+    }
+    fn span_ns(&self) -> (i64, i64) {
+        match (self.first(), self.last()) {
+            (Some(a), Some(b)) => (a.time_ns, b.time_ns),
+            _ => (0, 0),
+        }
+    }
+    fn nominal_interval_ns(&self) -> i64 {
+        self.get(1).map_or(0, |s| s.interval_ns)
+    }
+}
+
+impl ImuSource for IncrementCsvStream {
+    type Rows<'a> = IncrementRows;
+    fn rows(&self) -> Result<IncrementRows> {
+        Ok(self.samples()?)
+    }
+    fn row_count(&self) -> usize {
+        self.len()
+    }
+    fn span_ns(&self) -> (i64, i64) {
+        IncrementCsvStream::span_ns(self)
+    }
+    fn nominal_interval_ns(&self) -> i64 {
+        IncrementCsvStream::nominal_interval_ns(self)
+    }
+}
+
+/// Integrates the IMU rows (body axes of `options.frame`) with `gnss` from `init`, writing the
 /// trajectory to `traj` and, when given, the states to `states` (headers included). An error
 /// leaves the writers half-filled: write into [`sins_model::io::output::AtomicFile`]s and
 /// commit only on success.
-pub fn integrate(
-    samples: &[IncrementSample],
+pub fn integrate<S: ImuSource + ?Sized>(
+    imu: &S,
     gnss: &GnssFile,
     init: &InitialConditions,
     config: &ConfigFile,
@@ -547,8 +605,8 @@ pub fn integrate(
     states: Option<&mut dyn Write>,
 ) -> Result<IntegrationSummary> {
     match options.frame {
-        Frame::Ned => integrate_in::<NedFrd>(samples, gnss, init, config, options, traj, states),
-        Frame::Enu => integrate_in::<EnuRfu>(samples, gnss, init, config, options, traj, states),
+        Frame::Ned => integrate_in::<NedFrd, S>(imu, gnss, init, config, options, traj, states),
+        Frame::Enu => integrate_in::<EnuRfu, S>(imu, gnss, init, config, options, traj, states),
     }
 }
 
@@ -556,8 +614,8 @@ fn io_error(what: &'static str) -> impl Fn(std::io::Error) -> Error {
     move |source| Error::Output { what, source }
 }
 
-fn integrate_in<C: LocalLevel>(
-    samples: &[IncrementSample],
+fn integrate_in<C: LocalLevel, S: ImuSource + ?Sized>(
+    imu: &S,
     gnss: &GnssFile,
     init: &InitialConditions,
     config_file: &ConfigFile,
@@ -565,29 +623,26 @@ fn integrate_in<C: LocalLevel>(
     traj: &mut dyn Write,
     mut states: Option<&mut dyn Write>,
 ) -> Result<IntegrationSummary> {
-    if samples.len() < 3 {
+    if imu.row_count() < 3 {
         return Err(Error::TooFewSamples {
             what: "an integration",
             needed: 3,
-            found: samples.len(),
+            found: imu.row_count(),
         });
     }
+    let (first, last) = imu.span_ns();
     let t0 = s_to_ns(init.time_s).ok_or(Error::InvalidParameter {
         what: "initial time",
         value: init.time_s,
         reason: "must be finite",
     })?;
-    if t0
-        .checked_sub(samples[0].time_ns)
-        .is_none_or(|d| d.abs() > 1_000)
-    {
+    if t0.checked_sub(first).is_none_or(|d| d.abs() > 1_000) {
         return Err(Error::InvalidParameter {
             what: "initial time",
             value: init.time_s,
             reason: "must be the first row's time (within 1 µs)",
         });
     }
-    let (first, last) = (samples[0].time_ns, samples[samples.len() - 1].time_ns);
     for (e, &line) in gnss.epochs.iter().zip(&gnss.lines) {
         if e.time_ns < first || e.time_ns > last {
             return Err(parse_error(
@@ -605,7 +660,7 @@ fn integrate_in<C: LocalLevel>(
     let filter_config = config_file.filter_config::<C::Body>()?;
     let euler = EulerAngles::from_degrees(init.roll_deg, init.pitch_deg, init.heading_deg);
     let start = NavState::from_euler::<C>(
-        samples[0].time_ns,
+        first,
         init.lat_deg * DEG,
         init.lon_deg * DEG,
         init.h_m,
@@ -614,7 +669,7 @@ fn integrate_in<C: LocalLevel>(
     )?;
     let nav_config = Config {
         earth: Earth::wgs84(),
-        nominal_interval_ns: samples[1].interval_ns,
+        nominal_interval_ns: imu.nominal_interval_ns(),
         ..Config::at_rate(1.0)
     };
     let mut filter = GnssIns::new(nav_config, start, filter_config)?;
@@ -643,7 +698,9 @@ fn integrate_in<C: LocalLevel>(
     let mut next_fix = 0;
     let mut nis_sum = 0.0;
     let body = |s: &IncrementSample| BodySample::<C::Body>::new(*s);
-    for s in &samples[1..] {
+    // The first row precedes the start: not integrated.
+    for s in imu.rows()?.skip(1) {
+        let s = &s?;
         let step = nav.push(&body(s));
         if step.flags.is_rejected() || step.flags.state_lost() {
             return Err(Error::StateLost {
@@ -717,7 +774,15 @@ fn integrate_in<C: LocalLevel>(
         })?;
         let run = log.smooth()?;
         let mut failure: Option<std::io::Error> = None;
-        let rows = run.replay(samples[1..].iter().map(body), |row| {
+        let mut read_failure: Option<sins_model::Error> = None;
+        let samples = imu.rows()?.skip(1).map_while(|r| match r {
+            Ok(s) => Some(body(&s)),
+            Err(e) => {
+                read_failure = Some(e);
+                None
+            }
+        });
+        let rows = run.replay(samples, |row| {
             if failure.is_some() {
                 return;
             }
@@ -735,6 +800,9 @@ fn integrate_in<C: LocalLevel>(
                 failure = Some(e);
             }
         })?;
+        if let Some(e) = read_failure {
+            return Err(e.into());
+        }
         if let Some(e) = failure {
             return Err(io_error("the trajectory")(e));
         }

@@ -319,6 +319,33 @@ fn bad_inputs_name_the_file_line_and_field_and_leave_no_output() {
         );
         assert!(!out.exists(), "{what}: no output on failure");
     }
+    // A malformed IMU row deep in the log (found while integrating: the log is read in passes):
+    // the file and line named, no output.
+    let imu_text = std::fs::read_to_string(&imu).unwrap();
+    let bad_imu: String = imu_text
+        .lines()
+        .enumerate()
+        .map(|(k, l)| {
+            if k == 2999 {
+                l.replacen(',', ",abc,", 1) + "\n"
+            } else {
+                format!("{l}\n")
+            }
+        })
+        .collect();
+    let bad_imu_path = dir.join("imu.csv");
+    std::fs::write(&bad_imu_path, bad_imu).unwrap();
+    let gnss_file = data("drive_gnss.csv");
+    for smooth in [false, true] {
+        let mut a = args(&bad_imu_path, &gnss_file, &init, &config, "enu", &out);
+        if smooth {
+            a.push("--smooth");
+        }
+        let r = integrate(&a);
+        assert_eq!(r.status, 1, "{}", r.stderr);
+        assert!(r.stderr.contains("imu.csv:3000:"), "{}", r.stderr);
+        assert!(!out.exists());
+    }
     // An unknown configuration key, named with its line.
     let bad_config = dir.join("config.json");
     std::fs::write(

@@ -362,7 +362,7 @@ fn data_line(body: &[u8], header_line: usize, k: usize) -> usize {
 }
 
 /// `None` for a nominal step (within the tolerance), else what it is.
-fn classify(step: i64, nominal: i64) -> Option<IrregularityKind> {
+pub(crate) fn classify(step: i64, nominal: i64) -> Option<IrregularityKind> {
     let ratio = step as f64 / nominal as f64;
     if (ratio - 1.0).abs() <= INTERVAL_TOLERANCE {
         return None;
@@ -378,7 +378,7 @@ fn classify(step: i64, nominal: i64) -> Option<IrregularityKind> {
     }
 }
 
-fn describe(step: i64, nominal: i64, kind: &IrregularityKind) -> String {
+pub(crate) fn describe(step: i64, nominal: i64, kind: &IrregularityKind) -> String {
     let (s, n) = (format_ns_as_seconds(step), format_ns_as_seconds(nominal));
     match kind {
         IrregularityKind::Gap { missing_rows, .. } => format!(
@@ -401,7 +401,7 @@ fn column_name(k: usize) -> &'static str {
 
 /// One data row: the fields are counted as they are read, never collected.
 #[inline]
-fn parse_row(
+pub(crate) fn parse_row(
     text: &str,
     expected: usize,
     source_name: &str,
@@ -466,7 +466,7 @@ fn parse_row(
 }
 
 /// Checks the header; returns whether the temperature column is present.
-fn parse_header(text: &[u8], source_name: &str, line: usize) -> Result<bool> {
+pub(crate) fn parse_header(text: &[u8], source_name: &str, line: usize) -> Result<bool> {
     let text = std::str::from_utf8(text).unwrap_or("");
     let mut names = text.split(',').map(str::trim);
     let required_ok = CSV_COLUMNS.iter().all(|c| names.next() == Some(*c));

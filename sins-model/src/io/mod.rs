@@ -1,7 +1,8 @@
 //! Readers and writers of IMU logs (feature `std`).
 //!
 //! * [`psins`]: the PSINS text IMU log (header, pulse weights, integer counts), RFU body axes.
-//! * [`csv`]: a plain CSV of increments, `time,dtheta_x,dtheta_y,dtheta_z,dv_x,dv_y,dv_z`.
+//! * [`csv`]: a plain CSV of increments, `time,dtheta_x,dtheta_y,dtheta_z,dv_x,dv_y,dv_z`;
+//!   [`csv_stream`] reads the same format in passes, for logs too large to hold in memory.
 //!
 //! * [`output`]: atomic output files, output-path checks, standard output that a closed pipe
 //!   ends quietly.
@@ -11,6 +12,7 @@
 //! float that reads back to the same `f64`.
 
 pub mod csv;
+pub mod csv_stream;
 pub mod output;
 pub mod psins;
 
