@@ -396,3 +396,34 @@ fn bad_inputs_name_the_file_line_and_field_and_leave_no_output() {
     let _ = r.stdout;
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn states_not_estimated_report_no_estimate_and_no_sigma() {
+    let dir = scratch("frozen");
+    let config = dir.join("config.json");
+    std::fs::write(&config, "{\"estimate_scale_factors\": false}").unwrap();
+    for smooth in [false, true] {
+        let (out, states) = (dir.join("traj.csv"), dir.join("states.csv"));
+        let (imu, gnss, init) = (
+            data("drive_tactical.csv"),
+            data("drive_gnss.csv"),
+            data("drive_init.json"),
+        );
+        let mut a = args(&imu, &gnss, &init, &config, "enu", &out);
+        a.extend(["--states", s(&states)]);
+        if smooth {
+            a.push("--smooth");
+        }
+        let r = integrate(&a);
+        assert_eq!(r.status, 0, "{}", r.stderr);
+        for row in read_rows(&states) {
+            // Scale factors (columns 7..13) and their sigmas (19..25) stay zero.
+            for k in (7..13).chain(19..25) {
+                assert_eq!(row[k], 0.0, "smooth {smooth}: column {k}");
+            }
+            // Biases are estimated, with a sigma.
+            assert!(row[13] > 0.0 && row[16] > 0.0);
+        }
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

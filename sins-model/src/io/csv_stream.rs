@@ -177,12 +177,18 @@ impl IncrementCsvStream {
         Ok(stream)
     }
 
-    fn times(&self) -> Result<TimePass> {
+    /// The file opened past its header.
+    fn after_header(&self) -> Result<(BufReader<File>, String)> {
         let mut reader = open_reader(&self.path, &self.name)?;
         let mut buf = String::new();
         for _ in 0..self.header_line {
             next_line(&mut reader, &mut buf, &self.name)?;
         }
+        Ok((reader, buf))
+    }
+
+    fn times(&self) -> Result<TimePass> {
+        let (reader, buf) = self.after_header()?;
         Ok(TimePass {
             reader,
             buf,
@@ -223,11 +229,7 @@ impl IncrementCsvStream {
 
     /// A pass over the samples (see the module docs).
     pub fn samples(&self) -> Result<IncrementRows> {
-        let mut reader = open_reader(&self.path, &self.name)?;
-        let mut buf = String::new();
-        for _ in 0..self.header_line {
-            next_line(&mut reader, &mut buf, &self.name)?;
-        }
+        let (reader, buf) = self.after_header()?;
         Ok(IncrementRows {
             reader,
             buf,

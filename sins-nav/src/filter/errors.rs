@@ -70,18 +70,23 @@ pub(crate) fn correct(
         UnitQuaternion::new_normalize((quat_from_rotation_vector(phi) * state.q_b_n).into_inner());
 }
 
-/// `J⁻¹` of the module docs at attitude `q_b_n` (ENU/RFU): the Euler-angle errors
-/// `[δroll, δpitch, δheading] = −J⁻¹ φ`. `None` within 1e-9 of gimbal lock.
-pub fn euler_error_map(q_b_n: &UnitQuaternion<f64>) -> Option<Matrix3<f64>> {
+/// `J` of the module docs at attitude `q_b_n` (columns for roll, pitch, heading) and `cos θ`.
+fn euler_axes(q_b_n: &UnitQuaternion<f64>) -> (Matrix3<f64>, f64) {
     let e = EnuRfu::euler_of(&Rotation::from_quaternion(*q_b_n));
     let (sp, cp) = math::sin_cos(e.heading_rad);
     let (st, ct) = math::sin_cos(e.pitch_rad);
-    // Columns for (δroll, δpitch, δheading).
     let j = Matrix3::from_columns(&[
         Vector3::new(sp * ct, cp * ct, st),
         Vector3::new(cp, -sp, 0.0),
         Vector3::new(0.0, 0.0, -1.0),
     ]);
+    (j, ct)
+}
+
+/// `J⁻¹` of the module docs at attitude `q_b_n` (ENU/RFU): the Euler-angle errors
+/// `[δroll, δpitch, δheading] = −J⁻¹ φ`. `None` within 1e-9 of gimbal lock.
+pub fn euler_error_map(q_b_n: &UnitQuaternion<f64>) -> Option<Matrix3<f64>> {
+    let (j, ct) = euler_axes(q_b_n);
     if ct.abs() < 1e-9 {
         return None;
     }
@@ -109,14 +114,7 @@ pub(crate) fn phi_covariance_from_euler(
     q_b_n: &UnitQuaternion<f64>,
     sigmas: &[f64; 3],
 ) -> Matrix3<f64> {
-    let e = EnuRfu::euler_of(&Rotation::from_quaternion(*q_b_n));
-    let (sp, cp) = math::sin_cos(e.heading_rad);
-    let (st, ct) = math::sin_cos(e.pitch_rad);
-    let j = Matrix3::from_columns(&[
-        Vector3::new(sp * ct, cp * ct, st),
-        Vector3::new(cp, -sp, 0.0),
-        Vector3::new(0.0, 0.0, -1.0),
-    ]);
+    let (j, _) = euler_axes(q_b_n);
     let d = Matrix3::from_diagonal(&Vector3::new(
         sigmas[0] * sigmas[0],
         sigmas[1] * sigmas[1],

@@ -28,7 +28,7 @@ use super::history::History;
 use super::measurement::{GnssEpoch, MeasurementKind, MeasurementReport, kalman_update};
 use super::model::{ModelInputs, continuous_f_enu, discretize, process_noise_diagonal};
 use super::smoother::{EpochRecord, SmootherLog};
-use super::states::{STATES, StateBlock, StateMatrix, StateVector};
+use super::states::{ActiveStates, STATES, StateBlock, StateMatrix, StateVector};
 use crate::config::{Config, VerticalChannel};
 use crate::error::{Error, Result};
 use crate::mechanization::Strapdown;
@@ -252,7 +252,7 @@ impl GnssIns {
     /// (about one per second of data plus one per measurement), so that recording allocates
     /// only when the estimate is exceeded.
     pub fn enable_smoothing(&mut self, expected_epochs: usize) {
-        let mut log = SmootherLog::with_capacity(expected_epochs);
+        let mut log = SmootherLog::with_capacity(expected_epochs, self.config.states);
         let p = self.p;
         log.push(self.record(None, &p, false));
         self.recording = Some(log);
@@ -305,7 +305,7 @@ impl GnssIns {
 
     /// The standard deviations of [`Self::sensor_errors`] (zero for frozen states).
     pub fn sensor_sigmas(&self) -> SensorErrors {
-        sensor_sigmas(&self.p, &self.correction, &self.config)
+        sensor_sigmas(&self.p, &self.correction, &self.config.states)
     }
 
     /// The lever arm in use \[m\], RFU (estimated when the lever-arm states are on).
@@ -802,11 +802,11 @@ fn initial_covariance(config: &FilterConfig, initial: &NavState) -> StateMatrix 
 pub(crate) fn sensor_sigmas(
     p: &StateMatrix,
     correction: &SensorErrors,
-    config: &FilterConfig,
+    states: &ActiveStates,
 ) -> SensorErrors {
     let one = Vector3::repeat(1.0);
     let sd = |block: StateBlock, scale: &Vector3<f64>| -> Vector3<f64> {
-        if !config.states.contains(block) {
+        if !states.contains(block) {
             return Vector3::zeros();
         }
         let o = block.offset();

@@ -30,8 +30,8 @@ use sins_model::frames::{BodyFrame, Rfu};
 use sins_model::{BodySample, Mechanization, math};
 
 use super::errors::correct;
-use super::gnss_ins::{NavSigmas, SensorErrors};
-use super::states::{STATES, StateBlock, StateMatrix, StateVector};
+use super::gnss_ins::{NavSigmas, SensorErrors, sensor_sigmas};
+use super::states::{ActiveStates, STATES, StateBlock, StateMatrix, StateVector};
 use crate::error::{Error, Result};
 use crate::mechanization::Strapdown;
 use crate::state::NavState;
@@ -54,14 +54,17 @@ pub(crate) struct EpochRecord {
 #[derive(Clone, Debug)]
 pub struct SmootherLog {
     records: Vec<EpochRecord>,
+    /// The estimated blocks (frozen ones report no sigma).
+    states: ActiveStates,
     /// `Φ` accumulated since the last record.
     transition: StateMatrix,
 }
 
 impl SmootherLog {
-    pub(crate) fn with_capacity(epochs: usize) -> Self {
+    pub(crate) fn with_capacity(epochs: usize, states: ActiveStates) -> Self {
         Self {
             records: Vec::with_capacity(epochs),
+            states,
             transition: StateMatrix::identity(),
         }
     }
@@ -124,14 +127,15 @@ impl SmootherLog {
         let mut epochs: Vec<SmoothedEpoch> = Vec::with_capacity(n);
         let mut e = StateVector::zeros();
         let mut ps = last.p_post;
-        epochs.push(SmoothedEpoch::new(last, e, e + last.dx, &ps));
+        let states = self.states;
+        epochs.push(SmoothedEpoch::new(last, e, e + last.dx, &ps, &states));
         for k in (0..n - 1).rev() {
             let (cur, next) = (&self.records[k], &self.records[k + 1]);
             let a = smoother_gain(&cur.p_post, &next.phi_from_previous, &next.p_prior);
             e = a * (e + next.dx);
             let p = cur.p_post + a * (ps - next.p_prior) * a.transpose();
             ps = (p + p.transpose()) * 0.5;
-            epochs.push(SmoothedEpoch::new(cur, e, e + cur.dx, &ps));
+            epochs.push(SmoothedEpoch::new(cur, e, e + cur.dx, &ps, &states));
         }
         epochs.reverse();
         let snapshots = self
@@ -207,6 +211,7 @@ impl SmoothedEpoch {
         error_post: StateVector,
         error_prior: StateVector,
         ps: &StateMatrix,
+        states: &ActiveStates,
     ) -> Self {
         let mut state = *r.nav.state();
         let (dr, dv, phi) = nav_errors(&error_post);
@@ -226,26 +231,12 @@ impl SmoothedEpoch {
             accel_scale: c.accel_scale
                 + (one + c.accel_scale).component_mul(&block(StateBlock::AccelScale)),
         };
-        let sd = |b: StateBlock, s: &Vector3<f64>| -> Vector3<f64> {
-            let o = b.offset();
-            Vector3::new(
-                math::sqrt(ps[(o, o)].max(0.0)),
-                math::sqrt(ps[(o + 1, o + 1)].max(0.0)),
-                math::sqrt(ps[(o + 2, o + 2)].max(0.0)),
-            )
-            .component_mul(&(one + s))
-        };
         Self {
             time_ns: r.time_ns,
             state,
             sigmas: NavSigmas::from_covariance(&nav_covariance, &state.q_b_n),
             sensor,
-            sensor_sigma: SensorErrors {
-                gyro_bias: sd(StateBlock::GyroBias, &c.gyro_scale),
-                accel_bias: sd(StateBlock::AccelBias, &c.accel_scale),
-                gyro_scale: sd(StateBlock::GyroScale, &c.gyro_scale),
-                accel_scale: sd(StateBlock::AccelScale, &c.accel_scale),
-            },
+            sensor_sigma: sensor_sigmas(ps, c, states),
             gnss: r.gnss,
             error_post,
             error_prior,
