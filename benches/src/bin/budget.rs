@@ -14,7 +14,7 @@
 //! "budget": {...}}}}`); `--plots DIR` the predicted error curves as SVG; `--check-seeds N` runs
 //! the Table 1 Monte Carlo with N seeds beside the prediction and prints both (and puts
 //! `"monte_carlo"` beside `"predicted"` in the JSON); `--nl`, `--noise-free`, `--error-scale X`
-//! (ARW, VRW and the truth curves' nonlinearity scaled by X), `--step-s`, `--threads`.
+//! (ARW, VRW and the truth curves' nonlinearity scaled by X), `--first-seed`, `--step-s`, `--threads`.
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -73,6 +73,9 @@ struct Args {
     /// Run the Table 1 Monte Carlo with this many seeds beside the prediction.
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
     check_seeds: Option<u64>,
+    /// The first Monte Carlo seed (a different first seed gives independent draws).
+    #[arg(long, default_value_t = 1)]
+    first_seed: u64,
     /// Nonlinearity factor of the truth curves.
     #[arg(long, default_value_t = 2.0)]
     nl: f64,
@@ -118,6 +121,7 @@ fn config(args: &Args) -> Result<ExperimentConfig, String> {
         arw_deg_per_sqrt_h: base.arw_deg_per_sqrt_h * args.error_scale,
         vrw_ug_per_sqrt_hz: base.vrw_ug_per_sqrt_hz * args.error_scale,
         seeds: args.check_seeds.unwrap_or(1),
+        first_seed: args.first_seed,
         threads: args.threads as usize,
         ..base
     };
