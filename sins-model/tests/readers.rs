@@ -74,7 +74,29 @@ fn seconds_parse_exactly() {
     assert_eq!(parse_seconds_to_ns(""), None);
     assert_eq!(parse_seconds_to_ns("1.2.3"), None);
     assert_eq!(format_ns_as_seconds(-1_500_000_000), "-1.500000000");
-    for ns in [0, 1, 10_000_000, 1_847_180_000_000, -7] {
+    // The written shape and its neighbours (the fast path and the general one agree).
+    assert_eq!(parse_seconds_to_ns("0.000000001"), Some(1));
+    assert_eq!(parse_seconds_to_ns("123.456789012"), Some(123_456_789_012));
+    assert_eq!(parse_seconds_to_ns("123.4567890125"), Some(123_456_789_013));
+    assert_eq!(parse_seconds_to_ns("123.45678901"), Some(123_456_789_010));
+    assert_eq!(parse_seconds_to_ns("12a.456789012"), None);
+    assert_eq!(parse_seconds_to_ns("123.4567890x2"), None);
+    assert_eq!(parse_seconds_to_ns("123.45678901x"), None);
+    assert_eq!(
+        parse_seconds_to_ns("999999999999999999.999999999"),
+        None,
+        "beyond i64 nanoseconds"
+    );
+    assert_eq!(parse_seconds_to_ns("9223372036.854775807"), Some(i64::MAX));
+    for ns in [
+        0,
+        1,
+        10_000_000,
+        1_847_180_000_000,
+        -7,
+        i64::MAX,
+        i64::MIN + 1,
+    ] {
         assert_eq!(parse_seconds_to_ns(&format_ns_as_seconds(ns)), Some(ns));
     }
 }
@@ -118,4 +140,104 @@ fn csv_round_trips_exactly() {
     let back = parse_increments_csv(buf.as_slice(), "mem").unwrap();
     assert_eq!(back.samples[3].temperature, SensorTemperature::Unknown);
     assert_eq!(back.samples[3].gyro, samples[3].gyro);
+}
+
+/// A log long enough to be parsed on two threads (more than 1 MB), with hand-written rows in
+/// both halves: values must equal `str::parse` of each trimmed field, and an error in either half
+/// must name its own line.
+#[test]
+fn long_csv_parses_field_by_field_and_names_lines_in_both_halves() {
+    let rows = 12_000;
+    let mut text = String::from("time,dtheta_x,dtheta_y,dtheta_z,dv_x,dv_y,dv_z,temperature_c\n");
+    for k in 0..rows {
+        let x = (k as f64 * 0.7318).sin();
+        // Shortest round-trip floats, spaces around some fields, exponents, signs, integers.
+        let fields = [
+            format!("{}", 1.3e-7 * x),
+            format!(" {:?}", -2.0 * x / 3.0 * 1e-5),
+            format!("{:e} ", 5e-9 + x * 1e-12),
+            format!("{}", (k % 7) as f64 - 3.0),
+            format!("+{}", 0.049_008_484_313_902_805 + x * 1e-9),
+            format!("{:?}", -x * 1e-300),
+            format!("{}", 20.0 + x),
+        ];
+        // Some lines indented, some ending in CR LF, the last one without a newline.
+        let indent = if k % 11 == 0 { "  " } else { "" };
+        let end = match (k + 1 == rows, k % 7 == 0) {
+            (true, _) => "",
+            (false, true) => "\r\n",
+            (false, false) => "\n",
+        };
+        let time = format!("{}.{:09}", k / 100, (k % 100) * 10_000_000);
+        text.push_str(&format!("{indent}{time},{}{end}", fields.join(",")));
+    }
+    assert!(
+        text.len() > 1 << 20,
+        "the log must take the two-thread path"
+    );
+    let parsed = parse_increments_csv(text.as_bytes(), "long.csv").unwrap();
+    assert_eq!(parsed.samples.len(), rows);
+    for (line, sample) in text.lines().skip(1).zip(&parsed.samples) {
+        let f: Vec<f64> = line
+            .split(',')
+            .skip(1)
+            .map(|f| f.trim().parse().unwrap())
+            .collect();
+        assert_eq!(sample.gyro, Vector3::new(f[0], f[1], f[2]), "{line}");
+        assert_eq!(sample.accel, Vector3::new(f[3], f[4], f[5]), "{line}");
+        assert_eq!(sample.temperature, SensorTemperature::Imu(Celsius(f[6])));
+        let time = line.split(',').next().unwrap().trim();
+        assert_eq!(Some(sample.time_ns), parse_seconds_to_ns(time));
+    }
+    // Blank and blank-looking lines in the middle are skipped.
+    let middle = text.match_indices('\n').nth(rows / 2).unwrap().0;
+    let with_blanks = format!("{}\n\n   \r\n\t{}", &text[..middle], &text[middle..]);
+    let again = parse_increments_csv(with_blanks.as_bytes(), "long.csv").unwrap();
+    assert_eq!(again.samples, parsed.samples);
+    // One bad row at a time, early (first half) and late (second half); the data row k is on
+    // line k + 2.
+    let lines: Vec<&str> = text.lines().collect();
+    for k in [3, rows - 5] {
+        for (bad, expected) in [
+            (
+                lines[k + 1].replacen(',', ",,", 1),
+                "expected 8 comma-separated fields, found 9",
+            ),
+            (
+                lines[k + 1].rsplit_once(',').unwrap().0.to_string(),
+                "found 7",
+            ),
+            (
+                with_field(lines[k + 1], 2, "NaN"),
+                "dtheta_y = \"NaN\" is not a finite number",
+            ),
+            (
+                with_field(lines[k + 1], 6, "1e999"),
+                "dv_z = \"1e999\" is not a finite number",
+            ),
+            (
+                with_field(lines[k + 1], 4, "0.1.2"),
+                "dv_x = \"0.1.2\" is not a finite number",
+            ),
+            (format!("x{}", lines[k + 1]), "time"),
+        ] {
+            let mut edited = lines.clone();
+            edited[k + 1] = &bad;
+            let joined = edited.join("\n");
+            let error = parse_increments_csv(joined.as_bytes(), "long.csv")
+                .unwrap_err()
+                .to_string();
+            assert!(
+                error.starts_with(&format!("long.csv:{}: ", k + 2)) && error.contains(expected),
+                "row {k}, {bad:.60}: {error}"
+            );
+        }
+    }
+}
+
+/// `line` with its comma-separated field `index` replaced by `value`.
+fn with_field(line: &str, index: usize, value: &str) -> String {
+    let mut fields: Vec<&str> = line.split(',').collect();
+    fields[index] = value;
+    fields.join(",")
 }

@@ -40,6 +40,7 @@ use std::vec::Vec;
 
 use nalgebra::Vector3;
 
+use super::decimal::{eight_digits, parse_f64};
 use super::{excerpt, parse_error};
 use crate::Celsius;
 use crate::error::{Error, Result};
@@ -262,28 +263,20 @@ fn parse_rows(
         )?;
         return Ok(out);
     }
-    // Split at the first newline after the middle; the second half's first line number is the
-    // number of newlines before it.
+    // Split at the first newline after the middle. A newline byte is never inside a UTF-8
+    // sequence: each half is valid text if the whole is.
     let middle = body.len() / 2;
     let split = body[middle..]
         .iter()
         .position(|&b| b == b'\n')
         .map_or(body.len(), |p| middle + p + 1);
-    // A newline byte is never inside a UTF-8 sequence: each half is valid text if the whole is.
     let (first, second) = body.split_at(split);
-    let second_line = header_line + first.iter().filter(|&&b| b == b'\n').count();
     let (a, b) = std::thread::scope(|scope| {
+        // The second half is numbered from 0; only an error needs its true line numbers, which
+        // are shifted then by the newlines before it (not counted on the way: a serial pass).
         let worker = scope.spawn(move || {
             let mut out = Vec::with_capacity(second.len() / 120 + 1);
-            parse_chunk(
-                second,
-                second_line,
-                expected,
-                has_temperature,
-                source_name,
-                &mut out,
-            )
-            .map(|()| out)
+            parse_chunk(second, 0, expected, has_temperature, source_name, &mut out).map(|()| out)
         });
         let mut out = Vec::with_capacity(first.len() / 120 + 1);
         let a = parse_chunk(
@@ -299,7 +292,21 @@ fn parse_rows(
     });
     // The first error in file order wins.
     let mut out = a?;
-    let b = b.map_err(|_| parse_error(source_name, second_line, "the parser thread failed"))??;
+    let second_line = || header_line + first.iter().filter(|&&b| b == b'\n').count();
+    let b = b
+        .map_err(|_| parse_error(source_name, second_line(), "the parser thread failed"))?
+        .map_err(|e| match e {
+            Error::Parse {
+                source_name,
+                line,
+                message,
+            } => Error::Parse {
+                source_name,
+                line: line + second_line(),
+                message,
+            },
+            other => other,
+        })?;
     out.extend_from_slice(&b);
     Ok(out)
 }
@@ -322,13 +329,29 @@ fn parse_chunk(
                 .count();
         parse_error(source_name, bad, "the line is not UTF-8 text")
     })?;
-    for (index, raw) in chunk.split('\n').enumerate() {
-        let text = raw.trim_ascii();
-        if text.is_empty() {
-            continue;
-        }
-        let line = first_line + index + 1;
-        let (time_ns, v) = parse_row(text, expected, source_name, line)?;
+    // Well-formed rows in one pass; anything else (blank lines included) line by line.
+    let bytes = chunk.as_bytes();
+    let mut at = 0;
+    let mut line = first_line;
+    while at < bytes.len() {
+        line += 1;
+        let (time_ns, v, next) = match parse_line_fast(chunk, at, expected) {
+            Some(row) => row,
+            None => {
+                let end = bytes[at..]
+                    .iter()
+                    .position(|&b| b == b'\n')
+                    .map_or(bytes.len(), |p| at + p);
+                let text = chunk[at..end].trim_ascii();
+                if text.is_empty() {
+                    at = end + 1;
+                    continue;
+                }
+                let (time_ns, v) = parse_row(text, expected, source_name, line)?;
+                (time_ns, v, end + 1)
+            }
+        };
+        at = next;
         let temperature = if has_temperature {
             SensorTemperature::Imu(Celsius(v[6]))
         } else {
@@ -399,7 +422,71 @@ fn column_name(k: usize) -> &'static str {
         .unwrap_or(CSV_TEMPERATURE_COLUMN)
 }
 
-/// One data row: the fields are counted as they are read, never collected.
+/// The index of the first comma or newline in `bytes[from..]`, or `bytes.len()`; eight bytes at
+/// a time (a word's delimiter bytes become zero bytes, and the lowest zero byte is found exactly
+/// by the borrow trick `(w − 0x01…01) & !w & 0x80…80`).
+#[inline]
+fn next_delimiter(bytes: &[u8], from: usize) -> usize {
+    const ONES: u64 = 0x0101_0101_0101_0101;
+    const HIGH_BITS: u64 = 0x8080_8080_8080_8080;
+    let zero_bytes = |w: u64| w.wrapping_sub(ONES) & !w & HIGH_BITS;
+    let mut i = from;
+    while let Some(word) = bytes
+        .get(i..i + 8)
+        .and_then(|w| <[u8; 8]>::try_from(w).ok())
+    {
+        let w = u64::from_le_bytes(word);
+        let found = zero_bytes(w ^ (ONES * b',' as u64)) | zero_bytes(w ^ (ONES * b'\n' as u64));
+        if found != 0 {
+            return i + (found.trailing_zeros() / 8) as usize;
+        }
+        i += 8;
+    }
+    while i < bytes.len() && bytes[i] != b',' && bytes[i] != b'\n' {
+        i += 1;
+    }
+    i
+}
+
+/// A well-formed data row starting at `text[from..]` in one pass: the time, the values, and the
+/// index after the row's newline. `None` for anything else (a blank line, a wrong field count, a
+/// field that is not a finite number, ...), which [`parse_row`]'s careful path then names. The
+/// fields are sliced and parsed exactly as there, so a row accepted here has the same values.
+#[inline]
+fn parse_line_fast(text: &str, from: usize, expected: usize) -> Option<(i64, [f64; 7], usize)> {
+    if !(2..=8).contains(&expected) {
+        return None;
+    }
+    let bytes = text.as_bytes();
+    let end = next_delimiter(bytes, from);
+    if bytes.get(end) != Some(&b',') {
+        return None;
+    }
+    let time_ns = parse_seconds_to_ns(text.get(from..end)?.trim_ascii())?;
+    let mut values = [0.0; 7];
+    let mut start = end + 1;
+    let fields = expected - 1;
+    for (k, value) in values.iter_mut().take(fields).enumerate() {
+        let end = next_delimiter(bytes, start);
+        // Commas between the fields; after the last one a newline or the end of the text.
+        let last = k + 1 == fields;
+        match bytes.get(end) {
+            Some(b',') if !last => {}
+            Some(b'\n') | None if last => {}
+            _ => return None,
+        }
+        let x = parse_f64(text.get(start..end)?.trim_ascii())?;
+        if !x.is_finite() {
+            return None;
+        }
+        *value = x;
+        start = end + 1;
+    }
+    Some((time_ns, values, start))
+}
+
+/// One data row: the fields are counted as they are read, never collected. Well-formed rows take
+/// the one-pass path; the careful path below counts the fields first and names what is wrong.
 #[inline]
 pub(crate) fn parse_row(
     text: &str,
@@ -407,6 +494,10 @@ pub(crate) fn parse_row(
     source_name: &str,
     line: usize,
 ) -> Result<(i64, [f64; 7])> {
+    // A line holds no newline: the one-pass row parser reads it whole or refuses it.
+    if let Some((time_ns, values, _)) = parse_line_fast(text, 0, expected) {
+        return Ok((time_ns, values));
+    }
     // Fields are counted before any is read (a counting pass vectorises; nothing is collected).
     let found = text
         .as_bytes()
@@ -440,21 +531,17 @@ pub(crate) fn parse_row(
                 )
             })?;
         } else {
-            values[n - 1] = field
-                .parse::<f64>()
-                .ok()
-                .filter(|x| x.is_finite())
-                .ok_or_else(|| {
-                    parse_error(
-                        source_name,
-                        line,
-                        format!(
-                            "{} = {} is not a finite number",
-                            column_name(n),
-                            excerpt(field)
-                        ),
-                    )
-                })?;
+            values[n - 1] = parse_f64(field).filter(|x| x.is_finite()).ok_or_else(|| {
+                parse_error(
+                    source_name,
+                    line,
+                    format!(
+                        "{} = {} is not a finite number",
+                        column_name(n),
+                        excerpt(field)
+                    ),
+                )
+            })?;
         }
         n += 1;
         match next {
@@ -494,6 +581,9 @@ pub(crate) fn parse_header(text: &[u8], source_name: &str, line: usize) -> Resul
 /// not a finite number of seconds representable in `i64` nanoseconds.
 pub fn parse_seconds_to_ns(text: &str) -> Option<i64> {
     let bytes = text.as_bytes();
+    if let Some(ns) = nine_decimal_seconds(bytes) {
+        return Some(ns);
+    }
     let (negative, body) = match bytes.first()? {
         b'-' => (true, &bytes[1..]),
         b'+' => (false, &bytes[1..]),
@@ -525,6 +615,32 @@ pub fn parse_seconds_to_ns(text: &str) -> Option<i64> {
     }
     let total = seconds.checked_mul(NANOS_PER_SECOND)?.checked_add(nanos)?;
     Some(if negative { -total } else { total })
+}
+
+/// The shape the project writes, `digits.ddddddddd` (1 to 18 integer digits, exactly nine
+/// decimals, no sign), as nanoseconds; `None` for any other text.
+#[inline]
+fn nine_decimal_seconds(bytes: &[u8]) -> Option<i64> {
+    let n = bytes.len();
+    if !(11..=28).contains(&n) || bytes[n - 10] != b'.' {
+        return None;
+    }
+    let mut seconds: i64 = 0;
+    for &b in &bytes[..n - 10] {
+        let d = b.wrapping_sub(b'0');
+        if d > 9 {
+            return None;
+        }
+        seconds = seconds * 10 + d as i64;
+    }
+    let first_eight = eight_digits(bytes, n - 9)? as i64;
+    let ninth = bytes[n - 1].wrapping_sub(b'0');
+    if ninth > 9 {
+        return None;
+    }
+    seconds
+        .checked_mul(NANOS_PER_SECOND)?
+        .checked_add(first_eight * 10 + ninth as i64)
 }
 
 /// Formats integer nanoseconds as exact decimal seconds, for example `12.340000000`.

@@ -4,6 +4,7 @@
 //! * [`csv`]: a plain CSV of increments, `time,dtheta_x,dtheta_y,dtheta_z,dv_x,dv_y,dv_z`;
 //!   [`csv_stream`] reads the same format in passes, for logs too large to hold in memory.
 //!
+//! * [`decimal`]: decimal text to `f64`, identical to `str::parse`, faster on the CSV fields.
 //! * [`output`]: atomic output files, output-path checks, standard output that a closed pipe
 //!   ends quietly.
 //!
@@ -13,6 +14,7 @@
 
 pub mod csv;
 pub mod csv_stream;
+pub mod decimal;
 pub mod output;
 pub mod psins;
 
