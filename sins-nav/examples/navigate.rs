@@ -14,7 +14,9 @@
 //! integrated). `--psins LOG.imu` reads a PSINS text log instead (RFU body axes, so `--frame
 //! enu`), with the initial conditions of its header unless `--init` is given. `TRAJ.csv`:
 //! `time,lat_deg,lon_deg,h_m,v1_mps,v2_mps,v3_mps,roll_deg,pitch_deg,heading_deg`, one row per
-//! update, every float in its shortest round-trip form, written atomically.
+//! update, every float in its shortest round-trip form, written atomically. The CSV is read in
+//! two passes (time stamps, then samples) and the rows are written as they come: memory stays
+//! at a few megabytes whatever the length of the log.
 //!
 //! Gaps in the CSV's time stamps are refused with the line unless `--accept-gaps`; the navigator
 //! bridges accepted gaps and replaces unusable samples, and the counts are reported on stderr
@@ -25,11 +27,18 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use std::io::Write;
+
 use clap::{Parser, ValueEnum};
-use sins_model::io::csv::{CsvGaps, read_increments_csv_with};
-use sins_model::io::output::{check_output_path, write_atomically};
+use sins_model::IncrementSample;
+use sins_model::io::csv::CsvGaps;
+use sins_model::io::csv_stream::IncrementCsvStream;
+use sins_model::io::output::{AtomicFile, check_output_path};
 use sins_model::io::psins::read_psins_imu;
-use sins_nav::replay::{Frame, InitialConditions, ReplayOptions, replay, write_trajectory};
+use sins_nav::replay::{
+    Frame, InitialConditions, ReplayOptions, TRAJECTORY_COLUMNS, TrajectoryRow,
+    push_trajectory_row, replay_each,
+};
 use sins_nav::{Algorithm, GravityModel};
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -122,25 +131,27 @@ fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
         FrameArg::Ned => Frame::Ned,
         FrameArg::Enu => Frame::Enu,
     };
-    let (samples, psins_init) = match (&args.imu, &args.psins) {
+    // The CSV is streamed (a pass for the time stamps, a pass for the samples, one block of
+    // lines in memory); a PSINS log is read whole.
+    let (source, psins_init) = match (&args.imu, &args.psins) {
         (Some(imu), _) => {
             let gaps = if args.accept_gaps {
                 CsvGaps::Accept
             } else {
                 CsvGaps::Refuse
             };
-            let data = read_increments_csv_with(imu, gaps)?;
-            for g in &data.irregularities {
+            let stream = IncrementCsvStream::open(imu, gaps)?;
+            for g in stream.irregularities() {
                 eprintln!(
                     "navigate: {}:{}: accepted {:?} (time step {} ns, nominal {} ns)",
                     imu.display(),
                     g.line,
                     g.kind,
                     g.step_ns,
-                    data.nominal_interval_ns
+                    stream.nominal_interval_ns()
                 );
             }
-            (data.samples, None)
+            (Source::Csv(stream), None)
         }
         (None, Some(log)) => {
             if matches!(frame, Frame::Ned) {
@@ -153,7 +164,10 @@ fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
             samples.push(first.with_values(first.gyro, first.accel));
             samples[0].time_ns = first.time_ns - first.interval_ns;
             samples.extend_from_slice(&log.samples);
-            (samples, Some(InitialConditions::from_psins(&log.header)))
+            (
+                Source::Psins(samples),
+                Some(InitialConditions::from_psins(&log.header)),
+            )
         }
         (None, None) => return Err("give --imu or --psins".into()),
     };
@@ -162,39 +176,81 @@ fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
         (None, Some(init)) => init,
         (None, None) => return Err("--init is required with --imu".into()),
     };
-    let result = replay(
-        &samples,
-        &init,
-        &ReplayOptions {
-            frame,
-            gravity: match args.gravity {
-                GravityArg::Somigliana => GravityModel::Somigliana,
-                GravityArg::Grs80 => GravityModel::Grs80Series,
-            },
-            hold_height: matches!(args.vertical, VerticalArg::Hold),
-            algorithm: match args.algorithm {
-                AlgorithmArg::Two => Algorithm::TwoSample,
-                AlgorithmArg::One => Algorithm::OneSample,
-            },
+    let options = ReplayOptions {
+        frame,
+        gravity: match args.gravity {
+            GravityArg::Somigliana => GravityModel::Somigliana,
+            GravityArg::Grs80 => GravityModel::Grs80Series,
         },
-    )?;
-    if result.bridged_gaps + result.replaced_samples > 0 {
+        hold_height: matches!(args.vertical, VerticalArg::Hold),
+        algorithm: match args.algorithm {
+            AlgorithmArg::Two => Algorithm::TwoSample,
+            AlgorithmArg::One => Algorithm::OneSample,
+        },
+    };
+    // Rows are formatted into a buffer and written as they come, into a file that appears at
+    // its destination only when the run succeeds.
+    let mut file = AtomicFile::create(&args.out)?;
+    let mut text = Vec::with_capacity(2 * OUTPUT_BLOCK);
+    text.extend_from_slice(TRAJECTORY_COLUMNS.as_bytes());
+    text.push(b'\n');
+    let mut buffer = zmij::Buffer::new();
+    let output_error = |source| sins_nav::Error::Output {
+        what: "the trajectory",
+        source,
+    };
+    let mut write_row = |row: &TrajectoryRow| -> sins_nav::Result<()> {
+        push_trajectory_row(&mut text, row.time_ns, &row.state, frame, &mut buffer);
+        text.push(b'\n');
+        if text.len() >= OUTPUT_BLOCK {
+            file.write_all(&text).map_err(output_error)?;
+            text.clear();
+        }
+        Ok(())
+    };
+    let summary = match &source {
+        Source::Csv(stream) => replay_each(
+            stream.samples_in_background()?,
+            &init,
+            &options,
+            &mut write_row,
+        )?,
+        Source::Psins(samples) => replay_each(
+            samples.iter().copied().map(Ok),
+            &init,
+            &options,
+            &mut write_row,
+        )?,
+    };
+    if summary.bridged_gaps + summary.replaced_samples > 0 {
         let message = format!(
             "{} gap(s) bridged and {} sample(s) replaced with held rates ({} s in all)",
-            result.bridged_gaps,
-            result.replaced_samples,
-            result.bridged_ns as f64 * 1e-9
+            summary.bridged_gaps,
+            summary.replaced_samples,
+            summary.bridged_ns as f64 * 1e-9
         );
         if args.strict {
             return Err(format!("{message} (--strict)").into());
         }
         eprintln!("navigate: warning: {message}");
     }
-    write_atomically(&args.out, |w| write_trajectory(w, &result.rows, frame))?;
+    file.write_all(&text).map_err(output_error)?;
+    file.commit()?;
     eprintln!(
         "navigate: {} updates written to {}",
-        result.rows.len(),
+        summary.rows,
         args.out.display()
     );
     Ok(())
 }
+
+/// Where the samples come from.
+enum Source {
+    /// The increments CSV, streamed.
+    Csv(IncrementCsvStream),
+    /// A PSINS log, in memory.
+    Psins(Vec<IncrementSample>),
+}
+
+/// Bytes of formatted rows written at a time.
+const OUTPUT_BLOCK: usize = 1 << 16;

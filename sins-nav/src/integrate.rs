@@ -22,7 +22,7 @@ use std::vec::Vec;
 use serde::Deserialize;
 use sins_model::frames::{BodyFrame, Vector};
 use sins_model::io::csv::{parse_seconds_to_ns, push_f64, push_ns_as_seconds};
-use sins_model::io::csv_stream::{IncrementCsvStream, IncrementRows};
+use sins_model::io::csv_stream::{BackgroundRows, IncrementCsvStream};
 use sins_model::io::excerpt;
 use sins_model::units::{DEG, DEG_PER_H, DEG_PER_SQRT_H, MICRO_G, PPM, s_to_ns};
 use sins_model::{BodySample, EnuRfu, EulerAngles, IncrementSample, LocalLevel, NavFlags, NedFrd};
@@ -575,10 +575,12 @@ impl ImuSource for [IncrementSample] {
     }
 }
 
+/// Each pass is parsed on a second thread ([`IncrementCsvStream::samples_in_background`]), so
+/// that reading overlaps the filter.
 impl ImuSource for IncrementCsvStream {
-    type Rows<'a> = IncrementRows;
-    fn rows(&self) -> Result<IncrementRows> {
-        Ok(self.samples()?)
+    type Rows<'a> = BackgroundRows;
+    fn rows(&self) -> Result<BackgroundRows> {
+        Ok(self.samples_in_background()?)
     }
     fn row_count(&self) -> usize {
         self.len()
@@ -698,8 +700,10 @@ fn integrate_in<C: LocalLevel, S: ImuSource + ?Sized>(
     let mut next_fix = 0;
     let mut nis_sum = 0.0;
     let body = |s: &IncrementSample| BodySample::<C::Body>::new(*s);
-    // The first row precedes the start: not integrated.
-    for s in imu.rows()?.skip(1) {
+    // The first row precedes the start: not integrated (but an error in it is one).
+    let mut rows = imu.rows()?;
+    rows.next().transpose()?;
+    for s in rows {
         let s = &s?;
         let step = nav.push(&body(s));
         if step.flags.is_rejected() || step.flags.state_lost() {
@@ -775,7 +779,9 @@ fn integrate_in<C: LocalLevel, S: ImuSource + ?Sized>(
         let run = log.smooth()?;
         let mut failure: Option<std::io::Error> = None;
         let mut read_failure: Option<sins_model::Error> = None;
-        let samples = imu.rows()?.skip(1).map_while(|r| match r {
+        let mut rows = imu.rows()?;
+        rows.next().transpose()?;
+        let samples = rows.map_while(|r| match r {
             Ok(s) => Some(body(&s)),
             Err(e) => {
                 read_failure = Some(e);

@@ -116,22 +116,24 @@ pub struct Replay {
     pub bridged_ns: i64,
 }
 
+/// What a streamed replay did with the data (the rows went to the caller).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ReplaySummary {
+    /// Rows produced (navigation updates).
+    pub rows: usize,
+    /// Samples after a gap that was bridged with held rates.
+    pub bridged_gaps: usize,
+    /// Samples whose increments were unusable and replaced by held rates.
+    pub replaced_samples: usize,
+    /// Total time integrated with held rates \[ns\].
+    pub bridged_ns: i64,
+}
+
 /// Navigates `samples` (body axes of `options.frame`) from `init`. Gaps and unusable samples are
 /// bridged and counted; a sample the navigator had to reject or a state it lost (time going
 /// backwards, a gap too long to bridge, an update leaving the valid domain) is an error naming
 /// its time, never a trajectory that continues silently wrong.
 pub fn replay(
-    samples: &[IncrementSample],
-    init: &InitialConditions,
-    options: &ReplayOptions,
-) -> Result<Replay> {
-    match options.frame {
-        Frame::Ned => replay_in::<NedFrd>(samples, init, options),
-        Frame::Enu => replay_in::<EnuRfu>(samples, init, options),
-    }
-}
-
-fn replay_in<C: LocalLevel>(
     samples: &[IncrementSample],
     init: &InitialConditions,
     options: &ReplayOptions,
@@ -143,13 +145,58 @@ fn replay_in<C: LocalLevel>(
             found: samples.len(),
         });
     }
+    let mut rows = Vec::with_capacity(samples.len() / 2 + 1);
+    let summary = replay_each(samples.iter().copied().map(Ok), init, options, |row| {
+        rows.push(*row);
+        Ok(())
+    })?;
+    Ok(Replay {
+        rows,
+        bridged_gaps: summary.bridged_gaps,
+        replaced_samples: summary.replaced_samples,
+        bridged_ns: summary.bridged_ns,
+    })
+}
+
+/// [`replay`] over a stream of samples (a reader's pass, for example
+/// [`sins_model::io::csv_stream::IncrementCsvStream::samples`]), handing each row to `row` as it
+/// is produced: memory does not grow with the log. The first error of the stream, of the
+/// navigator or of `row` ends the replay and is returned (rows already handed out stay with the
+/// caller, who discards them: the `navigate` example writes into a file that appears only on
+/// success).
+pub fn replay_each(
+    samples: impl IntoIterator<Item = sins_model::Result<IncrementSample>>,
+    init: &InitialConditions,
+    options: &ReplayOptions,
+    row: impl FnMut(&TrajectoryRow) -> Result<()>,
+) -> Result<ReplaySummary> {
+    match options.frame {
+        Frame::Ned => replay_in::<NedFrd>(samples.into_iter(), init, options, row),
+        Frame::Enu => replay_in::<EnuRfu>(samples.into_iter(), init, options, row),
+    }
+}
+
+fn replay_in<C: LocalLevel>(
+    mut samples: impl Iterator<Item = sins_model::Result<IncrementSample>>,
+    init: &InitialConditions,
+    options: &ReplayOptions,
+    mut row: impl FnMut(&TrajectoryRow) -> Result<()>,
+) -> Result<ReplaySummary> {
+    let too_few = |found| Error::TooFewSamples {
+        what: "a replay",
+        needed: 3,
+        found,
+    };
+    // The first row seeds the start; the second one's interval is the nominal one.
+    let first = samples.next().transpose()?.ok_or(too_few(0))?;
+    let second = samples.next().transpose()?.ok_or(too_few(1))?;
     let t0 = s_to_ns(init.time_s).ok_or(Error::InvalidParameter {
         what: "initial time",
         value: init.time_s,
         reason: "must be finite",
     })?;
     if t0
-        .checked_sub(samples[0].time_ns)
+        .checked_sub(first.time_ns)
         .is_none_or(|d| d.abs() > 1_000)
     {
         return Err(Error::InvalidParameter {
@@ -158,10 +205,9 @@ fn replay_in<C: LocalLevel>(
             reason: "must be the first row's time (within 1 µs)",
         });
     }
-    let nominal = samples[1].interval_ns;
     let euler = EulerAngles::from_degrees(init.roll_deg, init.pitch_deg, init.heading_deg);
     let start = NavState::from_euler::<C>(
-        samples[0].time_ns,
+        first.time_ns,
         init.lat_deg * DEG,
         init.lon_deg * DEG,
         init.h_m,
@@ -176,38 +222,40 @@ fn replay_in<C: LocalLevel>(
         } else {
             VerticalChannel::Free
         },
-        nominal_interval_ns: nominal,
+        nominal_interval_ns: second.interval_ns,
         ..Config::at_rate(1.0)
     };
     let mut strapdown = Strapdown::new(config, start)?;
     // The first row precedes the start; it seeds the one-sample corrections.
-    strapdown.seed_previous(&BodySample::<C::Body>::new(samples[0]).to_frame());
+    strapdown.seed_previous(&BodySample::<C::Body>::new(first).to_frame());
     let mut nav: Navigator<C> = Navigator::new(strapdown);
-    let mut out = Replay {
-        rows: Vec::with_capacity(samples.len() / 2 + 1),
-        bridged_gaps: 0,
-        replaced_samples: 0,
-        bridged_ns: 0,
-    };
-    for s in &samples[1..] {
-        let step = nav.push(&BodySample::<C::Body>::new(*s));
+    let mut summary = ReplaySummary::default();
+    let mut pushed = 0;
+    for s in core::iter::once(Ok(second)).chain(samples) {
+        let s = s?;
+        pushed += 1;
+        let step = nav.push(&BodySample::<C::Body>::new(s));
         if step.flags.is_rejected() || step.flags.state_lost() {
             return Err(Error::StateLost {
                 time_ns: s.time_ns,
                 flags: step.flags,
             });
         }
-        out.bridged_gaps += step.flags.contains(NavFlags::GAP_BRIDGED) as usize;
-        out.replaced_samples += step.flags.contains(NavFlags::SAMPLE_REPLACED) as usize;
-        out.bridged_ns += step.bridged_ns;
+        summary.bridged_gaps += step.flags.contains(NavFlags::GAP_BRIDGED) as usize;
+        summary.replaced_samples += step.flags.contains(NavFlags::SAMPLE_REPLACED) as usize;
+        summary.bridged_ns += step.bridged_ns;
         if step.advanced {
-            out.rows.push(TrajectoryRow {
+            summary.rows += 1;
+            row(&TrajectoryRow {
                 time_ns: s.time_ns,
                 state: *nav.state(),
-            });
+            })?;
         }
     }
-    Ok(out)
+    if pushed < 2 {
+        return Err(too_few(pushed + 1));
+    }
+    Ok(summary)
 }
 
 /// The trajectory CSV header.

@@ -346,6 +346,29 @@ fn bad_inputs_name_the_file_line_and_field_and_leave_no_output() {
         assert!(r.stderr.contains("imu.csv:3000:"), "{}", r.stderr);
         assert!(!out.exists());
     }
+    // The same in the first data row, which precedes the start (not integrated, still read).
+    let bad_first: String = imu_text
+        .lines()
+        .enumerate()
+        .map(|(k, l)| {
+            if k == 1 {
+                l.replacen(',', ",abc,", 1) + "\n"
+            } else {
+                format!("{l}\n")
+            }
+        })
+        .collect();
+    std::fs::write(&bad_imu_path, bad_first).unwrap();
+    for smooth in [false, true] {
+        let mut a = args(&bad_imu_path, &gnss_file, &init, &config, "enu", &out);
+        if smooth {
+            a.push("--smooth");
+        }
+        let r = integrate(&a);
+        assert_eq!(r.status, 1, "{}", r.stderr);
+        assert!(r.stderr.contains("imu.csv:2:"), "{}", r.stderr);
+        assert!(!out.exists());
+    }
     // An unknown configuration key, named with its line.
     let bad_config = dir.join("config.json");
     std::fs::write(

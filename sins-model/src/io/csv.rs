@@ -276,7 +276,7 @@ fn parse_rows(
         // are shifted then by the newlines before it (not counted on the way: a serial pass).
         let worker = scope.spawn(move || {
             let mut out = Vec::with_capacity(second.len() / 120 + 1);
-            parse_chunk(second, 0, expected, has_temperature, source_name, &mut out).map(|()| out)
+            parse_chunk(second, 0, expected, has_temperature, source_name, &mut out).map(|_| out)
         });
         let mut out = Vec::with_capacity(first.len() / 120 + 1);
         let a = parse_chunk(
@@ -287,7 +287,7 @@ fn parse_rows(
             source_name,
             &mut out,
         )
-        .map(|()| out);
+        .map(|_| out);
         (a, worker.join())
     });
     // The first error in file order wins.
@@ -311,15 +311,16 @@ fn parse_rows(
     Ok(out)
 }
 
-/// Parses the data rows of one chunk into `out`.
-fn parse_chunk(
+/// Parses the data rows of one chunk (whose first line is line `first_line + 1`) into `out`;
+/// returns the number of the chunk's last line.
+pub(crate) fn parse_chunk(
     chunk: &[u8],
     first_line: usize,
     expected: usize,
     has_temperature: bool,
     source_name: &str,
     out: &mut Vec<IncrementSample>,
-) -> Result<()> {
+) -> Result<usize> {
     let chunk = std::str::from_utf8(chunk).map_err(|e| {
         let bad = first_line
             + 1
@@ -365,11 +366,11 @@ fn parse_chunk(
             temperature,
         ));
     }
-    Ok(())
+    Ok(line)
 }
 
 /// The 1-based line of data row `k` of `body` (non-blank lines after the header).
-fn data_line(body: &[u8], header_line: usize, k: usize) -> usize {
+pub(crate) fn data_line(body: &[u8], header_line: usize, k: usize) -> usize {
     // Blank lines are skipped by the parser, so count only non-blank ones.
     let mut row = 0;
     for (index, raw) in body.split(|&b| b == b'\n').enumerate() {
