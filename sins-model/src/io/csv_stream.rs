@@ -732,3 +732,57 @@ mod tests {
         }
     }
 }
+
+#[cfg(test)]
+mod fuzz {
+    //! Mutated files: the stream never panics, never accepts what the in-memory reader refuses,
+    //! and never refuses what it accepts (then reading the same samples), for any block size.
+    use super::*;
+    use crate::io::csv::read_increments_csv_with;
+    use proptest::prelude::*;
+    use std::format;
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 200, ..ProptestConfig::default() })]
+
+        #[test]
+        fn the_stream_agrees_with_the_reader_on_mutated_files(
+            cut in 0usize..2000,
+            flips in prop::collection::vec((0usize..2000, any::<u8>()), 0..6),
+            blocks in prop::sample::select(std::vec![1usize, 13, 4096]),
+            gaps in prop::sample::select(std::vec![CsvGaps::Refuse, CsvGaps::Accept]),
+        ) {
+            let mut text = std::string::String::from("time,dtheta_x,dtheta_y,dtheta_z,dv_x,dv_y,dv_z\n");
+            for k in 0..25 {
+                text.push_str(&format!("{}.{:02}0000000,{:e},0.5,-1,{},2e-3,9.8\n", k / 100, k % 100, k as f64 * 1e-7, 1.0 / 7.0));
+            }
+            let mut bytes = text.into_bytes();
+            for (i, b) in &flips {
+                let n = bytes.len();
+                bytes[*i % n] = *b;
+            }
+            bytes.truncate(cut.min(bytes.len()));
+            let dir = std::env::temp_dir().join(format!("sins-stream-fuzz-{}", std::process::id()));
+            std::fs::create_dir_all(&dir).unwrap();
+            let path = dir.join("fuzz.csv");
+            std::fs::write(&path, &bytes).unwrap();
+            let whole = read_increments_csv_with(&path, gaps);
+            let read = |background: bool| -> Result<Vec<IncrementSample>> {
+                let stream = IncrementCsvStream::open_with_blocks(&path, gaps, blocks)?;
+                if background {
+                    stream.samples_in_background()?.collect()
+                } else {
+                    stream.samples()?.collect()
+                }
+            };
+            for background in [false, true] {
+                match (&whole, read(background)) {
+                    (Ok(w), Ok(s)) => prop_assert_eq!(&w.samples, &s),
+                    (Err(_), Err(_)) => {}
+                    (Ok(_), Err(e)) => prop_assert!(false, "the stream refused it: {}", e),
+                    (Err(e), Ok(_)) => prop_assert!(false, "the stream accepted it: {}", e),
+                }
+            }
+        }
+    }
+}

@@ -377,6 +377,20 @@ mod agreement {
     }
 
     #[test]
+    fn random_strings_of_number_characters() {
+        // Odd shapes: "1e+-5", "..1", "1.e5", "+e", "1e5.", "0x1", " 1", "1_0", "infinity".
+        let alphabet = b"0123456789012345678900..eE+-+- xinfatyINFATY_";
+        let mut rng = SplitMix(4);
+        for _ in 0..300_000 {
+            let n = rng.below(12) as usize;
+            let text: String = (0..n)
+                .map(|_| char::from(alphabet[rng.below(alphabet.len() as u64) as usize]))
+                .collect();
+            agree(&text);
+        }
+    }
+
+    #[test]
     fn exact_halfway_points_and_neighbours() {
         // Decimal expansions of m·2^e + 2^(e−1) (exactly between two doubles) and one unit of
         // the last printed digit either side, for exponents the fast path handles.
