@@ -48,40 +48,10 @@ impl CompensationFlags {
         (Self::INVALID_PARAMETERS, "INVALID_PARAMETERS"),
     ];
 
-    /// No flag set.
-    #[inline]
-    pub const fn empty() -> Self {
-        Self(0)
-    }
-    /// True when no flag is set.
-    #[inline]
-    pub const fn is_empty(self) -> bool {
-        self.0 == 0
-    }
-    /// True when every flag of `other` is set in `self`.
-    #[inline]
-    pub const fn contains(self, other: Self) -> bool {
-        self.0 & other.0 == other.0
-    }
-    /// True when `self` and `other` share a flag.
-    #[inline]
-    pub const fn intersects(self, other: Self) -> bool {
-        self.0 & other.0 != 0
-    }
-    /// Sets the flags of `other`.
-    #[inline]
-    pub fn insert(&mut self, other: Self) {
-        self.0 |= other.0;
-    }
     /// Sets the flags of `other` when `condition` holds (branch-free).
     #[inline]
     pub fn set_if(&mut self, other: Self, condition: bool) {
         self.0 |= other.0 * condition as u8;
-    }
-    /// The raw bits.
-    #[inline]
-    pub const fn bits(self) -> u8 {
-        self.0
     }
     /// From raw bits (unknown bits are dropped).
     #[inline]
@@ -95,38 +65,6 @@ impl CompensationFlags {
         self.intersects(Self(
             Self::NON_FINITE_INPUT.0 | Self::NON_FINITE_TEMPERATURE.0 | Self::MISSING_TEMPERATURE.0,
         ))
-    }
-}
-
-impl BitOr for CompensationFlags {
-    type Output = Self;
-    #[inline]
-    fn bitor(self, rhs: Self) -> Self {
-        Self(self.0 | rhs.0)
-    }
-}
-
-impl BitOrAssign for CompensationFlags {
-    #[inline]
-    fn bitor_assign(&mut self, rhs: Self) {
-        self.0 |= rhs.0;
-    }
-}
-
-impl fmt::Debug for CompensationFlags {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "CompensationFlags(")?;
-        let mut first = true;
-        for (flag, name) in Self::NAMES {
-            if self.contains(flag) {
-                if !first {
-                    write!(f, " | ")?;
-                }
-                write!(f, "{name}")?;
-                first = false;
-            }
-        }
-        write!(f, ")")
     }
 }
 
@@ -179,36 +117,6 @@ impl NavFlags {
         (Self::STATE_INVALID, "STATE_INVALID"),
     ];
 
-    /// No flag set.
-    #[inline]
-    pub const fn empty() -> Self {
-        Self(0)
-    }
-    /// True when no flag is set.
-    #[inline]
-    pub const fn is_empty(self) -> bool {
-        self.0 == 0
-    }
-    /// True when every flag of `other` is set in `self`.
-    #[inline]
-    pub const fn contains(self, other: Self) -> bool {
-        self.0 & other.0 == other.0
-    }
-    /// True when `self` and `other` share a flag.
-    #[inline]
-    pub const fn intersects(self, other: Self) -> bool {
-        self.0 & other.0 != 0
-    }
-    /// Sets the flags of `other`.
-    #[inline]
-    pub fn insert(&mut self, other: Self) {
-        self.0 |= other.0;
-    }
-    /// The raw bits.
-    #[inline]
-    pub const fn bits(self) -> u16 {
-        self.0
-    }
     /// True when the sample was not integrated at all (time not increasing, or state invalid).
     #[inline]
     pub const fn is_rejected(self) -> bool {
@@ -222,46 +130,81 @@ impl NavFlags {
     }
 }
 
-impl BitOr for NavFlags {
-    type Output = Self;
-    #[inline]
-    fn bitor(self, rhs: Self) -> Self {
-        Self(self.0 | rhs.0)
-    }
-}
-
-impl BitOrAssign for NavFlags {
-    #[inline]
-    fn bitor_assign(&mut self, rhs: Self) {
-        self.0 |= rhs.0;
-    }
-}
-
-impl fmt::Debug for NavFlags {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "NavFlags(")?;
-        let mut first = true;
-        for (flag, name) in Self::NAMES {
-            if self.contains(flag) {
-                if !first {
-                    write!(f, " | ")?;
-                }
-                write!(f, "{name}")?;
-                first = false;
+/// The set operations, bits and formatting shared by both flag types (`NAMES` lists each flag).
+macro_rules! flag_set {
+    ($name:ident, $bits:ty) => {
+        impl $name {
+            /// No flag set.
+            #[inline]
+            pub const fn empty() -> Self {
+                Self(0)
+            }
+            /// True when no flag is set.
+            #[inline]
+            pub const fn is_empty(self) -> bool {
+                self.0 == 0
+            }
+            /// True when every flag of `other` is set in `self`.
+            #[inline]
+            pub const fn contains(self, other: Self) -> bool {
+                self.0 & other.0 == other.0
+            }
+            /// True when `self` and `other` share a flag.
+            #[inline]
+            pub const fn intersects(self, other: Self) -> bool {
+                self.0 & other.0 != 0
+            }
+            /// Sets the flags of `other`.
+            #[inline]
+            pub fn insert(&mut self, other: Self) {
+                self.0 |= other.0;
+            }
+            /// The raw bits.
+            #[inline]
+            pub const fn bits(self) -> $bits {
+                self.0
             }
         }
-        write!(f, ")")
-    }
+
+        impl BitOr for $name {
+            type Output = Self;
+            #[inline]
+            fn bitor(self, rhs: Self) -> Self {
+                Self(self.0 | rhs.0)
+            }
+        }
+
+        impl BitOrAssign for $name {
+            #[inline]
+            fn bitor_assign(&mut self, rhs: Self) {
+                self.0 |= rhs.0;
+            }
+        }
+
+        impl fmt::Debug for $name {
+            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                write!(f, concat!(stringify!($name), "("))?;
+                let mut first = true;
+                for (flag, name) in Self::NAMES {
+                    if self.contains(flag) {
+                        if !first {
+                            write!(f, " | ")?;
+                        }
+                        write!(f, "{name}")?;
+                        first = false;
+                    }
+                }
+                write!(f, ")")
+            }
+        }
+
+        impl fmt::Display for $name {
+            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                fmt::Debug::fmt(self, f)
+            }
+        }
+    };
 }
 
-impl fmt::Display for NavFlags {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        fmt::Debug::fmt(self, f)
-    }
-}
-
-impl fmt::Display for CompensationFlags {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        fmt::Debug::fmt(self, f)
-    }
-}
+flag_set!(CompensationFlags, u8);
+flag_set!(NavFlags, u16);

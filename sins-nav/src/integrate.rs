@@ -20,12 +20,12 @@ use std::string::{String, ToString};
 use std::vec::Vec;
 
 use serde::Deserialize;
-use sins_model::frames::{BodyFrame, Vector};
+use sins_model::frames::BodyFrame;
 use sins_model::io::csv::{parse_seconds_to_ns, push_f64, push_ns_as_seconds};
 use sins_model::io::csv_stream::{BackgroundRows, IncrementCsvStream};
 use sins_model::io::excerpt;
 use sins_model::units::{DEG, DEG_PER_H, DEG_PER_SQRT_H, MICRO_G, PPM, s_to_ns};
-use sins_model::{BodySample, EnuRfu, EulerAngles, IncrementSample, LocalLevel, NavFlags, NedFrd};
+use sins_model::{BodySample, EnuRfu, IncrementSample, LocalLevel, NedFrd};
 
 use crate::config::Config;
 use crate::earth::Earth;
@@ -36,7 +36,7 @@ use crate::filter::{
 };
 use crate::navigator::Navigator;
 use crate::replay::{Frame, InitialConditions, push_trajectory_row};
-use crate::state::{MAX_LATITUDE_RAD, NavState};
+use crate::state::MAX_LATITUDE_RAD;
 
 /// The required GNSS columns, in order.
 pub const GNSS_COLUMNS: [&str; 7] = [
@@ -633,18 +633,7 @@ fn integrate_in<C: LocalLevel, S: ImuSource + ?Sized>(
         });
     }
     let (first, last) = imu.span_ns();
-    let t0 = s_to_ns(init.time_s).ok_or(Error::InvalidParameter {
-        what: "initial time",
-        value: init.time_s,
-        reason: "must be finite",
-    })?;
-    if t0.checked_sub(first).is_none_or(|d| d.abs() > 1_000) {
-        return Err(Error::InvalidParameter {
-            what: "initial time",
-            value: init.time_s,
-            reason: "must be the first row's time (within 1 µs)",
-        });
-    }
+    init.check_time(first)?;
     for (e, &line) in gnss.epochs.iter().zip(&gnss.lines) {
         if e.time_ns < first || e.time_ns > last {
             return Err(parse_error(
@@ -660,15 +649,7 @@ fn integrate_in<C: LocalLevel, S: ImuSource + ?Sized>(
         }
     }
     let filter_config = config_file.filter_config::<C::Body>()?;
-    let euler = EulerAngles::from_degrees(init.roll_deg, init.pitch_deg, init.heading_deg);
-    let start = NavState::from_euler::<C>(
-        first,
-        init.lat_deg * DEG,
-        init.lon_deg * DEG,
-        init.h_m,
-        Vector::from_raw(init.vel_mps.into()),
-        euler,
-    )?;
+    let start = init.state::<C>(first)?;
     let nav_config = Config {
         earth: Earth::wgs84(),
         nominal_interval_ns: imu.nominal_interval_ns(),
@@ -701,19 +682,13 @@ fn integrate_in<C: LocalLevel, S: ImuSource + ?Sized>(
     let mut nis_sum = 0.0;
     let body = |s: &IncrementSample| BodySample::<C::Body>::new(*s);
     // The first row precedes the start: not integrated (but an error in it is one).
+    let mut navigation = crate::replay::ReplaySummary::default();
     let mut rows = imu.rows()?;
     rows.next().transpose()?;
     for s in rows {
         let s = &s?;
         let step = nav.push(&body(s));
-        if step.flags.is_rejected() || step.flags.state_lost() {
-            return Err(Error::StateLost {
-                time_ns: s.time_ns,
-                flags: step.flags,
-            });
-        }
-        summary.bridged_gaps += step.flags.contains(NavFlags::GAP_BRIDGED) as usize;
-        summary.replaced_samples += step.flags.contains(NavFlags::SAMPLE_REPLACED) as usize;
+        navigation.record(&step, s.time_ns)?;
         let now = nav.state().time_ns;
         while next_fix < gnss.epochs.len() && gnss.epochs[next_fix].time_ns <= now {
             let report = nav
@@ -763,6 +738,8 @@ fn integrate_in<C: LocalLevel, S: ImuSource + ?Sized>(
             summary.rows += 1;
         }
     }
+    summary.bridged_gaps = navigation.bridged_gaps;
+    summary.replaced_samples = navigation.replaced_samples;
     let filter = nav.inner_mut();
     let stats = *filter.statistics();
     summary.applied = stats.applied;

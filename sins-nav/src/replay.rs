@@ -14,7 +14,9 @@ use serde::Deserialize;
 use sins_model::frames::Vector;
 use sins_model::io::csv::{push_f64, push_ns_as_seconds};
 use sins_model::units::{DEG, s_to_ns};
-use sins_model::{BodySample, EnuRfu, EulerAngles, IncrementSample, LocalLevel, NavFlags, NedFrd};
+use sins_model::{
+    BodySample, EnuRfu, EulerAngles, IncrementSample, LocalLevel, NavFlags, NavStep, NedFrd,
+};
 
 use crate::config::{Algorithm, Config, VerticalChannel};
 use crate::earth::{Earth, GravityModel};
@@ -54,6 +56,36 @@ impl InitialConditions {
     /// Reads an `INIT.json` file; errors name the file, the line and the field.
     pub fn read(path: impl AsRef<std::path::Path>) -> Result<Self> {
         Ok(sins_model::io::read_json(path.as_ref())?)
+    }
+
+    /// Refuses initial conditions that are not at the first row's time `first_ns` (within 1 µs).
+    pub(crate) fn check_time(&self, first_ns: i64) -> Result<()> {
+        let t0 = s_to_ns(self.time_s).ok_or(Error::InvalidParameter {
+            what: "initial time",
+            value: self.time_s,
+            reason: "must be finite",
+        })?;
+        if t0.checked_sub(first_ns).is_none_or(|d| d.abs() > 1_000) {
+            return Err(Error::InvalidParameter {
+                what: "initial time",
+                value: self.time_s,
+                reason: "must be the first row's time (within 1 µs)",
+            });
+        }
+        Ok(())
+    }
+
+    /// The navigation state at `time_ns` (velocity in the navigation axes of `C`).
+    pub(crate) fn state<C: LocalLevel>(&self, time_ns: i64) -> Result<NavState> {
+        let euler = EulerAngles::from_degrees(self.roll_deg, self.pitch_deg, self.heading_deg);
+        NavState::from_euler::<C>(
+            time_ns,
+            self.lat_deg * DEG,
+            self.lon_deg * DEG,
+            self.h_m,
+            Vector::from_raw(self.vel_mps.into()),
+            euler,
+        )
     }
 
     /// The initial conditions of a PSINS log's header: its position, velocity and (possibly
@@ -129,6 +161,23 @@ pub struct ReplaySummary {
     pub bridged_ns: i64,
 }
 
+impl ReplaySummary {
+    /// Counts what the navigator did with the sample of time `time_ns`; a rejected sample or a
+    /// lost state is an error naming that time (a replay never continues silently wrong).
+    pub(crate) fn record(&mut self, step: &NavStep, time_ns: i64) -> Result<()> {
+        if step.flags.is_rejected() || step.flags.state_lost() {
+            return Err(Error::StateLost {
+                time_ns,
+                flags: step.flags,
+            });
+        }
+        self.bridged_gaps += step.flags.contains(NavFlags::GAP_BRIDGED) as usize;
+        self.replaced_samples += step.flags.contains(NavFlags::SAMPLE_REPLACED) as usize;
+        self.bridged_ns += step.bridged_ns;
+        Ok(())
+    }
+}
+
 /// Navigates `samples` (body axes of `options.frame`) from `init`. Gaps and unusable samples are
 /// bridged and counted; a sample the navigator had to reject or a state it lost (time going
 /// backwards, a gap too long to bridge, an update leaving the valid domain) is an error naming
@@ -190,30 +239,8 @@ fn replay_in<C: LocalLevel>(
     // The first row seeds the start; the second one's interval is the nominal one.
     let first = samples.next().transpose()?.ok_or(too_few(0))?;
     let second = samples.next().transpose()?.ok_or(too_few(1))?;
-    let t0 = s_to_ns(init.time_s).ok_or(Error::InvalidParameter {
-        what: "initial time",
-        value: init.time_s,
-        reason: "must be finite",
-    })?;
-    if t0
-        .checked_sub(first.time_ns)
-        .is_none_or(|d| d.abs() > 1_000)
-    {
-        return Err(Error::InvalidParameter {
-            what: "initial time",
-            value: init.time_s,
-            reason: "must be the first row's time (within 1 µs)",
-        });
-    }
-    let euler = EulerAngles::from_degrees(init.roll_deg, init.pitch_deg, init.heading_deg);
-    let start = NavState::from_euler::<C>(
-        first.time_ns,
-        init.lat_deg * DEG,
-        init.lon_deg * DEG,
-        init.h_m,
-        Vector::from_raw(init.vel_mps.into()),
-        euler,
-    )?;
+    init.check_time(first.time_ns)?;
+    let start = init.state::<C>(first.time_ns)?;
     let config = Config {
         earth: Earth::wgs84().with_gravity(options.gravity),
         algorithm: options.algorithm,
@@ -235,15 +262,7 @@ fn replay_in<C: LocalLevel>(
         let s = s?;
         pushed += 1;
         let step = nav.push(&BodySample::<C::Body>::new(s));
-        if step.flags.is_rejected() || step.flags.state_lost() {
-            return Err(Error::StateLost {
-                time_ns: s.time_ns,
-                flags: step.flags,
-            });
-        }
-        summary.bridged_gaps += step.flags.contains(NavFlags::GAP_BRIDGED) as usize;
-        summary.replaced_samples += step.flags.contains(NavFlags::SAMPLE_REPLACED) as usize;
-        summary.bridged_ns += step.bridged_ns;
+        summary.record(&step, s.time_ns)?;
         if step.advanced {
             summary.rows += 1;
             row(&TrajectoryRow {

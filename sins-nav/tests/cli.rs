@@ -1,49 +1,16 @@
 //! The command lines behave as users expect: `--help`, unknown flags and bad values (exit 2),
 //! errors in Display form naming the file and line (exit 1), no output left half-written, a
 //! closed stdout ending quietly; and the library entry points under bad input.
-//!
-//! The examples are built by `cargo test` beside the test binaries; they are run from there.
+
+mod examples;
 
 use std::path::PathBuf;
 use std::process::{Command, Stdio};
 
+use examples::{data, example, run, scratch};
 use sins_model::io::csv::write_increments_csv;
 use sins_nav::replay::InitialConditions;
 use sins_nav::{Earth, Error, MotionProfile, TrajectoryGenerator, coarse_inertial};
-
-fn example(name: &str) -> PathBuf {
-    let exe = std::env::current_exe().unwrap();
-    let profile_dir = exe.parent().unwrap().parent().unwrap();
-    profile_dir.join("examples").join(name)
-}
-
-fn data(file: &str) -> PathBuf {
-    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/data")).join(file)
-}
-
-fn scratch(tag: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("sins-nav-cli-{tag}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-struct Run {
-    status: i32,
-    stdout: String,
-    stderr: String,
-}
-
-fn run(name: &str, args: &[&str]) -> Run {
-    let out = Command::new(example(name))
-        .args(args)
-        .output()
-        .unwrap_or_else(|e| panic!("{name}: {e} (built by cargo test?)"));
-    Run {
-        status: out.status.code().unwrap_or(-1),
-        stdout: String::from_utf8_lossy(&out.stdout).into(),
-        stderr: String::from_utf8_lossy(&out.stderr).into(),
-    }
-}
 
 #[test]
 fn navigate_arguments() {

@@ -2,51 +2,17 @@
 //! smoothed, against the truth it was made from; NED and ENU giving the same trajectory; every
 //! float reading back to itself; and every kind of bad input refused with the file, the line and
 //! the field named, exit status 1 and no output file.
-//!
-//! The examples are built by `cargo test` beside the test binaries; they are run from there.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+mod examples;
 
+use std::path::Path;
+
+use examples::{data, run, scratch};
 use sins_model::io::csv::{read_increments_csv, write_increments_csv};
 use sins_nav::{Earth, MotionProfile, TrajectoryGenerator};
 
-fn example(name: &str) -> PathBuf {
-    let exe = std::env::current_exe().unwrap();
-    exe.parent()
-        .unwrap()
-        .parent()
-        .unwrap()
-        .join("examples")
-        .join(name)
-}
-
-fn data(file: &str) -> PathBuf {
-    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/examples/data")).join(file)
-}
-
-fn scratch(tag: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("sins-nav-integrate-{tag}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-struct Run {
-    status: i32,
-    stdout: String,
-    stderr: String,
-}
-
-fn integrate(args: &[&str]) -> Run {
-    let out = Command::new(example("integrate"))
-        .args(args)
-        .output()
-        .unwrap_or_else(|e| panic!("integrate: {e} (built by cargo test?)"));
-    Run {
-        status: out.status.code().unwrap_or(-1),
-        stdout: String::from_utf8_lossy(&out.stdout).into(),
-        stderr: String::from_utf8_lossy(&out.stderr).into(),
-    }
+fn integrate(args: &[&str]) -> examples::Run {
+    run("integrate", args)
 }
 
 fn s(p: &Path) -> &str {
@@ -319,55 +285,39 @@ fn bad_inputs_name_the_file_line_and_field_and_leave_no_output() {
         );
         assert!(!out.exists(), "{what}: no output on failure");
     }
-    // A malformed IMU row deep in the log (found while integrating: the log is read in passes):
-    // the file and line named, no output.
+    // A malformed IMU row deep in the log (found while integrating: the log is read in passes),
+    // and in the first data row, which precedes the start (not integrated, still read): the file
+    // and line named, no output.
     let imu_text = std::fs::read_to_string(&imu).unwrap();
-    let bad_imu: String = imu_text
-        .lines()
-        .enumerate()
-        .map(|(k, l)| {
-            if k == 2999 {
-                l.replacen(',', ",abc,", 1) + "\n"
-            } else {
-                format!("{l}\n")
-            }
-        })
-        .collect();
     let bad_imu_path = dir.join("imu.csv");
-    std::fs::write(&bad_imu_path, bad_imu).unwrap();
     let gnss_file = data("drive_gnss.csv");
-    for smooth in [false, true] {
-        let mut a = args(&bad_imu_path, &gnss_file, &init, &config, "enu", &out);
-        if smooth {
-            a.push("--smooth");
-        }
-        let r = integrate(&a);
-        assert_eq!(r.status, 1, "{}", r.stderr);
-        assert!(r.stderr.contains("imu.csv:3000:"), "{}", r.stderr);
-        assert!(!out.exists());
-    }
-    // The same in the first data row, which precedes the start (not integrated, still read).
-    let bad_first: String = imu_text
-        .lines()
-        .enumerate()
-        .map(|(k, l)| {
-            if k == 1 {
-                l.replacen(',', ",abc,", 1) + "\n"
-            } else {
-                format!("{l}\n")
+    for bad_line in [3000, 2] {
+        let bad_imu: String = imu_text
+            .lines()
+            .enumerate()
+            .map(|(k, l)| {
+                if k + 1 == bad_line {
+                    l.replacen(',', ",abc,", 1) + "\n"
+                } else {
+                    format!("{l}\n")
+                }
+            })
+            .collect();
+        std::fs::write(&bad_imu_path, bad_imu).unwrap();
+        for smooth in [false, true] {
+            let mut a = args(&bad_imu_path, &gnss_file, &init, &config, "enu", &out);
+            if smooth {
+                a.push("--smooth");
             }
-        })
-        .collect();
-    std::fs::write(&bad_imu_path, bad_first).unwrap();
-    for smooth in [false, true] {
-        let mut a = args(&bad_imu_path, &gnss_file, &init, &config, "enu", &out);
-        if smooth {
-            a.push("--smooth");
+            let r = integrate(&a);
+            assert_eq!(r.status, 1, "{}", r.stderr);
+            assert!(
+                r.stderr.contains(&format!("imu.csv:{bad_line}:")),
+                "{}",
+                r.stderr
+            );
+            assert!(!out.exists());
         }
-        let r = integrate(&a);
-        assert_eq!(r.status, 1, "{}", r.stderr);
-        assert!(r.stderr.contains("imu.csv:2:"), "{}", r.stderr);
-        assert!(!out.exists());
     }
     // An unknown configuration key, named with its line.
     let bad_config = dir.join("config.json");

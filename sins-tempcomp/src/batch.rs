@@ -386,6 +386,7 @@ fn fused_loop<F: Real, const D: usize, const TWO: bool>(
 ) -> CompensationFlags {
     let len = t.len();
     let x: [&[F]; 6] = x.map(|s| &s[..len]);
+    // Spelled out: `outs.map(|o| &mut o[..len])` measured 4-15% slower here.
     let [o0, o1, o2, o3, o4, o5] = outs;
     let (o0, o1, o2, o3, o4, o5) = (
         &mut o0[..len],

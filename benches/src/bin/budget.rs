@@ -160,6 +160,20 @@ fn statistics(values: &[(f64, f64)]) -> MonteCarlo {
     }
 }
 
+/// A Markdown table's header: `first`, then one right-aligned column per case.
+fn table_header(out: &mut String, first: &str, keys: &[&CaseKey]) -> std::fmt::Result {
+    write!(out, "| {first} |")?;
+    for k in keys {
+        write!(out, " {k} |")?;
+    }
+    writeln!(out)?;
+    write!(out, "|---|")?;
+    for _ in keys {
+        write!(out, "---:|")?;
+    }
+    writeln!(out)
+}
+
 fn report(
     budget: &Budget,
     monte_carlo: &BTreeMap<ScenarioKind, BTreeMap<CaseKey, MonteCarlo>>,
@@ -234,16 +248,7 @@ fn report(
             "Budget: each source's share of the predicted 3600 s error [m] (north / east / horizontal; shares add in squares)\n"
         )?;
         let keys: Vec<&CaseKey> = cases.keys().collect();
-        write!(out, "| source |")?;
-        for k in &keys {
-            write!(out, " {k} |")?;
-        }
-        writeln!(out)?;
-        write!(out, "|---|")?;
-        for _ in &keys {
-            write!(out, "---:|")?;
-        }
-        writeln!(out)?;
+        table_header(&mut out, "source", &keys)?;
         for source in SOURCES {
             write!(out, "| {source} |")?;
             for k in &keys {
@@ -270,16 +275,7 @@ fn report(
             out,
             "The temperature-model residual by the parameter whose residual causes it [m] (north / east; in brackets the part due to the attitude error the alignment made of the residual at its time):\n"
         )?;
-        write!(out, "| parameter |")?;
-        for k in &keys {
-            write!(out, " {k} |")?;
-        }
-        writeln!(out)?;
-        write!(out, "|---|")?;
-        for _ in &keys {
-            write!(out, "---:|")?;
-        }
-        writeln!(out)?;
+        table_header(&mut out, "parameter", &keys)?;
         for source in &SOURCES[..10] {
             write!(out, "| {source} |")?;
             for k in &keys {

@@ -14,7 +14,8 @@
 //! | `sins-nav/examples/data/drive_tactical.csv` | the same drive as a tactical IMU sees it after compensation: biases 0.5 °/h and 200 µg, scale factors 200 ppm, ARW 0.003 °/√h, VRW 0.03 m/s/√h | `integrate` |
 //! | `sins-nav/examples/data/drive_gnss.csv`, `drive_filter.json` | 1 Hz GNSS fixes of an antenna 1.5 m from the IMU (σ 0.05 m / 0.1 m, an outage from 170 s to 200 s) and the filter settings | `integrate` |
 //!
-//! Every float is written in its shortest round-trip form.
+//! Every float is written in its shortest round-trip form. `--root DIR --drive-s S --rate-hz R`
+//! writes the same files under `DIR` for a longer or faster drive (the README's timing inputs).
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -134,9 +135,12 @@ fn session(dir: &Path, truth: &ThermalTruth) -> Result<PathBuf, Failure> {
     Ok(path)
 }
 
-fn drive(dir: &Path, truth: &ThermalTruth) -> Result<(), Failure> {
-    let rate_hz = 50.0;
-    let profile = MotionProfile::vehicle_route(120.0, 120.0);
+fn drive(dir: &Path, truth: &ThermalTruth, drive: &DriveArgs) -> Result<(), Failure> {
+    if !(drive.drive_s.is_finite() && (0.0..=86_400.0).contains(&drive.drive_s)) {
+        return Err(format!("--drive-s must be in [0, 86400], got {}", drive.drive_s).into());
+    }
+    let rate_hz = drive.rate_hz;
+    let profile = MotionProfile::vehicle_route(120.0, drive.drive_s);
     let mut generator = TrajectoryGenerator::new(&profile, Earth::wgs84(), rate_hz)?;
     let start = generator.initial_state();
     let generated: Vec<_> = generator.collect();
@@ -272,6 +276,21 @@ struct Args {
     /// The workspace root to write under (default: this workspace).
     #[arg(long, value_name = "DIR")]
     root: Option<PathBuf>,
+    #[command(flatten)]
+    drive: DriveArgs,
+}
+
+/// The drives' length and rate (the defaults are the shipped files; longer ones, written under
+/// another `--root`, are the timing inputs quoted in the README:
+/// `--root /tmp/long --drive-s 1680 --rate-hz 200` gives 1800 s at 200 Hz).
+#[derive(clap::Args)]
+struct DriveArgs {
+    /// Driving time after the 120 s parked \[s\].
+    #[arg(long, default_value_t = 120.0)]
+    drive_s: f64,
+    /// IMU rate \[Hz\].
+    #[arg(long, default_value_t = 50.0)]
+    rate_hz: f64,
 }
 
 fn main() -> ExitCode {
@@ -288,7 +307,7 @@ fn main() -> ExitCode {
         let session_path = session(&calib, &truth)?;
         let table = SessionFile::read(&session_path)?.calibrate(&calib)?;
         write_text(&tempcomp.join("nodes.json"), &(table.to_json() + "\n"))?;
-        drive(&nav, &truth)?;
+        drive(&nav, &truth, &args.drive)?;
         eprintln!(
             "make_examples: sample inputs written under {}",
             root.display()

@@ -512,23 +512,18 @@ impl IncrementRows {
     }
 
     fn next_sample(&mut self) -> Result<Option<IncrementSample>> {
-        if self.next == self.block.len() {
+        loop {
+            if let Some(&sample) = self.block.get(self.next) {
+                self.next += 1;
+                return Ok(Some(sample));
+            }
             if let Some(e) = self.pending.take() {
                 return Err(e);
             }
             if !self.refill()? {
                 return Ok(None);
             }
-            if self.block.is_empty() {
-                // Only the error was left in the block.
-                return Err(self.pending.take().unwrap_or_else(|| {
-                    parse_error(&self.name, self.line, "an empty block of rows")
-                }));
-            }
         }
-        let sample = self.block[self.next];
-        self.next += 1;
-        Ok(Some(sample))
     }
 }
 
