@@ -75,7 +75,7 @@ fn drive() -> Drive {
 fn forward(d: &Drive, config: FilterConfig, smooth: bool) -> GnssIns {
     let mut filter = GnssIns::new(Config::at_rate(RATE_HZ), d.start, config).unwrap();
     if smooth {
-        filter.enable_smoothing(d.fixes.len() + 1900);
+        filter.enable_smoothing(d.fixes.len() + 1900).unwrap();
     }
     let mut next = 0;
     for s in &d.samples {

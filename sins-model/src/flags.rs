@@ -105,8 +105,12 @@ impl NavFlags {
     /// The update would have left the valid domain (a non-finite state, or a latitude beyond
     /// the mechanization's limit near a pole): it was refused and the state is unchanged.
     pub const STATE_INVALID: Self = Self(1 << 7);
+    /// An estimator behind the mechanization (a Kalman filter) has a covariance that is no
+    /// longer valid (non-finite, or not positive): it stopped estimating, and neither its state
+    /// nor its sigmas can be trusted.
+    pub const ESTIMATE_INVALID: Self = Self(1 << 8);
 
-    const NAMES: [(Self, &'static str); 8] = [
+    const NAMES: [(Self, &'static str); 9] = [
         (Self::TIME_NOT_INCREASING, "TIME_NOT_INCREASING"),
         (Self::GAP_BRIDGED, "GAP_BRIDGED"),
         (Self::SAMPLE_REPLACED, "SAMPLE_REPLACED"),
@@ -115,6 +119,7 @@ impl NavFlags {
         (Self::BAD_INTERVAL, "BAD_INTERVAL"),
         (Self::GAP_TOO_LONG, "GAP_TOO_LONG"),
         (Self::STATE_INVALID, "STATE_INVALID"),
+        (Self::ESTIMATE_INVALID, "ESTIMATE_INVALID"),
     ];
 
     /// True when the sample was not integrated at all (time not increasing, or state invalid).
@@ -123,10 +128,13 @@ impl NavFlags {
         self.intersects(Self(Self::TIME_NOT_INCREASING.0 | Self::STATE_INVALID.0))
     }
     /// True when the state can no longer be trusted to the mechanization's accuracy: the time
-    /// base restarted over a gap it did not bridge, or an update was refused.
+    /// base restarted over a gap it did not bridge, an update was refused, or the estimator
+    /// behind it failed.
     #[inline]
     pub const fn state_lost(self) -> bool {
-        self.intersects(Self(Self::GAP_TOO_LONG.0 | Self::STATE_INVALID.0))
+        self.intersects(Self(
+            Self::GAP_TOO_LONG.0 | Self::STATE_INVALID.0 | Self::ESTIMATE_INVALID.0,
+        ))
     }
 }
 

@@ -34,6 +34,8 @@ unary! {
     asin => asin;
     /// Exponential `e^x`.
     exp => exp;
+    /// `e^x − 1`, accurate near zero.
+    exp_m1 => expm1;
     /// Natural logarithm.
     ln => log;
     /// Nearest integer, halfway cases away from zero.

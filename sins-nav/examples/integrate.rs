@@ -34,8 +34,10 @@ use clap::{Parser, ValueEnum};
 use sins_model::io::csv::CsvGaps;
 use sins_model::io::csv_stream::IncrementCsvStream;
 use sins_model::io::output::{AtomicFile, check_output_path};
-use sins_nav::integrate::{ConfigFile, IntegrateOptions, integrate, read_gnss_csv};
-use sins_nav::replay::{Frame, InitialConditions};
+use sins_nav::integrate::{
+    ConfigFile, IntegrateOptions, StartConditions, integrate, read_gnss_csv,
+};
+use sins_nav::replay::Frame;
 
 #[derive(Clone, Copy, ValueEnum)]
 enum FrameArg {
@@ -78,12 +80,16 @@ struct Args {
     /// Accept gaps and irregular time steps in the IMU CSV (reported, then bridged).
     #[arg(long)]
     accept_gaps: bool,
+    /// Write what the run did (counts and NIS per measurement kind, resets, rest intervals,
+    /// warnings) as JSON.
+    #[arg(long, value_name = "REPORT.json")]
+    report: Option<PathBuf>,
 }
 
 fn main() -> ExitCode {
     let args = Args::parse();
     match run(&args) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(code) => code,
         Err(e) => {
             eprintln!("integrate: {e}");
             ExitCode::FAILURE
@@ -91,7 +97,10 @@ fn main() -> ExitCode {
     }
 }
 
-fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
+/// At most this many IMU irregularities are listed one by one.
+const LISTED: usize = 5;
+
+fn run(args: &Args) -> Result<ExitCode, Box<dyn std::error::Error>> {
     check_output_path(&args.out)?;
     if let Some(s) = &args.states {
         check_output_path(s)?;
@@ -101,7 +110,7 @@ fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
         FrameArg::Enu => Frame::Enu,
     };
     let config = ConfigFile::read(&args.config)?;
-    let init = InitialConditions::read(&args.init)?;
+    let init = StartConditions::read(&args.init)?;
     let gnss = read_gnss_csv(&args.gnss)?;
     let gaps = if args.accept_gaps {
         CsvGaps::Accept
@@ -110,7 +119,8 @@ fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
     };
     // Read in passes: the log is never held in memory (the smoother reads it twice).
     let imu = IncrementCsvStream::open(&args.imu, gaps)?;
-    for g in imu.irregularities() {
+    let irregular = imu.irregularities();
+    for g in irregular.iter().take(LISTED) {
         eprintln!(
             "integrate: {}:{}: accepted {:?} (time step {} ns, nominal {} ns)",
             args.imu.display(),
@@ -118,6 +128,13 @@ fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
             g.kind,
             g.step_ns,
             imu.nominal_interval_ns()
+        );
+    }
+    if irregular.len() > LISTED {
+        eprintln!(
+            "integrate: {}: {} more irregular time steps accepted",
+            args.imu.display(),
+            irregular.len() - LISTED
         );
     }
     let mut traj = AtomicFile::create(&args.out)?;
@@ -139,6 +156,19 @@ fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
         s.commit()?;
     }
     traj.commit()?;
+    for m in summary.messages() {
+        eprintln!("integrate: {m}");
+    }
+    let warnings = summary.warnings();
+    for w in &warnings {
+        eprintln!("integrate: warning: {w}");
+    }
+    if let Some(path) = &args.report {
+        let text = summary.report().to_json() + "\n";
+        sins_model::io::output::write_atomically(path, |f| {
+            std::io::Write::write_all(f, text.as_bytes())
+        })?;
+    }
     eprintln!(
         "integrate: {} rows written to {} ({}) in {:.2} s; {} GNSS epochs applied, {} rejected by the gate; mean NIS {:.3}",
         summary.rows,
@@ -155,5 +185,9 @@ fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
             summary.bridged_gaps, summary.replaced_samples
         );
     }
-    Ok(())
+    if summary.end.unconfirmed() {
+        // Written, but its end disagrees with the GNSS beyond doubt: say so in the status.
+        return Ok(ExitCode::from(3));
+    }
+    Ok(ExitCode::SUCCESS)
 }

@@ -104,11 +104,45 @@ pub enum Error {
         /// The valid range.
         reason: &'static str,
     },
+    /// The filter's covariance failed its check (non-finite, or not positive): it stopped
+    /// estimating at this time, and nothing it would produce after it can be trusted.
+    #[error(
+        "the filter's covariance became invalid at {time_ns} ns after a {stage} (state {state}): the estimate cannot be trusted from here"
+    )]
+    CovarianceInvalid {
+        /// The filter's time \[ns\].
+        time_ns: i64,
+        /// What had just been done.
+        stage: &'static str,
+        /// The first offending state index.
+        state: usize,
+    },
+    /// The smoother's record could not be reserved.
+    #[error(
+        "the smoother cannot reserve {bytes} bytes for {epochs} epochs: lengthen the smoother interval (`smoother_interval_s`) or run without smoothing"
+    )]
+    SmootherMemory {
+        /// Epochs asked for.
+        epochs: usize,
+        /// Their size \[bytes\].
+        bytes: usize,
+    },
     /// The smoother's output pass could not follow its record.
     #[error("smoother: {reason}")]
     Smoother {
         /// Why.
         reason: &'static str,
+    },
+    /// A configuration file's value out of its range, named by its key.
+    #[cfg(feature = "std")]
+    #[error("CONFIG.json key `{key}` = {value} is outside {range}")]
+    InvalidConfig {
+        /// The key, with its section (`initial_sigma.position_m`).
+        key: &'static str,
+        /// The value.
+        value: f64,
+        /// The accepted range.
+        range: std::string::String,
     },
     /// An output that could not be written.
     #[cfg(feature = "std")]

@@ -84,6 +84,7 @@ mod navigator;
 #[cfg(feature = "std")]
 pub mod replay;
 mod state;
+pub mod stationary;
 pub mod trajectory;
 
 pub use alignment::{
@@ -98,5 +99,5 @@ pub use error::{Error, Result};
 pub use evaluation::{ErrorTrack, NavErrors};
 pub use mechanization::Strapdown;
 pub use navigator::Navigator;
-pub use state::{MAX_LATITUDE_RAD, NavState};
+pub use state::{MAX_LATITUDE_RAD, NavState, wrap_longitude};
 pub use trajectory::{GeneratedSample, MotionProfile, Segment, TrajectoryGenerator};

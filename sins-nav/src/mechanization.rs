@@ -54,7 +54,7 @@ use sins_model::{BodySample, Mechanization, NavFlags, NavStep, math};
 
 use crate::config::{Algorithm, Config, VerticalChannel};
 use crate::error::Result;
-use crate::state::NavState;
+use crate::state::{NavState, wrap_longitude};
 
 /// The strapdown navigator of this crate (see the module docs).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -339,7 +339,8 @@ impl Strapdown {
         let v_bar = (s.vel_enu_mps + v_new) * 0.5;
         let lat_new = s.lat_rad + t_s * v_bar.y / (eq.r_m + h_mid);
         let lat_half = 0.5 * (s.lat_rad + lat_new);
-        let lon_new = s.lon_rad + t_s * v_bar.x / ((eq.r_n + h_mid) * math::cos(lat_half));
+        let lon_new =
+            wrap_longitude(s.lon_rad + t_s * v_bar.x / ((eq.r_n + h_mid) * math::cos(lat_half)));
         let q_new =
             quat_from_rotation_vector(&(-w_in * t_s)) * s.q_b_n * quat_from_rotation_vector(phi);
         self.previous = (s.vel_enu_mps, s.lat_rad, s.height_m);

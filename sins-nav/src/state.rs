@@ -17,6 +17,24 @@ use crate::error::{Error, Result};
 /// does not provide.
 pub const MAX_LATITUDE_RAD: f64 = 89.5 * core::f64::consts::PI / 180.0;
 
+/// `lon_rad` wrapped into `[−π, π)` (an angle's difference or a longitude; NaN stays NaN).
+#[inline]
+pub fn wrap_longitude(lon_rad: f64) -> f64 {
+    use core::f64::consts::PI;
+    if (-PI..PI).contains(&lon_rad) {
+        return lon_rad;
+    }
+    let y = lon_rad - 2.0 * PI * sins_model::math::floor((lon_rad + PI) / (2.0 * PI));
+    // Rounding can leave y at π (or a hair below −π).
+    if y >= PI {
+        y - 2.0 * PI
+    } else if y < -PI {
+        y + 2.0 * PI
+    } else {
+        y
+    }
+}
+
 /// Position, velocity and attitude at a time.
 ///
 /// Stored in the workspace's internal convention (velocity in ENU axes, attitude as the Hamilton
@@ -91,7 +109,7 @@ impl NavState {
         let state = Self {
             time_ns,
             lat_rad,
-            lon_rad,
+            lon_rad: wrap_longitude(lon_rad),
             height_m,
             vel_enu_mps: C::vector_to_enu(velocity.raw()),
             q_b_n: C::quat_to_enu(attitude.quaternion()),
@@ -236,7 +254,7 @@ impl NavState {
     pub fn with_position(&self, lat_rad: f64, lon_rad: f64, height_m: f64) -> Result<Self> {
         let s = Self {
             lat_rad,
-            lon_rad,
+            lon_rad: wrap_longitude(lon_rad),
             height_m,
             ..*self
         };

@@ -409,7 +409,7 @@ impl TrajectoryGenerator {
         NavState {
             time_ns,
             lat_rad: self.lat,
-            lon_rad: self.lon,
+            lon_rad: crate::state::wrap_longitude(self.lon),
             height_m: self.height,
             vel_enu_mps: Self::velocity(kin),
             q_b_n: quat_wxyz(math::cos(half), 0.0, 0.0, math::sin(half)),

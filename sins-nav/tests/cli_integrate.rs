@@ -243,9 +243,14 @@ fn bad_inputs_name_the_file_line_and_field_and_leave_no_output() {
             ":9: field `sigma_n_m`: a sigma must be > 0",
         ),
         (
-            "after the IMU",
-            with(&|l| l.push("300,40,116,0,0.05,0.05,0.1".into())),
-            ":212: field `time`: 300 s is outside the IMU data",
+            "a longitude beyond 360",
+            with(&|l| l[4] = l[4].replacen(",116.", ",376.", 1)),
+            ":5: field `lon_deg`: 376.",
+        ),
+        (
+            "a sigma whose square overflows",
+            with(&|l| l[3] = l[3].replacen(",0.05,", ",1e200,", 1)),
+            ":4: field `sigma_n_m`: a sigma of 1e200 is beyond the largest accepted",
         ),
         (
             "missing column",
@@ -352,7 +357,7 @@ fn bad_inputs_name_the_file_line_and_field_and_leave_no_output() {
         &out,
     ));
     assert_eq!(r.status, 1);
-    assert!(r.stderr.contains("gating sigma"), "{}", r.stderr);
+    assert!(r.stderr.contains("`gating_sigma` = -1"), "{}", r.stderr);
     assert!(!out.exists());
     // A minimal configuration: every key takes its default.
     std::fs::write(&bad_config, "{}").unwrap();

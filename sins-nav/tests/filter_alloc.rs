@@ -57,7 +57,7 @@ fn forward_allocations(smooth: bool) -> usize {
     let mut filter =
         GnssIns::new(Config::at_rate(100.0), scenario.start, matched_config()).unwrap();
     if smooth {
-        filter.enable_smoothing(2000); // 900 fixes + 900 constraints + outage epochs
+        filter.enable_smoothing(2000).unwrap(); // 900 fixes + 900 constraints + outage epochs
     }
     let region = Region::new(GLOBAL);
     let mut next = 0;
@@ -97,7 +97,7 @@ fn peak_memory_one_hour() -> (Option<usize>, usize, usize, f64) {
         .initial_state();
     let t0 = std::time::Instant::now();
     let mut filter = GnssIns::new(Config::at_rate(rate), start, matched_config()).unwrap();
-    filter.enable_smoothing(3700);
+    filter.enable_smoothing(3700).unwrap();
     let gnss = GnssPlan::standard();
     let mut rng = Rng::new(8);
     for (s, truth) in samples() {

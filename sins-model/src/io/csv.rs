@@ -15,7 +15,8 @@
 //! * A UTF-8 byte-order mark at the start is accepted; blank lines are skipped.
 //!
 //! **Intervals.** The IMU samples at a fixed rate: the nominal interval is the median of the time
-//! steps. Each row's interval is that nominal interval; a time step that departs from it is
+//! steps (of the current stretch: a lasting change of the rate starts a new stretch, see
+//! [`IrregularityKind::RateChange`]). Each row's interval is that nominal interval; a time step that departs from it is
 //! either a **gap** (about twice the nominal or more: rows are missing before this one) or
 //! **irregular** (any other departure of more than 25%). By default ([`CsvGaps::Refuse`]) both
 //! are errors naming the line, so that a dropped row can never silently turn into a sample that
@@ -93,6 +94,93 @@ pub enum IrregularityKind {
     },
     /// A step neither nominal nor a gap (the row keeps its own step as interval).
     Irregular,
+    /// The IMU's rate changes here and stays changed: this row and the next
+    /// [`RATE_CHANGE_STEPS`] − 1 share a new step (within 10%), so each keeps its own step as
+    /// interval and later gaps are judged against the new one (never thousands of one-row
+    /// "gaps" bridged with held rates).
+    RateChange {
+        /// The interval before \[ns\].
+        from_ns: i64,
+        /// The interval from this row on \[ns\].
+        to_ns: i64,
+    },
+}
+
+/// A rate change is this many consecutive steps within 10% of their median and more than the
+/// jitter tolerance away from the current interval.
+pub const RATE_CHANGE_STEPS: usize = 20;
+
+/// The nominal interval of each stretch of a log between rate changes: `(first step index,
+/// interval)`, the first from the median of the first steps (see
+/// [`IrregularityKind::RateChange`]).
+pub(crate) fn rate_segments(steps: &[i64], median: i64) -> Vec<(usize, i64)> {
+    let median_of = |w: &[i64]| {
+        let mut v = w.to_vec();
+        let mid = v.len() / 2;
+        *v.select_nth_unstable(mid).1
+    };
+    let head = &steps[..steps.len().min(2 * RATE_CHANGE_STEPS)];
+    let first = if head.is_empty() {
+        median
+    } else {
+        median_of(head)
+    };
+    // A file that starts irregularly keeps the global median.
+    let first = if head
+        .iter()
+        .filter(|&&s| classify(s, first).is_none())
+        .count()
+        * 2
+        > head.len()
+    {
+        first
+    } else {
+        median
+    };
+    let mut segments = Vec::from([(0, first)]);
+    let mut current = first;
+    let mut k = 0;
+    while k + RATE_CHANGE_STEPS <= steps.len() {
+        if classify(steps[k], current).is_some() {
+            let window = &steps[k..k + RATE_CHANGE_STEPS];
+            let m = median_of(window);
+            let tight = window
+                .iter()
+                .all(|&s| ((s - m) as f64).abs() <= 0.1 * m as f64);
+            if tight && classify(m, current).is_some() {
+                current = m;
+                segments.push((k, m));
+            }
+        }
+        k += 1;
+    }
+    segments
+}
+
+/// The kind of step `k` (`None`: nominal) and the row's interval, given the rate segments and
+/// the index `segment` of the one containing `k`.
+pub(crate) fn classify_in(
+    step: i64,
+    k: usize,
+    segments: &[(usize, i64)],
+    segment: usize,
+) -> (Option<IrregularityKind>, i64) {
+    let (start, nominal) = segments[segment];
+    if segment > 0 && k == start {
+        let from_ns = segments[segment - 1].1;
+        return (
+            Some(IrregularityKind::RateChange {
+                from_ns,
+                to_ns: nominal,
+            }),
+            step,
+        );
+    }
+    match classify(step, nominal) {
+        None => (None, step),
+        Some(kind @ IrregularityKind::Gap { .. }) => (Some(kind), nominal),
+        Some(kind) => (Some(kind), step),
+    }
 }
 
 /// The samples of an increments CSV.
@@ -203,33 +291,33 @@ pub fn parse_increments_csv_bytes(
         let mid = sorted.len() / 2;
         *sorted.select_nth_unstable(mid).1
     };
+    let segments = rate_segments(&steps, nominal);
     let mut irregularities = Vec::new();
-    samples[0].interval_ns = nominal;
+    samples[0].interval_ns = segments[0].1;
+    let mut segment = 0;
     for (k, &step) in steps.iter().enumerate() {
-        let k = k + 1;
-        samples[k].interval_ns = match classify(step, nominal) {
-            None => step,
-            Some(kind) => {
-                let line = line_of(k);
-                if gaps == CsvGaps::Refuse {
-                    return Err(parse_error(
-                        source_name,
-                        line,
-                        describe(step, nominal, &kind),
-                    ));
-                }
-                irregularities.push(Irregularity {
+        while segment + 1 < segments.len() && segments[segment + 1].0 <= k {
+            segment += 1;
+        }
+        let (kind, interval) = classify_in(step, k, &segments, segment);
+        let row = k + 1;
+        if let Some(kind) = kind {
+            let line = line_of(row);
+            if gaps == CsvGaps::Refuse {
+                return Err(parse_error(
+                    source_name,
                     line,
-                    time_ns: samples[k].time_ns,
-                    step_ns: step,
-                    kind,
-                });
-                match kind {
-                    IrregularityKind::Gap { .. } => nominal,
-                    IrregularityKind::Irregular => step,
-                }
+                    describe(step, segments[segment].1, &kind),
+                ));
             }
-        };
+            irregularities.push(Irregularity {
+                line,
+                time_ns: samples[row].time_ns,
+                step_ns: step,
+                kind,
+            });
+        }
+        samples[row].interval_ns = interval;
     }
     Ok(IncrementCsv {
         samples,
@@ -406,12 +494,17 @@ pub(crate) fn describe(step: i64, nominal: i64, kind: &IrregularityKind) -> Stri
     let (s, n) = (format_ns_as_seconds(step), format_ns_as_seconds(nominal));
     match kind {
         IrregularityKind::Gap { missing_rows, .. } => format!(
-            "time step {s} s is {:.2} times the nominal {n} s: about {missing_rows} row(s) missing before this line (a gap; accept gaps explicitly to read it)",
+            "time step {s} s is {:.2} times the nominal {n} s: about {missing_rows} row(s) missing before this line (a gap: refused; `--accept-gaps` reads it and bridges it)",
             step as f64 / nominal as f64
         ),
         IrregularityKind::Irregular => format!(
-            "time step {s} s departs from the nominal {n} s by more than {}% (an irregular interval; accept it explicitly to read it)",
+            "time step {s} s departs from the nominal {n} s by more than {}% (an irregular interval: refused; `--accept-gaps` reads it)",
             INTERVAL_TOLERANCE * 100.0
+        ),
+        IrregularityKind::RateChange { from_ns, to_ns } => format!(
+            "the time step changes from {} s to {} s at this line and stays (a new IMU rate: refused; `--accept-gaps` reads it as one)",
+            format_ns_as_seconds(*from_ns),
+            format_ns_as_seconds(*to_ns)
         ),
     }
 }

@@ -16,8 +16,8 @@ use std::string::{String, ToString};
 use std::vec::Vec;
 
 use super::csv::{
-    CsvGaps, Irregularity, IrregularityKind, classify, data_line, describe, parse_chunk,
-    parse_header, parse_seconds_to_ns,
+    CsvGaps, Irregularity, classify_in, data_line, describe, parse_chunk, parse_header,
+    parse_seconds_to_ns, rate_segments,
 };
 use super::{excerpt, parse_error};
 use crate::error::{Error, Result};
@@ -38,6 +38,8 @@ pub struct IncrementCsvStream {
     /// Bytes per block of lines.
     block_bytes: usize,
     nominal_interval_ns: i64,
+    /// The rate segments `(first step index, interval)`.
+    segments: Vec<(usize, i64)>,
     irregularities: Vec<Irregularity>,
     rows: usize,
     first_ns: i64,
@@ -181,6 +183,7 @@ impl IncrementCsvStream {
             data_offset,
             block_bytes,
             nominal_interval_ns: 0,
+            segments: Vec::new(),
             irregularities: Vec::new(),
             rows: 0,
             first_ns: 0,
@@ -224,34 +227,46 @@ impl IncrementCsvStream {
         stream.rows = rows;
         stream.first_ns = first_ns.unwrap_or(0);
         stream.last_ns = last_ns;
+        let segments = rate_segments(&steps, nominal);
         // The lines of the irregular steps (rare): one more pass over the times, only then.
-        if steps.iter().any(|&s| classify(s, nominal).is_some()) {
-            let mut previous: Option<i64> = None;
+        let irregular = |k: usize, segment: &mut usize| {
+            while *segment + 1 < segments.len() && segments[*segment + 1].0 <= k {
+                *segment += 1;
+            }
+            classify_in(steps[k], k, &segments, *segment).0
+        };
+        let mut segment = 0;
+        if (0..steps.len()).any(|k| irregular(k, &mut segment).is_some()) {
             let mut irregularities = Vec::new();
+            let (mut k, mut segment) = (0usize, 0usize);
+            let mut first = true;
             stream.for_each_time(|t, line| {
-                if let Some(p) = previous {
-                    let step = t - p;
-                    if let Some(kind) = classify(step, nominal) {
-                        if gaps == CsvGaps::Refuse {
-                            return Err(parse_error(
-                                &stream.name,
-                                line,
-                                describe(step, nominal, &kind),
-                            ));
-                        }
-                        irregularities.push(Irregularity {
-                            line,
-                            time_ns: t,
-                            step_ns: step,
-                            kind,
-                        });
-                    }
+                if first {
+                    first = false;
+                    return Ok(());
                 }
-                previous = Some(t);
+                if let Some(kind) = irregular(k, &mut segment) {
+                    let step = steps[k];
+                    if gaps == CsvGaps::Refuse {
+                        return Err(parse_error(
+                            &stream.name,
+                            line,
+                            describe(step, segments[segment].1, &kind),
+                        ));
+                    }
+                    irregularities.push(Irregularity {
+                        line,
+                        time_ns: t,
+                        step_ns: step,
+                        kind,
+                    });
+                }
+                k += 1;
                 Ok(())
             })?;
             stream.irregularities = irregularities;
         }
+        stream.segments = segments;
         Ok(stream)
     }
 
@@ -306,7 +321,9 @@ impl IncrementCsvStream {
             name: self.name.clone(),
             expected: 7 + self.has_temperature as usize,
             has_temperature: self.has_temperature,
-            nominal: self.nominal_interval_ns,
+            segments: self.segments.clone(),
+            segment: 0,
+            step: 0,
             previous: None,
             pending: None,
             failed: false,
@@ -455,7 +472,10 @@ pub struct IncrementRows {
     name: String,
     expected: usize,
     has_temperature: bool,
-    nominal: i64,
+    /// The rate segments, the current one, and the index of the next step.
+    segments: Vec<(usize, i64)>,
+    segment: usize,
+    step: usize,
     previous: Option<i64>,
     /// The error of a malformed row, handed out after the rows before it.
     pending: Option<Error>,
@@ -488,7 +508,7 @@ impl IncrementRows {
             for k in 0..self.block.len() {
                 let time_ns = self.block[k].time_ns;
                 self.block[k].interval_ns = match self.previous {
-                    None => self.nominal,
+                    None => self.segments[0].1,
                     Some(p) if time_ns <= p => {
                         return Err(Error::NonIncreasingTime {
                             source_name: self.name.clone(),
@@ -499,10 +519,14 @@ impl IncrementRows {
                     }
                     Some(p) => {
                         let step = time_ns - p;
-                        match classify(step, self.nominal) {
-                            None | Some(IrregularityKind::Irregular) => step,
-                            Some(IrregularityKind::Gap { .. }) => self.nominal,
+                        let k = self.step;
+                        self.step += 1;
+                        while self.segment + 1 < self.segments.len()
+                            && self.segments[self.segment + 1].0 <= k
+                        {
+                            self.segment += 1;
                         }
+                        classify_in(step, k, &self.segments, self.segment).1
                     }
                 };
                 self.previous = Some(time_ns);

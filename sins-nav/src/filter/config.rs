@@ -10,8 +10,32 @@ use nalgebra::Vector3;
 use sins_model::frames::{BodyFrame, Vector};
 use sins_model::units::{DEG, DEG_PER_H, DEG_PER_SQRT_H, MICRO_G, PPM};
 
+use super::measurement::{MAX_POSITION_SIGMA_M, MAX_VELOCITY_SIGMA_MPS};
+use super::recovery::RecoveryConfig;
+use super::robust::RobustWeighting;
 use super::states::{ActiveStates, StateBlock};
 use crate::error::{Error, Result};
+
+/// The largest initial sigma or Gauss-Markov sigma accepted per quantity (SI units): a larger
+/// one says nothing more and its square would approach overflow in the covariance products.
+pub const MAX_SIGMA: [(StateBlock, f64); 8] = [
+    (StateBlock::Position, MAX_POSITION_SIGMA_M),
+    (StateBlock::Velocity, MAX_VELOCITY_SIGMA_MPS),
+    (StateBlock::Attitude, core::f64::consts::PI),
+    (StateBlock::GyroBias, 1.0),
+    (StateBlock::AccelBias, 100.0),
+    (StateBlock::GyroScale, 1.0),
+    (StateBlock::AccelScale, 1.0),
+    (StateBlock::LeverArm, 1000.0),
+];
+
+/// The largest sigma accepted for the quantity of `block` (see [`MAX_SIGMA`]).
+pub fn max_sigma(block: StateBlock) -> f64 {
+    MAX_SIGMA
+        .iter()
+        .find(|(b, _)| *b == block)
+        .map_or(f64::INFINITY, |(_, m)| *m)
+}
 
 /// How a sensor error evolves: a random constant or a first-order Gauss-Markov process.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -52,17 +76,17 @@ impl ErrorProcess {
         }
     }
 
-    fn validate(&self, what: &'static str) -> Result<()> {
+    fn validate(&self, what: &'static str, max: f64) -> Result<()> {
         if let ErrorProcess::GaussMarkov {
             sigma,
             correlation_time_s,
         } = *self
         {
-            if !(sigma.is_finite() && sigma >= 0.0) {
+            if !(sigma.is_finite() && sigma >= 0.0 && sigma <= max) {
                 return Err(Error::InvalidParameter {
                     what,
                     value: sigma,
-                    reason: "Gauss-Markov sigma must be finite and >= 0",
+                    reason: "Gauss-Markov sigma must be finite, >= 0 and within the largest sigma accepted",
                 });
             }
             if !(correlation_time_s.is_finite() && correlation_time_s > 0.0) {
@@ -172,13 +196,25 @@ pub struct FilterConfig {
     /// the samples in between). Measurements propagate to their own time in any case.
     pub covariance_interval_ns: i64,
     /// With smoothing, the longest time between two smoother epochs \[ns\] (outages are recorded
-    /// at this interval; every measurement is an epoch as well).
+    /// at this interval; every measurement is an epoch as well). At least
+    /// [`MIN_SMOOTHER_INTERVAL_NS`].
     pub smoother_interval_ns: i64,
+    /// The robust weighting of GNSS components (docs/filter.md §8.11).
+    pub robust: RobustWeighting,
+    /// Recovery from a wrong state: resets, the unknown heading, gaps (docs/filter.md §8.12).
+    pub recovery: RecoveryConfig,
+    /// Scale the GNSS variances when their NIS shows them optimistic (docs/filter.md §8.11.1).
+    pub adaptive_noise: bool,
 }
+
+/// The shortest smoother interval accepted \[ns\] (1 ms: an epoch is about 14 KB, so shorter
+/// intervals ask for gigabytes per hour without improving the smoothed solution).
+pub const MIN_SMOOTHER_INTERVAL_NS: i64 = 1_000_000;
 
 impl Default for FilterConfig {
     /// The defaults of the parts, no lever arm, 21 states (core and scale factors), a 5-sigma
-    /// gate, covariance every 0.1 s, smoother epochs at least every 1 s.
+    /// gate, covariance every 0.1 s, smoother epochs at least every 1 s, IGG-III weighting
+    /// (3σ, 6σ), the default recovery, the adaptive GNSS noise scale on.
     fn default() -> Self {
         Self {
             imu: ImuErrorModel::default(),
@@ -190,6 +226,9 @@ impl Default for FilterConfig {
             gating_sigma: Some(5.0),
             covariance_interval_ns: 100_000_000,
             smoother_interval_ns: 1_000_000_000,
+            robust: RobustWeighting::default(),
+            recovery: RecoveryConfig::default(),
+            adaptive_noise: true,
         }
     }
 }
@@ -227,12 +266,37 @@ impl FilterConfig {
         };
         non_negative("gyro angle random walk", self.imu.gyro_arw)?;
         non_negative("accelerometer velocity random walk", self.imu.accel_vrw)?;
-        self.imu.gyro_bias.validate("gyro bias process")?;
-        self.imu.accel_bias.validate("accelerometer bias process")?;
-        self.imu.gyro_scale.validate("gyro scale-factor process")?;
+        for (what, v, max) in [
+            ("gyro angle random walk", self.imu.gyro_arw, 1.0),
+            (
+                "accelerometer velocity random walk",
+                self.imu.accel_vrw,
+                100.0,
+            ),
+        ] {
+            if v > max {
+                return Err(Error::InvalidParameter {
+                    what,
+                    value: v,
+                    reason: "beyond the largest noise accepted (1 rad/√s, 100 m/s/√s)",
+                });
+            }
+        }
         self.imu
-            .accel_scale
-            .validate("accelerometer scale-factor process")?;
+            .gyro_bias
+            .validate("gyro bias process", max_sigma(StateBlock::GyroBias))?;
+        self.imu.accel_bias.validate(
+            "accelerometer bias process",
+            max_sigma(StateBlock::AccelBias),
+        )?;
+        self.imu.gyro_scale.validate(
+            "gyro scale-factor process",
+            max_sigma(StateBlock::GyroScale),
+        )?;
+        self.imu.accel_scale.validate(
+            "accelerometer scale-factor process",
+            max_sigma(StateBlock::AccelScale),
+        )?;
         let i = &self.initial;
         let groups: [(&'static str, &[f64; 3], StateBlock); 8] = [
             (
@@ -280,6 +344,13 @@ impl FilterConfig {
             if self.states.contains(block) {
                 for &v in values {
                     positive(what, v)?;
+                    if v > max_sigma(block) {
+                        return Err(Error::InvalidParameter {
+                            what,
+                            value: v,
+                            reason: "beyond the largest sigma accepted (docs/filter.md §8.15)",
+                        });
+                    }
                 }
             }
         }
@@ -297,6 +368,27 @@ impl FilterConfig {
         }
         positive("covariance interval", self.covariance_interval_ns as f64)?;
         positive("smoother interval", self.smoother_interval_ns as f64)?;
+        if self.smoother_interval_ns < MIN_SMOOTHER_INTERVAL_NS {
+            return Err(Error::InvalidParameter {
+                what: "smoother interval",
+                value: self.smoother_interval_ns as f64 * 1e-9,
+                reason: "must be at least 0.001 s (each smoother epoch holds about 14 KB)",
+            });
+        }
+        if let Err((what, value, reason)) = self.robust.validate() {
+            return Err(Error::InvalidParameter {
+                what,
+                value,
+                reason,
+            });
+        }
+        if let Err((what, value, reason)) = self.recovery.validate() {
+            return Err(Error::InvalidParameter {
+                what,
+                value,
+                reason,
+            });
+        }
         if self.covariance_interval_ns > 10_000_000_000 {
             return Err(Error::InvalidParameter {
                 what: "covariance interval",

@@ -19,7 +19,7 @@ use sins_model::rotation::{quat_from_rotation_vector, rotation_vector_from_quat}
 use sins_model::{EnuRfu, LocalLevel};
 
 use crate::earth::Earth;
-use crate::state::NavState;
+use crate::state::{NavState, wrap_longitude};
 
 /// The errors of `estimate` against `truth` in error-state form: `(δr [m, ENU], δv [m/s, ENU],
 /// φ [rad, ENU])`.
@@ -28,7 +28,7 @@ pub fn navigation_error(
     truth: &NavState,
 ) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
     let eq = Earth::wgs84().quantities(truth.lat_rad, truth.height_m, &truth.vel_enu_mps);
-    let lon_diff = wrap_pi(estimate.lon_rad - truth.lon_rad);
+    let lon_diff = wrap_longitude(estimate.lon_rad - truth.lon_rad);
     let dr = Vector3::new(
         lon_diff * (eq.r_n + truth.height_m) * math::cos(truth.lat_rad),
         (estimate.lat_rad - truth.lat_rad) * (eq.r_m + truth.height_m),
@@ -37,18 +37,6 @@ pub fn navigation_error(
     let dv = estimate.vel_enu_mps - truth.vel_enu_mps;
     let phi = rotation_vector_from_quat(&(truth.q_b_n * estimate.q_b_n.inverse()));
     (dr, dv, phi)
-}
-
-fn wrap_pi(x: f64) -> f64 {
-    use core::f64::consts::PI;
-    let mut y = x;
-    while y > PI {
-        y -= 2.0 * PI;
-    }
-    while y < -PI {
-        y += 2.0 * PI;
-    }
-    y
 }
 
 /// `state` corrected by the error estimate `(δr, δv, φ)` (ENU): `x = x̂ − δx`, `q = q(φ) ⊗ q̂`.
@@ -63,7 +51,7 @@ pub(crate) fn correct(
     let eq = earth.quantities(state.lat_rad, state.height_m, &state.vel_enu_mps);
     let (rm, rn) = (eq.r_m + state.height_m, eq.r_n + state.height_m);
     state.lat_rad -= dr.y / rm;
-    state.lon_rad -= dr.x / (rn * math::cos(state.lat_rad));
+    state.lon_rad = wrap_longitude(state.lon_rad - dr.x / (rn * math::cos(state.lat_rad)));
     state.height_m -= dr.z;
     state.vel_enu_mps -= dv;
     state.q_b_n =

@@ -5,34 +5,52 @@
 //! sample, the mechanization integrates it, and four running sums (`Σ C Δt`, `Σ C diag(Δθ)`,
 //! `Σ C diag(Δv)`, `Σ C Δv`) collect what the transition matrix needs; every
 //! [`FilterConfig::covariance_interval_ns`] the covariance is propagated with `F` at the means
-//! of those sums. Nothing is allocated and nothing can fail per sample.
+//! of those sums and checked ([`super::health`]). A bridged gap adds the motion the IMU did not
+//! see to the covariance ([`super::recovery`]). Nothing is allocated and nothing can fail per
+//! sample: a covariance that fails its check stops the estimation and every later step carries
+//! [`NavFlags::ESTIMATE_INVALID`].
 //!
-//! Per measurement ([`GnssIns::push_gnss`], [`GnssIns::push_zero_velocity`],
-//! [`GnssIns::push_non_holonomic`]): the covariance is propagated to the filter's time, the
-//! measurement is predicted at its own time from the recent states ([`super::history`]), gated,
-//! applied in Joseph form, and fed back: position, velocity and attitude corrected, sensor
-//! errors composed into the correction, lever arm corrected, the error state reset to zero.
+//! Per measurement (the `push_*` methods in `updates.rs`): the covariance is propagated to the
+//! filter's time, the measurement is predicted at its own time from the recent states
+//! ([`super::history`]), gated, robustly weighted ([`super::robust`]), applied in Joseph form, and
+//! fed back: position, velocity and attitude corrected, sensor errors composed into the
+//! correction, lever arm corrected, the error state reset to zero. Sustained rejections of
+//! agreeing fixes, the first rejected fix after a long gap and the in-motion heading alignment
+//! reset the navigation state instead ([`super::recovery`]).
 
-use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
+use nalgebra::{Matrix3, SMatrix, Vector3};
 use sins_model::frames::{BodyFrame, Rfu};
-use sins_model::rotation::skew;
 use sins_model::{
     BodySample, ImuModel, IncrementSample, LocalLevel, Mechanization, NavFlags, NavStep,
     TriadModel, math,
 };
 
+use super::adaptive::NoiseScale;
 use super::chi_square::gate_threshold;
 use super::config::{FilterConfig, rfu_sigmas_to_body};
 use super::errors::{correct, euler_sigmas, phi_covariance_from_euler};
+use super::health::{CovarianceFailure, CovarianceStage, first_invalid_state};
 use super::history::History;
-use super::measurement::{GnssEpoch, MeasurementKind, MeasurementReport, kalman_update};
-use super::model::{ModelInputs, continuous_f_enu, discretize, process_noise_diagonal};
+use super::measurement::{MeasurementKind, MeasurementReport, Update};
+use super::model::{
+    ModelInputs, continuous_f_enu, decay_rates, discretize, process_noise_diagonal,
+};
+use super::recovery::{HeadingStatus, Recovery, ResetReason, ResetReport, local_m};
 use super::smoother::{EpochRecord, SmootherLog};
 use super::states::{ActiveStates, STATES, StateBlock, StateMatrix, StateVector};
+use super::statistics::{FilterStatistics, StatisticKind};
 use crate::config::{Config, VerticalChannel};
 use crate::error::{Error, Result};
 use crate::mechanization::Strapdown;
-use crate::state::{MAX_LATITUDE_RAD, NavState};
+use crate::state::NavState;
+
+/// The variance at which an unknown heading's state is held, decoupled from every other state,
+/// until the in-motion alignment \[rad²\] (nothing is linearised about it).
+pub(crate) const HELD_HEADING_VARIANCE: f64 = 1e-12;
+
+/// The standard deviation of a heading uniform on the circle, `π/√3` \[rad\]: the sigma reported
+/// while the heading is unknown.
+pub const UNKNOWN_HEADING_SIGMA_RAD: f64 = core::f64::consts::PI / 1.732_050_807_568_877_2;
 
 /// Four body-axis vectors of sensor errors (RFU): biases and scale-factor errors of both
 /// triads. Used for the filter's estimates (the correction it applies) and for their sigmas.
@@ -58,6 +76,12 @@ impl SensorErrors {
             (s.gyro - self.gyro_bias * dt).component_div(&(one + self.gyro_scale)),
             (s.accel - self.accel_bias * dt).component_div(&(one + self.accel_scale)),
         )
+    }
+
+    /// A mean angular rate corrected like the increments: `ω' = (ω − b_g) ⊘ (1 + s_g)`.
+    #[inline]
+    pub fn apply_to_rate(&self, rate: &Vector3<f64>) -> Vector3<f64> {
+        (rate - self.gyro_bias).component_div(&(Vector3::repeat(1.0) + self.gyro_scale))
     }
 
     /// The estimate as a residual-error model (`y = (I + diag(s)) x + b`) for
@@ -109,7 +133,8 @@ pub struct NavSigmas {
 }
 
 impl NavSigmas {
-    /// From a covariance's navigation block at attitude `q_b_n`.
+    /// From a covariance's navigation block at attitude `q_b_n` (a valid covariance: positive
+    /// diagonal).
     pub(crate) fn from_covariance(
         nav: &SMatrix<f64, 9, 9>,
         q_b_n: &nalgebra::UnitQuaternion<f64>,
@@ -133,22 +158,6 @@ impl NavSigmas {
         let v = C::vector_from_enu(&self.velocity_enu_mps);
         [v.x.abs(), v.y.abs(), v.z.abs()]
     }
-}
-
-/// Counts of what the filter did.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct FilterStatistics {
-    /// IMU samples pushed.
-    pub imu_samples: u64,
-    /// Covariance propagations.
-    pub covariance_epochs: u64,
-    /// Measurements applied.
-    pub applied: u64,
-    /// Measurements rejected by the gate (or with a non-positive-definite innovation
-    /// covariance).
-    pub rejected: u64,
-    /// Restarts after gaps too long to bridge (the navigation error was reinitialised).
-    pub restarts: u64,
 }
 
 /// Running sums over the samples of one propagation interval (ENU/RFU).
@@ -178,28 +187,36 @@ impl Sums {
 /// [`crate::CompensatedNavigator`] chain.
 #[derive(Clone, Debug)]
 pub struct GnssIns {
-    nav: Strapdown,
-    config: FilterConfig,
-    p: StateMatrix,
+    pub(super) nav: Strapdown,
+    pub(super) config: FilterConfig,
+    pub(super) p: StateMatrix,
     q_diag: StateVector,
-    correction: SensorErrors,
-    lever_arm: Vector3<f64>,
+    decay: StateVector,
+    pub(super) correction: SensorErrors,
+    pub(super) lever_arm: Vector3<f64>,
     sums: Sums,
     /// The means used by the last propagation (for intervals without a good sample).
     last_inputs: ModelInputs,
     covariance_time_ns: i64,
     /// The last good corrected angular rate \[rad/s\], RFU.
-    rate: Vector3<f64>,
-    history: History,
+    pub(super) rate: Vector3<f64>,
+    pub(super) history: History,
     /// Gate thresholds by measurement dimension.
-    gates: [f64; 7],
-    statistics: FilterStatistics,
+    pub(super) gates: [f64; 7],
+    pub(super) statistics: FilterStatistics,
     recording: Option<SmootherLog>,
+    pub(super) recovery: Recovery,
+    failure: Option<CovarianceFailure>,
+    /// The adaptive scales of the GNSS position and velocity noise.
+    pub(super) noise_scale: [NoiseScale; 2],
 }
 
 impl GnssIns {
     /// A filter starting at `initial` with mechanization settings `nav_config` (which must use
     /// the free vertical channel: the filter estimates height from the measurements).
+    ///
+    /// A heading sigma above [`super::RecoveryConfig::max_linear_heading_sigma_rad`] makes the
+    /// heading unknown: it is not linearised but aligned in motion ([`super::recovery`]).
     pub fn new(nav_config: Config, initial: NavState, config: FilterConfig) -> Result<Self> {
         config.validate()?;
         if nav_config.vertical != VerticalChannel::Free {
@@ -210,7 +227,9 @@ impl GnssIns {
             });
         }
         let nav = Strapdown::new(nav_config, initial)?;
-        let p = initial_covariance(&config, &initial);
+        let heading_known =
+            config.initial.attitude_rad[2] <= config.recovery.max_linear_heading_sigma_rad;
+        let p = initial_covariance(&config, &initial, heading_known);
         let mut gates = [f64::INFINITY; 7];
         if let Some(k) = config.gating_sigma {
             for (m, g) in gates.iter_mut().enumerate().skip(1) {
@@ -222,10 +241,11 @@ impl GnssIns {
             .earth
             .gravity_magnitude(initial.lat_rad, initial.height_m);
         let f_b = c.transpose() * Vector3::new(0.0, 0.0, g);
-        Ok(Self {
+        let mut filter = Self {
             nav,
             p,
             q_diag: process_noise_diagonal(&config.imu, &config.states),
+            decay: decay_rates(&config.imu, &config.states),
             correction: SensorErrors::default(),
             lever_arm: config.lever_arm_rfu_m,
             sums: Sums::zero(),
@@ -244,18 +264,28 @@ impl GnssIns {
             gates,
             statistics: FilterStatistics::default(),
             recording: None,
+            recovery: Recovery::new(heading_known),
+            failure: None,
+            noise_scale: [NoiseScale::new(3), NoiseScale::new(3)],
             config,
-        })
+        };
+        filter.check(CovarianceStage::Reset);
+        if let Some(f) = filter.failure {
+            return Err(f.into());
+        }
+        Ok(filter)
     }
 
     /// Starts recording smoother epochs (the initial one now). `expected_epochs` reserves room
     /// (about one per second of data plus one per measurement), so that recording allocates
-    /// only when the estimate is exceeded.
-    pub fn enable_smoothing(&mut self, expected_epochs: usize) {
-        let mut log = SmootherLog::with_capacity(expected_epochs, self.config.states);
+    /// only when the estimate is exceeded. Fails, recording nothing, when that room cannot be
+    /// reserved.
+    pub fn enable_smoothing(&mut self, expected_epochs: usize) -> Result<()> {
+        let mut log = SmootherLog::with_capacity(expected_epochs, self.config.states)?;
         let p = self.p;
         log.push(self.record(None, &p, false));
         self.recording = Some(log);
+        Ok(())
     }
 
     /// Ends the recording: propagates to the current time, records the last epoch and returns
@@ -289,12 +319,84 @@ impl GnssIns {
         self.covariance_time_ns
     }
 
+    /// True once the heading is known (given with a small sigma, or aligned in motion).
+    pub fn heading_known(&self) -> bool {
+        self.recovery.heading_known()
+    }
+
+    /// While the heading is unknown: the velocity-change fit's residual over its expected value
+    /// and its number of pairs (see [`super::recovery`]); `None` before four pairs.
+    pub fn heading_evidence(&self) -> Option<(f64, u32)> {
+        if self.recovery.heading_known() {
+            return None;
+        }
+        self.recovery
+            .velocity_evidence
+            .fit
+            .result()
+            .map(|r| (r.residual_ratio, r.pairs))
+    }
+
+    /// The adaptive scales of the GNSS position and velocity variances now, and the largest
+    /// each reached (see [`super::adaptive`]).
+    pub fn noise_scales(&self) -> [(f64, f64); 2] {
+        self.noise_scale.map(|n| (n.scale(), n.max_scale))
+    }
+
+    /// GNSS fixes rejected in a row (agreeing with each other) since the last applied one, and
+    /// over how long \[s\] (see [`super::recovery`]).
+    pub fn rejected_run(&self) -> (u32, f64) {
+        self.recovery.rejections.run()
+    }
+
+    /// The first failure of the covariance, if any: the filter stopped estimating then.
+    pub fn failure(&self) -> Option<&CovarianceFailure> {
+        self.failure.as_ref()
+    }
+
     /// The navigation sigmas (of the last covariance propagation, at most one covariance
-    /// interval old).
+    /// interval old). While the heading is unknown its sigma is that of a uniform heading
+    /// ([`UNKNOWN_HEADING_SIGMA_RAD`]), and the horizontal position and velocity sigmas add the
+    /// length of the INS track and the speed since the last fix at rest (an unknown rotation of
+    /// them).
     pub fn sigmas(&self) -> NavSigmas {
-        NavSigmas::from_covariance(
+        let mut s = NavSigmas::from_covariance(
             &self.p.fixed_view::<9, 9>(0, 0).into_owned(),
             &self.nav.state().q_b_n,
+        );
+        if let HeadingStatus::Unknown { anchor } = self.recovery.heading {
+            s.attitude_rad[2] = UNKNOWN_HEADING_SIGMA_RAD;
+            let state = self.nav.state();
+            let speed = math::hypot(state.vel_enu_mps.x, state.vel_enu_mps.y);
+            let track = anchor.map_or(0.0, |(a, _)| {
+                let (rm, rn_cos) = self.radii();
+                let d = local_m(
+                    &[state.lat_rad, state.lon_rad, state.height_m],
+                    &a.ins,
+                    rm,
+                    rn_cos,
+                );
+                math::hypot(d.x, d.y)
+            });
+            for i in 0..2 {
+                s.position_enu_m[i] = math::hypot(s.position_enu_m[i], track);
+                s.velocity_enu_mps[i] = math::hypot(s.velocity_enu_mps[i], speed);
+            }
+        }
+        s
+    }
+
+    /// `R_M + h` and `(R_N + h) cos L` at the current state.
+    pub(super) fn radii(&self) -> (f64, f64) {
+        let s = self.nav.state();
+        let eq = self
+            .nav
+            .config()
+            .earth
+            .quantities(s.lat_rad, s.height_m, &s.vel_enu_mps);
+        (
+            eq.r_m + s.height_m,
+            (eq.r_n + s.height_m) * math::cos(s.lat_rad),
         )
     }
 
@@ -324,210 +426,78 @@ impl GnssIns {
         self.correction.to_imu_model::<B>()
     }
 
-    /// Applies a GNSS epoch at its own time (see the module docs). The filter's time must have
-    /// reached the epoch (push the IMU samples up to it first), and the epoch must be within the
-    /// recent states ([`super::history::HISTORY_LEN`] updates). Invalid values are errors; a
-    /// gated-out epoch is `Ok` with `accepted == false`.
-    pub fn push_gnss(&mut self, epoch: &GnssEpoch) -> Result<MeasurementReport> {
-        validate_epoch(epoch)?;
-        let now = self.nav.state().time_ns;
-        if epoch.time_ns > now {
-            return Err(Error::MeasurementAhead {
-                time_ns: epoch.time_ns,
-                filter_time_ns: now,
+    /// `Err` once the covariance has failed (see [`Self::failure`]).
+    pub(super) fn healthy(&self) -> Result<()> {
+        match self.failure {
+            Some(f) => Err(f.into()),
+            None => Ok(()),
+        }
+    }
+
+    /// Checks the covariance after `stage`; the first failure is kept.
+    pub(super) fn check(&mut self, stage: CovarianceStage) {
+        if self.failure.is_some() {
+            return;
+        }
+        if let Some(state) = first_invalid_state(&self.p) {
+            self.failure = Some(CovarianceFailure {
+                time_ns: self.nav.state().time_ns,
+                stage,
+                state,
             });
         }
-        self.propagate();
-        let reference = *self.nav.state();
-        let eq = self.nav.config().earth.quantities(
-            reference.lat_rad,
-            reference.height_m,
-            &reference.vel_enu_mps,
-        );
-        let rm = eq.r_m + reference.height_m;
-        let rn_cos = (eq.r_n + reference.height_m) * math::cos(reference.lat_rad);
-        let Some(at) = self.history.at(epoch.time_ns, &reference, rm, rn_cos) else {
-            return Err(Error::MeasurementTooOld {
-                time_ns: epoch.time_ns,
-                oldest_ns: self.history.oldest_ns(),
-            });
-        };
-        let dt = (now - epoch.time_ns) as f64 * 1e-9;
-        let c = at.q_b_n.to_rotation_matrix().into_inner();
-        let l = self.lever_arm;
-        let cl = c * l;
-        let measured = Vector3::new(
-            (epoch.lon_rad - reference.lon_rad) * rn_cos,
-            (epoch.lat_rad - reference.lat_rad) * rm,
-            epoch.height_m - reference.height_m,
-        );
-        let z_pos = at.position_m + cl - measured;
-        let active = self.config.states;
-        let mut h_pos = SMatrix::<f64, 3, STATES>::zeros();
-        h_pos
-            .fixed_view_mut::<3, 3>(0, StateBlock::Position.offset())
-            .copy_from(&Matrix3::identity());
-        h_pos
-            .fixed_view_mut::<3, 3>(0, StateBlock::Velocity.offset())
-            .copy_from(&(Matrix3::identity() * -dt));
-        h_pos
-            .fixed_view_mut::<3, 3>(0, StateBlock::Attitude.offset())
-            .copy_from(&skew(&cl));
-        if active.contains(StateBlock::LeverArm) {
-            h_pos
-                .fixed_view_mut::<3, 3>(0, StateBlock::LeverArm.offset())
-                .copy_from(&c);
+    }
+
+    /// Holds an unknown heading's state decoupled (see [`HELD_HEADING_VARIANCE`]).
+    pub(super) fn hold_heading(&mut self) {
+        if !self.recovery.heading_known() {
+            hold_heading(&mut self.p);
         }
-        let [sn, se, sd] = epoch.sigma_ned_m;
-        let r_pos = SVector::<f64, 3>::new(se * se, sn * sn, sd * sd);
-        let p_prior = self.p;
-        let (kind, dimension, z, update) = match epoch.velocity {
-            None => {
-                let u = kalman_update(&mut self.p, &z_pos, &h_pos, &r_pos, self.gates[3]);
-                let mut z = [0.0; 6];
-                z[..3].copy_from_slice(z_pos.as_slice());
-                (MeasurementKind::GnssPosition, 3, z, u)
-            }
-            Some(vel) => {
-                let w = self.rate;
-                let w_in = eq.w_in();
-                let v_ant = at.velocity + c * w.cross(&l) - w_in.cross(&cl);
-                let measured_v = Vector3::new(vel.ned_mps[1], vel.ned_mps[0], -vel.ned_mps[2]);
-                let z_vel = v_ant - measured_v;
-                let mut h = SMatrix::<f64, 6, STATES>::zeros();
-                h.fixed_view_mut::<3, STATES>(0, 0).copy_from(&h_pos);
-                let mut hv = SMatrix::<f64, 3, STATES>::zeros();
-                hv.fixed_view_mut::<3, 3>(0, StateBlock::Velocity.offset())
-                    .copy_from(&Matrix3::identity());
-                hv.fixed_view_mut::<3, 3>(0, StateBlock::Attitude.offset())
-                    .copy_from(&(skew(&(c * w.cross(&l))) - skew(&w_in) * skew(&cl)));
-                let c_lx = c * skew(&l);
-                if active.contains(StateBlock::GyroBias) {
-                    hv.fixed_view_mut::<3, 3>(0, StateBlock::GyroBias.offset())
-                        .copy_from(&(-c_lx));
-                }
-                if active.contains(StateBlock::GyroScale) {
-                    hv.fixed_view_mut::<3, 3>(0, StateBlock::GyroScale.offset())
-                        .copy_from(&(-c_lx * Matrix3::from_diagonal(&w)));
-                }
-                if active.contains(StateBlock::LeverArm) {
-                    hv.fixed_view_mut::<3, 3>(0, StateBlock::LeverArm.offset())
-                        .copy_from(&(c * skew(&w) - skew(&w_in) * c));
-                }
-                h.fixed_view_mut::<3, STATES>(3, 0).copy_from(&hv);
-                let [svn, sve, svd] = vel.sigma_ned_mps;
-                let r = SVector::<f64, 6>::from_column_slice(&[
-                    r_pos[0],
-                    r_pos[1],
-                    r_pos[2],
-                    sve * sve,
-                    svn * svn,
-                    svd * svd,
-                ]);
-                let mut zz = SVector::<f64, 6>::zeros();
-                zz.fixed_rows_mut::<3>(0).copy_from(&z_pos);
-                zz.fixed_rows_mut::<3>(3).copy_from(&z_vel);
-                let u = kalman_update(&mut self.p, &zz, &h, &r, self.gates[6]);
-                let mut z = [0.0; 6];
-                z.copy_from_slice(zz.as_slice());
-                (MeasurementKind::GnssPositionVelocity, 6, z, u)
-            }
-        };
-        Ok(self.conclude(kind, epoch.time_ns, dimension, z, update, &p_prior, true))
     }
 
-    /// Applies a zero-velocity update at the filter's time: the vehicle is known to be at rest,
-    /// with velocity noise `sigma_mps` (per axis).
-    pub fn push_zero_velocity(&mut self, sigma_mps: f64) -> Result<MeasurementReport> {
-        check_sigma("zero-velocity sigma", sigma_mps)?;
-        self.propagate();
-        let z = self.nav.state().vel_enu_mps;
-        let mut h = SMatrix::<f64, 3, STATES>::zeros();
-        h.fixed_view_mut::<3, 3>(0, StateBlock::Velocity.offset())
-            .copy_from(&Matrix3::identity());
-        let r = SVector::<f64, 3>::repeat(sigma_mps * sigma_mps);
-        let p_prior = self.p;
-        let u = kalman_update(&mut self.p, &z, &h, &r, self.gates[3]);
-        let mut zz = [0.0; 6];
-        zz[..3].copy_from_slice(z.as_slice());
-        let now = self.nav.state().time_ns;
-        Ok(self.conclude(
-            MeasurementKind::ZeroVelocity,
-            now,
-            3,
-            zz,
-            u,
-            &p_prior,
-            false,
-        ))
-    }
-
-    /// Applies the non-holonomic constraint of a land vehicle at the filter's time: no velocity
-    /// along the body's right and up axes, with noises `sigma_lateral_mps` and
-    /// `sigma_vertical_mps` (the IMU's axes are taken as the vehicle's).
-    pub fn push_non_holonomic(
-        &mut self,
-        sigma_lateral_mps: f64,
-        sigma_vertical_mps: f64,
-    ) -> Result<MeasurementReport> {
-        check_sigma("lateral velocity sigma", sigma_lateral_mps)?;
-        check_sigma("vertical velocity sigma", sigma_vertical_mps)?;
-        self.propagate();
-        let s = *self.nav.state();
-        let ct = s.q_b_n.to_rotation_matrix().into_inner().transpose();
-        let vb = ct * s.vel_enu_mps;
-        let hv = ct;
-        let hphi = -(ct * skew(&s.vel_enu_mps));
-        let mut h = SMatrix::<f64, 2, STATES>::zeros();
-        for (row, axis) in [(0, 0), (1, 2)] {
-            for j in 0..3 {
-                h[(row, StateBlock::Velocity.offset() + j)] = hv[(axis, j)];
-                h[(row, StateBlock::Attitude.offset() + j)] = hphi[(axis, j)];
-            }
-        }
-        let z = SVector::<f64, 2>::new(vb.x, vb.z);
-        let r = SVector::<f64, 2>::new(
-            sigma_lateral_mps * sigma_lateral_mps,
-            sigma_vertical_mps * sigma_vertical_mps,
-        );
-        let p_prior = self.p;
-        let u = kalman_update(&mut self.p, &z, &h, &r, self.gates[2]);
-        let mut zz = [0.0; 6];
-        zz[..2].copy_from_slice(z.as_slice());
-        Ok(self.conclude(
-            MeasurementKind::NonHolonomic,
-            s.time_ns,
-            2,
-            zz,
-            u,
-            &p_prior,
-            false,
-        ))
-    }
-
-    /// Feedback, statistics, smoother record and report after an update.
-    #[allow(clippy::too_many_arguments)]
-    fn conclude(
+    /// Feedback, statistics, smoother record and report after an update. `parts`: the
+    /// statistic groups of the measurement's first and second three components (the second
+    /// only for a GNSS fix with velocity).
+    pub(super) fn conclude(
         &mut self,
         kind: MeasurementKind,
         time_ns: i64,
         dimension: usize,
         innovation: [f64; 6],
-        update: super::measurement::Update,
+        update: Update,
+        weights: [f64; 6],
+        nis_parts: [f64; 2],
         p_prior: &StateMatrix,
-        gnss: bool,
     ) -> MeasurementReport {
+        let gnss = matches!(
+            kind,
+            MeasurementKind::GnssPosition | MeasurementKind::GnssPositionVelocity
+        );
         let mut accepted = update.accepted;
         if accepted && !self.feedback(&update.dx) {
             // The correction would leave the valid domain: undo the update.
             self.p = *p_prior;
             accepted = false;
         }
-        if accepted {
-            self.statistics.applied += 1;
-        } else {
-            self.statistics.rejected += 1;
-        }
+        self.hold_heading();
+        self.check(CovarianceStage::Update);
+        let report = MeasurementReport {
+            kind,
+            time_ns,
+            applied_at_ns: self.nav.state().time_ns,
+            dimension,
+            innovation,
+            innovation_sigma: update.innovation_sigma,
+            nis: update.nis,
+            nis_parts,
+            gate: self.gates[dimension],
+            accepted,
+            weights,
+            noise_scale: [1.0; 2],
+            deferred: false,
+            reset: None,
+        };
+        self.count(&report);
         if self.recording.is_some() && (accepted || gnss) {
             let dx = if accepted {
                 update.dx
@@ -539,16 +509,42 @@ impl GnssIns {
                 log.push(record);
             }
         }
-        MeasurementReport {
-            kind,
-            time_ns,
-            applied_at_ns: self.nav.state().time_ns,
-            dimension,
-            innovation,
-            innovation_sigma: update.innovation_sigma,
-            nis: update.nis,
-            gate: self.gates[dimension],
-            accepted,
+        report
+    }
+
+    /// Counts a report in the statistics (per group).
+    pub(super) fn count(&mut self, report: &MeasurementReport) {
+        let first = StatisticKind::of(report.kind);
+        let groups: &[(StatisticKind, usize)] = match report.kind {
+            MeasurementKind::GnssPositionVelocity => &[
+                (StatisticKind::GnssPosition, 0),
+                (StatisticKind::GnssVelocity, 1),
+            ],
+            _ => &[(first, 0)],
+        };
+        if report.deferred {
+            self.statistics.kind_mut(first).deferred += 1;
+            return;
+        }
+        if report.accepted {
+            self.statistics.applied += 1;
+        } else {
+            self.statistics.rejected += 1;
+        }
+        let downweighted = report.downweighted();
+        for &(group, part) in groups {
+            let nis = if groups.len() == 1 && report.kind != MeasurementKind::GnssPosition {
+                report.nis
+            } else {
+                report.nis_parts[part]
+            };
+            let k = self.statistics.kind_mut(group);
+            if report.accepted {
+                k.record_applied(nis, group.dimension());
+                k.downweighted += downweighted as u64;
+            } else {
+                k.rejected += 1;
+            }
         }
     }
 
@@ -574,6 +570,26 @@ impl GnssIns {
             p_post: self.p,
             phi_from_previous: phi,
             gnss,
+        }
+    }
+
+    /// A smoother record that carries no information across it (after a restart or a reset):
+    /// a zero transition into the current covariance.
+    fn record_restart(&mut self, gnss: bool) {
+        if let Some(log) = &mut self.recording {
+            let _ = log.take_transition();
+            let p = self.p;
+            log.push(EpochRecord {
+                time_ns: self.nav.state().time_ns,
+                nav: self.nav,
+                correction: self.correction,
+                lever_arm: self.lever_arm,
+                dx: StateVector::zeros(),
+                p_prior: p,
+                p_post: p,
+                phi_from_previous: StateMatrix::zeros(),
+                gnss,
+            });
         }
     }
 
@@ -622,10 +638,10 @@ impl GnssIns {
     }
 
     /// Propagates the covariance from its time to the navigation state's.
-    fn propagate(&mut self) {
+    pub(super) fn propagate(&mut self) {
         let now = self.nav.state().time_ns;
         let t_s = (now - self.covariance_time_ns) as f64 * 1e-9;
-        if !(t_s > 0.0) {
+        if !(t_s > 0.0) || self.failure.is_some() {
             return;
         }
         let s = self.nav.state();
@@ -646,9 +662,10 @@ impl GnssIns {
             &self.config.imu,
             &self.config.states,
         );
-        let (phi, qd) = discretize(&f, &self.q_diag, t_s);
+        let (phi, qd) = discretize(&f, &self.q_diag, &self.decay, t_s);
         let p = phi * self.p * phi.transpose() + qd;
         self.p = (p + p.transpose()) * 0.5;
+        self.hold_heading();
         if let Some(log) = &mut self.recording {
             log.accumulate_transition(&phi);
         }
@@ -656,22 +673,48 @@ impl GnssIns {
         self.sums = Sums::zero();
         self.covariance_time_ns = now;
         self.statistics.covariance_epochs += 1;
+        self.check(CovarianceStage::Propagation);
+    }
+
+    /// The motion a bridged gap of `bridged_s` did not see, added to the covariance: a random
+    /// jerk `j` and angular acceleration `α` held over the gap give
+    /// `σ_v = j T²/2`, `σ_r = j T³/6` (correlation `j² T⁵/12`), `σ_φ = α T²/2` per axis.
+    fn add_gap_uncertainty(&mut self, bridged_s: f64) {
+        let j = self.config.recovery.gap_jerk_mps3;
+        let a = self.config.recovery.gap_angular_acceleration_rad_s2;
+        let t = bridged_s;
+        let (t2, t3) = (t * t, t * t * t);
+        let vv = (j * t2 / 2.0) * (j * t2 / 2.0);
+        let rr = (j * t3 / 6.0) * (j * t3 / 6.0);
+        let rv = j * j * t2 * t3 / 12.0;
+        let aa = (a * t2 / 2.0) * (a * t2 / 2.0);
+        let (r, v, f) = (
+            StateBlock::Position.offset(),
+            StateBlock::Velocity.offset(),
+            StateBlock::Attitude.offset(),
+        );
+        for i in 0..3 {
+            self.p[(r + i, r + i)] += rr;
+            self.p[(v + i, v + i)] += vv;
+            self.p[(r + i, v + i)] += rv;
+            self.p[(v + i, r + i)] += rv;
+            self.p[(f + i, f + i)] += aa;
+        }
+        self.hold_heading();
+        self.statistics.bridged_gaps += 1;
+        self.check(CovarianceStage::Reset);
     }
 
     /// After a gap too long to bridge: the navigation error is unknown. Position, velocity and
     /// attitude variances restart at the initial sigmas, plus the distance the vehicle could have
-    /// covered at its last speed; the sensor-error estimates are kept.
+    /// covered at its last speed; the sensor-error estimates are kept, and the first rejected
+    /// fix after it resets the state to GNSS ([`super::recovery`]).
     fn restart_after_gap(&mut self) {
         let s = *self.nav.state();
         let gap_s = (s.time_ns - self.covariance_time_ns) as f64 * 1e-9;
         let speed = s.vel_enu_mps.norm();
-        let fresh = initial_covariance(&self.config, &s);
-        for i in 0..9 {
-            for j in 0..STATES {
-                self.p[(i, j)] = 0.0;
-                self.p[(j, i)] = 0.0;
-            }
-        }
+        let fresh = initial_covariance(&self.config, &s, self.recovery.heading_known());
+        clear_navigation_block(&mut self.p);
         self.p
             .fixed_view_mut::<9, 9>(0, 0)
             .copy_from(&fresh.fixed_view::<9, 9>(0, 0));
@@ -682,24 +725,67 @@ impl GnssIns {
         self.sums = Sums::zero();
         self.history.restart(s);
         self.statistics.restarts += 1;
-        if let Some(log) = &mut self.recording {
-            // The smoother must not carry information across the restart: an identity
-            // transition into the fresh covariance.
-            let _ = log.take_transition();
-            let p = self.p;
-            let record = EpochRecord {
-                time_ns: s.time_ns,
-                nav: self.nav,
-                correction: self.correction,
-                lever_arm: self.lever_arm,
-                dx: StateVector::zeros(),
-                p_prior: p,
-                p_post: p,
-                phi_from_previous: StateMatrix::zeros(),
-                gnss: false,
-            };
-            log.push(record);
+        self.recovery.after_gap = true;
+        self.recovery.rejections.clear();
+        self.check(CovarianceStage::Reset);
+        self.record_restart(false);
+    }
+
+    /// Replaces the navigation state by `state` (at the filter's time) with the navigation block
+    /// of the covariance `nav_p` (its cross-covariances with the sensor states cleared), and
+    /// reports it; see [`super::recovery`]. Without a reason it is the hold of the INS on a fix
+    /// while the heading is unknown: neither counted nor reported.
+    pub(super) fn reset_to(
+        &mut self,
+        state: NavState,
+        nav_p: &SMatrix<f64, 9, 9>,
+        reason: Option<ResetReason>,
+        heading_change_rad: f64,
+    ) -> Option<ResetReport> {
+        let before = *self.nav.state();
+        let time = before.time_ns;
+        if !self.nav.correct_state(|s| {
+            *s = NavState {
+                time_ns: time,
+                ..state
+            }
+        }) {
+            return None;
         }
+        let after = *self.nav.state();
+        self.history.restart(after);
+        clear_navigation_block(&mut self.p);
+        self.p.fixed_view_mut::<9, 9>(0, 0).copy_from(nav_p);
+        if reason == Some(ResetReason::HeadingAlignment) {
+            self.recovery.heading = HeadingStatus::Known;
+        }
+        self.hold_heading();
+        self.recovery.rejections.clear();
+        self.recovery.after_gap = false;
+        self.recovery.after_outage = false;
+        self.check(CovarianceStage::Reset);
+        self.record_restart(true);
+        let reason = reason?;
+        self.statistics.resets += 1;
+        let (rm, rn_cos) = self.radii();
+        let moved = local_m(
+            &[after.lat_rad, after.lon_rad, after.height_m],
+            &[before.lat_rad, before.lon_rad, before.height_m],
+            rm,
+            rn_cos,
+        );
+        Some(ResetReport {
+            time_ns: time,
+            reason,
+            position_change_m: moved.norm(),
+            velocity_change_mps: (after.vel_enu_mps - before.vel_enu_mps).norm(),
+            heading_change_rad,
+            heading_sigma_rad: if self.recovery.heading_known() {
+                math::sqrt(self.p[(8, 8)])
+            } else {
+                UNKNOWN_HEADING_SIGMA_RAD
+            },
+        })
     }
 }
 
@@ -712,14 +798,20 @@ impl Mechanization for GnssIns {
         let s = sample.sample();
         let corrected = self.correction.apply(s);
         let before_ns = self.nav.last_sample_time_ns();
-        let step = self.nav.push(&BodySample::new(corrected));
+        let mut step = self.nav.push(&BodySample::new(corrected));
         self.statistics.imu_samples += 1;
+        if self.failure.is_some() {
+            step.flags |= NavFlags::ESTIMATE_INVALID;
+        }
         if step.flags.contains(NavFlags::TIME_NOT_INCREASING) {
             return step;
         }
         if step.flags.contains(NavFlags::GAP_TOO_LONG) {
             self.restart_after_gap();
             return step;
+        }
+        if step.bridged_ns > 0 {
+            self.add_gap_uncertainty(step.bridged_ns as f64 * 1e-9);
         }
         if !step.flags.contains(NavFlags::SAMPLE_REPLACED) {
             let covered_ns = (self.nav.last_sample_time_ns() - before_ns).min(s.interval_ns);
@@ -758,6 +850,9 @@ impl Mechanization for GnssIns {
                 }
             }
         }
+        if self.failure.is_some() {
+            step.flags |= NavFlags::ESTIMATE_INVALID;
+        }
         step
     }
 
@@ -767,8 +862,43 @@ impl Mechanization for GnssIns {
     }
 }
 
+impl From<CovarianceFailure> for Error {
+    fn from(f: CovarianceFailure) -> Self {
+        Error::CovarianceInvalid {
+            time_ns: f.time_ns,
+            stage: f.stage.name(),
+            state: f.state,
+        }
+    }
+}
+
+/// Zeroes the navigation states' rows and columns (their cross-covariances with everything).
+fn clear_navigation_block(p: &mut StateMatrix) {
+    for i in 0..9 {
+        for j in 0..STATES {
+            p[(i, j)] = 0.0;
+            p[(j, i)] = 0.0;
+        }
+    }
+}
+
+/// Holds the heading state (φ_U, index 8) decoupled at [`HELD_HEADING_VARIANCE`].
+pub(crate) fn hold_heading(p: &mut StateMatrix) {
+    let u = StateBlock::Attitude.offset() + 2;
+    for j in 0..STATES {
+        p[(u, j)] = 0.0;
+        p[(j, u)] = 0.0;
+    }
+    p[(u, u)] = HELD_HEADING_VARIANCE;
+}
+
 /// `P₀` from the configured sigmas at the initial attitude; frozen states get unit variance.
-fn initial_covariance(config: &FilterConfig, initial: &NavState) -> StateMatrix {
+/// Without a known heading the heading state is held decoupled.
+fn initial_covariance(
+    config: &FilterConfig,
+    initial: &NavState,
+    heading_known: bool,
+) -> StateMatrix {
     let mut p = StateMatrix::zeros();
     let i = &config.initial;
     let ned_to_enu = |s: &[f64; 3]| [s[1], s[0], s[2]];
@@ -784,8 +914,15 @@ fn initial_covariance(config: &FilterConfig, initial: &NavState) -> StateMatrix 
     set_diag(StateBlock::GyroScale, i.gyro_scale_rfu);
     set_diag(StateBlock::AccelScale, i.accel_scale_rfu);
     set_diag(StateBlock::LeverArm, i.lever_arm_rfu_m);
-    let att = phi_covariance_from_euler(&initial.q_b_n, &i.attitude_rad);
+    let mut attitude = i.attitude_rad;
+    if !heading_known {
+        attitude[2] = 0.0;
+    }
+    let att = phi_covariance_from_euler(&initial.q_b_n, &attitude);
     p.fixed_view_mut::<3, 3>(6, 6).copy_from(&att);
+    if !heading_known {
+        hold_heading(&mut p);
+    }
     for k in 0..STATES {
         if !config.states.contains_state(k) {
             for j in 0..STATES {
@@ -823,64 +960,4 @@ pub(crate) fn sensor_sigmas(
         gyro_scale: sd(StateBlock::GyroScale, &correction.gyro_scale),
         accel_scale: sd(StateBlock::AccelScale, &correction.accel_scale),
     }
-}
-
-fn check_sigma(what: &'static str, value: f64) -> Result<()> {
-    if value.is_finite() && value > 0.0 {
-        Ok(())
-    } else {
-        Err(Error::InvalidMeasurement {
-            what,
-            value,
-            reason: "must be finite and > 0",
-        })
-    }
-}
-
-fn validate_epoch(e: &GnssEpoch) -> Result<()> {
-    let finite = |what: &'static str, value: f64| {
-        if value.is_finite() {
-            Ok(())
-        } else {
-            Err(Error::InvalidMeasurement {
-                what,
-                value,
-                reason: "must be finite",
-            })
-        }
-    };
-    finite("GNSS latitude", e.lat_rad)?;
-    finite("GNSS longitude", e.lon_rad)?;
-    finite("GNSS height", e.height_m)?;
-    if e.lat_rad.abs() > MAX_LATITUDE_RAD {
-        return Err(Error::InvalidMeasurement {
-            what: "GNSS latitude",
-            value: e.lat_rad,
-            reason: "must be within ±89.5°",
-        });
-    }
-    for (what, s) in [
-        ("GNSS sigma north", e.sigma_ned_m[0]),
-        ("GNSS sigma east", e.sigma_ned_m[1]),
-        ("GNSS sigma down", e.sigma_ned_m[2]),
-    ] {
-        check_sigma(what, s)?;
-    }
-    if let Some(v) = &e.velocity {
-        for (what, x) in [
-            ("GNSS velocity north", v.ned_mps[0]),
-            ("GNSS velocity east", v.ned_mps[1]),
-            ("GNSS velocity down", v.ned_mps[2]),
-        ] {
-            finite(what, x)?;
-        }
-        for (what, s) in [
-            ("GNSS velocity sigma north", v.sigma_ned_mps[0]),
-            ("GNSS velocity sigma east", v.sigma_ned_mps[1]),
-            ("GNSS velocity sigma down", v.sigma_ned_mps[2]),
-        ] {
-            check_sigma(what, s)?;
-        }
-    }
-    Ok(())
 }

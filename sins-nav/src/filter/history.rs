@@ -81,7 +81,7 @@ impl History {
     ) -> Option<Interpolated> {
         let local = |s: &NavState| {
             Vector3::new(
-                (s.lon_rad - reference.lon_rad) * rn_cos,
+                crate::state::wrap_longitude(s.lon_rad - reference.lon_rad) * rn_cos,
                 (s.lat_rad - reference.lat_rad) * rm,
                 s.height_m - reference.height_m,
             )

@@ -1,14 +1,30 @@
 //! Measurements of the integration filter and the Kalman update (docs/filter.md §8.4, §8.5).
 //!
 //! Every update is Joseph-form, `P⁺ = (I − K H) P (I − K H)ᵀ + K R Kᵀ`, computed in `O(n² m)`
-//! from `P Hᵀ` without forming `I − K H`, then symmetrised. Before it, the innovation `z` is
-//! gated: with `S = H P Hᵀ + R`, the normalised innovation squared `NIS = zᵀ S⁻¹ z` must not
-//! exceed the chi-square quantile of the configured gate; a rejected measurement changes
-//! nothing and is counted ([`MeasurementReport::accepted`]).
+//! from `P Hᵀ` without forming `I − K H`, then symmetrised; when the update shrinks a variance
+//! by more than [`FACTORED_RATIO`] (a fix of centimetres on a prior of kilometres), where that
+//! form cancels catastrophically, the factored product `(I − KH) P (I − KH)ᵀ` is formed instead.
+//! Before it, the innovation `z` is gated: with `S = H P Hᵀ + R`, the normalised innovation
+//! squared `NIS = zᵀ S⁻¹ z` must not exceed the chi-square quantile of the configured gate; a
+//! rejected measurement changes nothing and is counted ([`MeasurementReport::accepted`]).
 
 use nalgebra::{SMatrix, SVector};
 
+use super::recovery::ResetReport;
+use super::robust::RobustWeighting;
 use super::states::{STATES, StateMatrix, StateVector};
+
+/// The largest GNSS position sigma accepted \[m\] (beyond, a fix says nothing; the square must
+/// stay far from overflow in the covariance products).
+pub const MAX_POSITION_SIGMA_M: f64 = 1.0e7;
+/// The largest velocity sigma accepted \[m/s\] (GNSS, zero-velocity and vehicle constraints).
+pub const MAX_VELOCITY_SIGMA_MPS: f64 = 1.0e4;
+/// The largest angular-rate sigma accepted \[rad/s\] (zero-angular-rate updates).
+pub const MAX_RATE_SIGMA_RAD_S: f64 = 10.0;
+
+/// An update that leaves a variance below `1/FACTORED_RATIO` of its prior is recomputed in the
+/// factored Joseph form (see the module docs).
+pub const FACTORED_RATIO: f64 = 1.0e6;
 
 /// One GNSS fix: a geodetic position with its north/east/down sigmas, optionally a velocity.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -45,7 +61,10 @@ pub enum MeasurementKind {
     GnssPositionVelocity,
     /// Zero velocity (3 components).
     ZeroVelocity,
-    /// Non-holonomic constraint: no lateral and no vertical body velocity (2 components).
+    /// Zero angular rate: the corrected gyros see only the Earth's rate (3 components).
+    ZeroAngularRate,
+    /// Non-holonomic constraint: no lateral and no vertical velocity in the vehicle's axes (2
+    /// components).
     NonHolonomic,
 }
 
@@ -62,16 +81,38 @@ pub struct MeasurementReport {
     /// Number of components `m`.
     pub dimension: usize,
     /// The innovation `z = predicted − measured` (first `m` entries): ENU axes for positions and
-    /// velocities, body axes (right, up) for the non-holonomic constraint.
+    /// velocities, body axes for angular rates, vehicle axes (right, up) for the non-holonomic
+    /// constraint.
     pub innovation: [f64; 6],
     /// The innovation's standard deviations `√S_ii` (first `m` entries).
     pub innovation_sigma: [f64; 6],
-    /// `zᵀ S⁻¹ z`.
+    /// `zᵀ S⁻¹ z` with the measurement noise used (for GNSS, scaled by the adaptive scale of
+    /// [`super::adaptive`]): what the gate judged.
     pub nis: f64,
+    /// The NIS of the position and of the velocity part of a GNSS fix with the receiver's own
+    /// (nominal) sigmas, for the consistency statistics (NaN where absent).
+    pub nis_parts: [f64; 2],
+    /// The adaptive scales of the GNSS position and velocity variances applied (1 otherwise).
+    pub noise_scale: [f64; 2],
     /// The gate it was compared with (infinite without a gate).
     pub gate: f64,
-    /// False: rejected by the gate (or `S` not positive definite), nothing applied.
+    /// False: rejected by the gate (or `S` not positive definite), or deferred while the
+    /// heading is unknown; the state was not updated by it (unless it reset the state).
     pub accepted: bool,
+    /// The robust weights of the components (first `m` entries; 1 = full weight, 0 = dropped).
+    pub weights: [f64; 6],
+    /// True when the fix came while the heading was unknown and in motion: kept for the heading
+    /// alignment, not applied.
+    pub deferred: bool,
+    /// The reset this measurement caused, if any (the state was replaced from it).
+    pub reset: Option<ResetReport>,
+}
+
+impl MeasurementReport {
+    /// True when at least one component was down-weighted.
+    pub fn downweighted(&self) -> bool {
+        self.accepted && self.weights[..self.dimension].iter().any(|&w| w < 1.0)
+    }
 }
 
 /// The result of a Kalman update.
@@ -91,6 +132,31 @@ pub(crate) fn kalman_update<const M: usize>(
     r: &SVector<f64, M>,
     gate: f64,
 ) -> Update {
+    weighted_update(p, z, h, r, gate, &RobustWeighting::None).update
+}
+
+/// A gated, robustly weighted update (docs/filter.md §8.11).
+pub(crate) struct WeightedUpdate {
+    pub update: Update,
+    /// The component weights (first `M`).
+    pub weights: [f64; 6],
+    /// The NIS of the first three and of the next three components (NaN where absent).
+    pub nis_parts: [f64; 2],
+    /// The prior innovation covariance `S = H P Hᵀ + R` (top-left `M × M`).
+    pub s: SMatrix<f64, 6, 6>,
+}
+
+/// [`kalman_update`] with the robust weighting `robust` of the components (module
+/// [`super::robust`]): the gate judges the nominal NIS; the components are then down-weighted
+/// by their standardised innovations and the update applied with the inflated noise.
+pub(crate) fn weighted_update<const M: usize>(
+    p: &mut StateMatrix,
+    z: &SVector<f64, M>,
+    h: &SMatrix<f64, M, STATES>,
+    r: &SVector<f64, M>,
+    gate: f64,
+    robust: &RobustWeighting,
+) -> WeightedUpdate {
     let pht: SMatrix<f64, STATES, M> = *p * h.transpose();
     let mut s: SMatrix<f64, M, M> = h * pht;
     for i in 0..M {
@@ -100,26 +166,86 @@ pub(crate) fn kalman_update<const M: usize>(
     for i in 0..M {
         innovation_sigma[i] = sins_model::math::sqrt(s[(i, i)].max(0.0));
     }
-    let rejected = Update {
-        dx: StateVector::zeros(),
-        nis: f64::NAN,
-        innovation_sigma,
-        accepted: false,
+    let mut out = WeightedUpdate {
+        update: Update {
+            dx: StateVector::zeros(),
+            nis: f64::NAN,
+            innovation_sigma,
+            accepted: false,
+        },
+        weights: [1.0; 6],
+        nis_parts: [f64::NAN; 2],
+        s: SMatrix::<f64, 6, 6>::zeros(),
     };
+    out.s.fixed_view_mut::<M, M>(0, 0).copy_from(&s);
     let Some(chol) = s.cholesky() else {
-        return rejected;
+        return out;
     };
-    let s_inv_z = chol.solve(z);
-    let nis = z.dot(&s_inv_z);
-    if !(nis <= gate) {
-        return Update { nis, ..rejected };
+    let nis = z.dot(&chol.solve(z));
+    out.update.nis = nis;
+    for (part, start) in [(0, 0), (1, 3)] {
+        if start + 3 <= M {
+            let block = s.fixed_view::<3, 3>(start, start).into_owned();
+            let zb = z.fixed_rows::<3>(start).into_owned();
+            if let Some(c) = block.cholesky() {
+                out.nis_parts[part] = zb.dot(&c.solve(&zb));
+            }
+        }
     }
+    if !(nis <= gate) {
+        return out;
+    }
+    let (mut z2, mut h2, mut r2) = (*z, *h, *r);
+    let mut weighted = false;
+    for i in 0..M {
+        let w = robust.weight(z[i] / innovation_sigma[i]);
+        out.weights[i] = w;
+        if w < 1.0 {
+            weighted = true;
+            if w > 0.0 {
+                r2[i] = r[i] / w;
+            } else {
+                // Dropped: no information from this component.
+                z2[i] = 0.0;
+                h2.row_mut(i).fill(0.0);
+            }
+        }
+    }
+    let dx = if weighted {
+        let pht: SMatrix<f64, STATES, M> = *p * h2.transpose();
+        let mut s: SMatrix<f64, M, M> = h2 * pht;
+        for i in 0..M {
+            s[(i, i)] += r2[i];
+        }
+        let Some(chol) = s.cholesky() else {
+            return out;
+        };
+        joseph(p, &z2, &h2, &r2, &pht, &s, &chol)
+    } else {
+        joseph(p, z, h, r, &pht, &s, &chol)
+    };
+    out.update.dx = dx;
+    out.update.accepted = true;
+    out
+}
+
+/// The Joseph update itself (see the module docs), from `P Hᵀ`, `S` and its Cholesky factor;
+/// returns `δx̂ = K z`.
+fn joseph<const M: usize>(
+    p: &mut StateMatrix,
+    z: &SVector<f64, M>,
+    h: &SMatrix<f64, M, STATES>,
+    r: &SVector<f64, M>,
+    pht: &SMatrix<f64, STATES, M>,
+    s: &SMatrix<f64, M, M>,
+    chol: &nalgebra::Cholesky<f64, nalgebra::Const<M>>,
+) -> StateVector {
     // K = P Hᵀ S⁻¹, from S Kᵀ = (P Hᵀ)ᵀ.
     let k: SMatrix<f64, STATES, M> = chol.solve(&pht.transpose()).transpose();
     let dx = k * z;
     // A P = P − K (P Hᵀ)ᵀ;  (A P) Hᵀ = P Hᵀ − K (S − R);  P⁺ = A P − (A P Hᵀ) Kᵀ + K R Kᵀ.
     let ap = *p - k * pht.transpose();
-    let mut s_minus_r = s;
+    let mut s_minus_r = *s;
     for i in 0..M {
         s_minus_r[(i, i)] -= r[i];
     }
@@ -128,14 +254,17 @@ pub(crate) fn kalman_update<const M: usize>(
     for j in 0..M {
         kr.column_mut(j).scale_mut(r[j]);
     }
-    let new = ap - aph * k.transpose() + kr * k.transpose();
-    *p = (new + new.transpose()) * 0.5;
-    Update {
-        dx,
-        nis,
-        innovation_sigma,
-        accepted: true,
+    let mut new = ap - aph * k.transpose() + kr * k.transpose();
+    if (0..STATES).any(|i| !(new[(i, i)] * FACTORED_RATIO > p[(i, i)])) {
+        // Catastrophic cancellation is possible: the factored form.
+        let mut a = -(k * h);
+        for i in 0..STATES {
+            a[(i, i)] += 1.0;
+        }
+        new = a * *p * a.transpose() + kr * k.transpose();
     }
+    *p = (new + new.transpose()) * 0.5;
+    dx
 }
 
 #[cfg(test)]

@@ -20,7 +20,8 @@
 //!
 //! Discretisation over `T` with `F` held at its mean over the interval:
 //! `Φ = I + F T + ½ (F T)²`, `Q_d = Q T + ½ T² (F Q + Q Fᵀ)` (the trapezoidal
-//! `½ (Φ Q Φᵀ + Q) T` to second order).
+//! `½ (Φ Q Φᵀ + Q) T` to second order), except that the Gauss-Markov states are discretised
+//! exactly in their correlation time ([`discretize`]), so that any `τ > 0` is stable.
 
 use core::marker::PhantomData;
 
@@ -199,19 +200,95 @@ pub(crate) fn process_noise_diagonal(imu: &ImuErrorModel, active: &ActiveStates)
     q
 }
 
-/// `Φ = I + F T + ½ (F T)²` and `Q_d = Q T + ½ T² (F Q + Q Fᵀ)` for diagonal `Q`.
+/// The decay rates `1/τ` of the Gauss-Markov sensor states (zero for random constants, the
+/// navigation states and frozen states), in state order.
+pub(crate) fn decay_rates(imu: &ImuErrorModel, active: &ActiveStates) -> StateVector {
+    use StateBlock::*;
+    let mut beta = StateVector::zeros();
+    for (block, process) in [
+        (GyroBias, &imu.gyro_bias),
+        (AccelBias, &imu.accel_bias),
+        (GyroScale, &imu.gyro_scale),
+        (AccelScale, &imu.accel_scale),
+    ] {
+        if active.contains(block) {
+            for i in 0..3 {
+                beta[block.offset() + i] = process.decay_rate();
+            }
+        }
+    }
+    beta
+}
+
+/// The scalings of a Gauss-Markov column over one interval, `x = T/τ`:
+/// `g₁ = (1 − e⁻ˣ)/x`, `h = (x − 1 + e⁻ˣ)/x²`, `m = (1 − e⁻ˣ)²/(2x²)`, `d = e⁻ˣ`,
+/// `s = 1 − e⁻²ˣ` (each tends to its Taylor limit 1, ½, ½, 1, 0 at `x = 0`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct DecayScaling {
+    g1: f64,
+    h: f64,
+    m: f64,
+    d: f64,
+    s: f64,
+}
+
+impl DecayScaling {
+    fn new(x: f64) -> Self {
+        if x < 1e-4 {
+            // Series: the closed forms lose digits to cancellation here.
+            return Self {
+                g1: 1.0 - x / 2.0 + x * x / 6.0,
+                h: 0.5 - x / 6.0 + x * x / 24.0,
+                m: 0.5 - x / 2.0 + 7.0 * x * x / 24.0,
+                d: 1.0 - x + x * x / 2.0,
+                s: 2.0 * x - 2.0 * x * x,
+            };
+        }
+        let em1 = math::exp_m1(-x);
+        Self {
+            g1: -em1 / x,
+            h: (x + em1) / (x * x),
+            m: em1 * em1 / (2.0 * x * x),
+            d: 1.0 + em1,
+            s: -math::exp_m1(-2.0 * x),
+        }
+    }
+}
+
+/// The transition matrix and the discrete process noise over `T = t_s` with `F` held constant
+/// (docs/filter.md §8.3.3), `Q` diagonal (`q_diag`) and the Gauss-Markov decay rates `decay`
+/// (the diagonal of `F` on those states):
+///
+/// * every state but the Gauss-Markov ones: `Φ = I + F T + ½ (F T)²`,
+///   `Q_d = Q T + ½ T² (F Q + Q Fᵀ)`;
+/// * a Gauss-Markov state `j` with `x = T/τ_j`, exactly in its own dynamics:
+///   `Φ_jj = e⁻ˣ`, `Q_d,jj = σ² (1 − e⁻²ˣ)` (`q_j = 2σ²/τ`), and in its coupling column `B`
+///   into the navigation states `A`: `Φ_·j = B T g₁(x) + A B T² h(x)`,
+///   `Q_d,·j = B q_j T² m(x)` (the integrals of `e^{A(T−s)} B e^{−s/τ}` to the order kept).
+///
+/// The expansion alone is unstable once `T > 2τ` (`|1 − x + x²/2| > 1`); this form is exact in
+/// `τ`, so any `τ > 0` is stable.
 pub(crate) fn discretize(
     f: &StateMatrix,
     q_diag: &StateVector,
+    decay: &StateVector,
     t_s: f64,
 ) -> (StateMatrix, StateMatrix) {
-    let ft = f * t_s;
-    let mut phi = ft * ft * 0.5 + ft;
+    // F without the Gauss-Markov diagonal: their decay enters through the scalings.
+    let mut f0 = *f;
+    for j in 0..STATES {
+        if decay[j] > 0.0 {
+            f0[(j, j)] = 0.0;
+        }
+    }
+    let ft = f0 * t_s;
+    let ft2 = ft * ft;
+    let mut phi = ft2 * 0.5 + ft;
     for i in 0..STATES {
         phi[(i, i)] += 1.0;
     }
     // F Q: column j of F scaled by q_j.
-    let mut fq = *f;
+    let mut fq = f0;
     for j in 0..STATES {
         let qj = q_diag[j];
         fq.column_mut(j).scale_mut(qj);
@@ -219,6 +296,25 @@ pub(crate) fn discretize(
     let mut qd = (fq + fq.transpose()) * (0.5 * t_s * t_s);
     for i in 0..STATES {
         qd[(i, i)] += q_diag[i] * t_s;
+    }
+    for j in 0..STATES {
+        if !(decay[j] > 0.0) {
+            continue;
+        }
+        let x = decay[j] * t_s;
+        let k = DecayScaling::new(x);
+        for i in 0..STATES {
+            if i == j {
+                continue;
+            }
+            // Column j of F₀ T is B T; of (F₀ T)² it is A B T² (F₀ has no sensor rows).
+            phi[(i, j)] = ft[(i, j)] * k.g1 + ft2[(i, j)] * k.h;
+            let cross = f0[(i, j)] * q_diag[j] * t_s * t_s * k.m;
+            qd[(i, j)] = cross;
+            qd[(j, i)] = cross;
+        }
+        phi[(j, j)] = k.d;
+        qd[(j, j)] = q_diag[j] / (2.0 * decay[j]) * k.s;
     }
     (phi, qd)
 }

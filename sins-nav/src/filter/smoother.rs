@@ -31,6 +31,7 @@ use sins_model::{BodySample, Mechanization, math};
 
 use super::errors::correct;
 use super::gnss_ins::{NavSigmas, SensorErrors, sensor_sigmas};
+use super::health::{CovarianceStage, first_invalid_state};
 use super::states::{ActiveStates, STATES, StateBlock, StateMatrix, StateVector};
 use crate::error::{Error, Result};
 use crate::mechanization::Strapdown;
@@ -61,13 +62,25 @@ pub struct SmootherLog {
 }
 
 impl SmootherLog {
-    pub(crate) fn with_capacity(epochs: usize, states: ActiveStates) -> Self {
-        Self {
-            records: Vec::with_capacity(epochs),
+    /// Room for `epochs` records, reserved fallibly: a reservation the allocator refuses is an
+    /// error naming its size, never an abort.
+    pub(crate) fn with_capacity(epochs: usize, states: ActiveStates) -> Result<Self> {
+        let mut records = Vec::new();
+        records
+            .try_reserve_exact(epochs)
+            .map_err(|_| Error::SmootherMemory {
+                epochs,
+                bytes: epochs.saturating_mul(core::mem::size_of::<EpochRecord>()),
+            })?;
+        Ok(Self {
+            records,
             states,
             transition: StateMatrix::identity(),
-        }
+        })
     }
+
+    /// The memory one epoch takes \[bytes\].
+    pub const EPOCH_BYTES: usize = core::mem::size_of::<EpochRecord>();
 
     /// Number of epochs recorded.
     pub fn len(&self) -> usize {
@@ -124,7 +137,13 @@ impl SmootherLog {
                 found: 0,
             });
         };
-        let mut epochs: Vec<SmoothedEpoch> = Vec::with_capacity(n);
+        let mut epochs: Vec<SmoothedEpoch> = Vec::new();
+        epochs
+            .try_reserve_exact(n)
+            .map_err(|_| Error::SmootherMemory {
+                epochs: n,
+                bytes: n.saturating_mul(core::mem::size_of::<SmoothedEpoch>()),
+            })?;
         let mut e = StateVector::zeros();
         let mut ps = last.p_post;
         let states = self.states;
@@ -135,6 +154,20 @@ impl SmootherLog {
             e = a * (e + next.dx);
             let p = cur.p_post + a * (ps - next.p_prior) * a.transpose();
             ps = (p + p.transpose()) * 0.5;
+            if let Some(state) = first_invalid_state(&ps) {
+                return Err(Error::CovarianceInvalid {
+                    time_ns: cur.time_ns,
+                    stage: CovarianceStage::Smoothing.name(),
+                    state,
+                });
+            }
+            if !e.iter().all(|v| v.is_finite()) {
+                return Err(Error::CovarianceInvalid {
+                    time_ns: cur.time_ns,
+                    stage: CovarianceStage::Smoothing.name(),
+                    state: e.iter().position(|v| !v.is_finite()).unwrap_or(0),
+                });
+            }
             epochs.push(SmoothedEpoch::new(cur, e, e + cur.dx, &ps, &states));
         }
         epochs.reverse();

@@ -383,7 +383,7 @@ pub fn run(
     let mut filter = GnssIns::new(nav_config, start, config).unwrap();
     let duration_s = scenario.samples.len() as f64 / scenario.rate_hz;
     if smooth {
-        filter.enable_smoothing(duration_s as usize + 16);
+        filter.enable_smoothing(duration_s as usize + 16).unwrap();
     }
     let mut used: Vec<IncrementSample> = Vec::new();
     if smooth {

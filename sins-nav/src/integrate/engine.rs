@@ -1,0 +1,620 @@
+//! The integration run: start, filter, measurements, output (see the module docs of
+//! [`super`]).
+
+use std::io::Write;
+use std::vec::Vec;
+
+use nalgebra::Vector3;
+use sins_model::frames::{BodyFrame, Rfu, Vector};
+use sins_model::io::csv::{push_f64, push_ns_as_seconds};
+use sins_model::units::{DEG, DEG_PER_H, MICRO_G, PPM};
+use sins_model::{
+    BodySample, EnuRfu, EulerAngles, IncrementSample, LocalLevel, Mechanization, NavFlags, NedFrd,
+};
+
+use super::config_file::ConfigFile;
+use super::gnss_file::{GnssFile, parse_error};
+use super::start::{LEVEL_S, StartConditions, level_from_specific_force};
+use super::{
+    EndCheck, ImuSource, IntegrateOptions, IntegrationSummary, MountingSource, SIGMA_COLUMNS,
+    STATES_COLUMNS, StartReport,
+};
+use crate::config::Config;
+use crate::earth::Earth;
+use crate::error::{Error, Result};
+use crate::filter::{
+    GnssIns, MeasurementReport, MountingEstimator, NavSigmas, SensorErrors, SmootherLog,
+    StatisticKind, VehicleMounting,
+};
+use crate::navigator::Navigator;
+use crate::replay::{Frame, push_trajectory_row};
+use crate::state::NavState;
+use crate::stationary::{StationaryConfig, StationaryDetector, WindowStatistics};
+
+/// Integrates the IMU rows (body axes of `options.frame`) with `gnss` from `start`, writing the
+/// trajectory to `traj` and, when given, the states to `states` (headers included). An error
+/// leaves the writers half-filled: write into [`sins_model::io::output::AtomicFile`]s and
+/// commit only on success.
+pub fn integrate<S: ImuSource + ?Sized>(
+    imu: &S,
+    gnss: &GnssFile,
+    start: &StartConditions,
+    config: &ConfigFile,
+    options: &IntegrateOptions,
+    traj: &mut dyn Write,
+    states: Option<&mut dyn Write>,
+) -> Result<IntegrationSummary> {
+    match options.frame {
+        Frame::Ned => integrate_in::<NedFrd, S>(imu, gnss, start, config, options, traj, states),
+        Frame::Enu => integrate_in::<EnuRfu, S>(imu, gnss, start, config, options, traj, states),
+    }
+}
+
+fn io_error(what: &'static str) -> impl Fn(std::io::Error) -> Error {
+    move |source| Error::Output { what, source }
+}
+
+/// What the start is still waiting for, and what it has collected.
+struct Pending {
+    /// Sum of `f dt` and of `dt` over rest (for levelling), RFU.
+    level_sum: Vector3<f64>,
+    level_s: f64,
+    /// The latest fix at or before the current sample (its index).
+    last_fix: Option<usize>,
+    /// The current window is at rest.
+    at_rest: bool,
+}
+
+/// The sample in RFU axes.
+fn rfu<C: LocalLevel>(s: &IncrementSample) -> IncrementSample {
+    *BodySample::<C::Body>::new(*s).to_frame::<Rfu>().sample()
+}
+
+/// The expected number of smoother epochs (checked arithmetic; saturates).
+fn expected_epochs(span_s: f64, config: &ConfigFile, fixes: usize) -> usize {
+    let per_s = 1.0 / config.smoother_interval_s
+        + config
+            .zero_velocity
+            .as_ref()
+            .map_or(0.0, |z| 1.0 / z.interval_s)
+        + config
+            .non_holonomic
+            .as_ref()
+            .map_or(0.0, |n| 1.0 / n.interval_s);
+    let n = span_s * per_s + fixes as f64 + 16.0;
+    if n.is_finite() && n < usize::MAX as f64 {
+        n as usize
+    } else {
+        usize::MAX
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn integrate_in<C: LocalLevel, S: ImuSource + ?Sized>(
+    imu: &S,
+    gnss: &GnssFile,
+    start: &StartConditions,
+    config_file: &ConfigFile,
+    options: &IntegrateOptions,
+    traj: &mut dyn Write,
+    mut states: Option<&mut dyn Write>,
+) -> Result<IntegrationSummary> {
+    if imu.row_count() < 3 {
+        return Err(Error::TooFewSamples {
+            what: "an integration",
+            needed: 3,
+            found: imu.row_count(),
+        });
+    }
+    let (first, last) = imu.span_ns();
+    start.check_time(first)?;
+    start.validate()?;
+    let filter_config = config_file.filter_config::<C::Body>()?;
+    let mut summary = IntegrationSummary::default();
+    // Fixes outside the IMU's span are ignored (counted).
+    let inside: Vec<usize> = (0..gnss.epochs.len())
+        .filter(|&k| (first..=last).contains(&gnss.epochs[k].time_ns))
+        .collect();
+    summary.fixes_outside = (
+        gnss.epochs.iter().filter(|e| e.time_ns < first).count(),
+        gnss.epochs.iter().filter(|e| e.time_ns > last).count(),
+    );
+    let earth = Earth::wgs84();
+    let nominal = imu.nominal_interval_ns();
+    let nav_config = Config {
+        earth,
+        nominal_interval_ns: nominal,
+        ..Config::at_rate(1.0)
+    };
+    // Gravity for the detector: at the given position or the first fix's.
+    let (lat0, h0) = match (start.position(), inside.first()) {
+        (Some(p), _) => (p[0], p[2]),
+        (None, Some(&k)) => (gnss.epochs[k].lat_rad, gnss.epochs[k].height_m),
+        (None, None) => {
+            return Err(Error::InvalidParameter {
+                what: "INIT.json position",
+                value: f64::NAN,
+                reason: "absent, and no GNSS fix inside the IMU's span to take it from",
+            });
+        }
+    };
+    let zupt = config_file.zero_velocity.as_ref();
+    let detector_config = zupt.map_or(StationaryConfig::default(), |z| z.detector());
+    let mut detector =
+        StationaryDetector::new(detector_config, nominal, earth.gravity_magnitude(lat0, h0));
+
+    traj.write_all(crate::replay::TRAJECTORY_COLUMNS.as_bytes())
+        .and_then(|()| traj.write_all(b","))
+        .and_then(|()| traj.write_all(SIGMA_COLUMNS.as_bytes()))
+        .and_then(|()| traj.write_all(b"\n"))
+        .map_err(io_error("the trajectory"))?;
+    if let Some(w) = states.as_deref_mut() {
+        w.write_all(STATES_COLUMNS.as_bytes())
+            .and_then(|()| w.write_all(b"\n"))
+            .map_err(io_error("the states"))?;
+    }
+
+    let mut buffer = zmij::Buffer::new();
+    let mut line: Vec<u8> = Vec::with_capacity(512);
+    let mut nav: Option<Navigator<C, GnssIns>> = None;
+    let mut pending = Pending {
+        level_sum: Vector3::zeros(),
+        level_s: 0.0,
+        last_fix: None,
+        at_rest: false,
+    };
+    let nhc = config_file.non_holonomic;
+    let nhc_interval_ns = nhc.map_or(i64::MAX, |n| {
+        sins_model::units::s_to_ns(n.interval_s).unwrap_or(i64::MAX)
+    });
+    let mut next_nhc_ns = i64::MIN;
+    let mut estimator = nhc.map(|n| {
+        MountingEstimator::new(
+            n.min_speed_mps,
+            n.max_yaw_rate_deg_s * DEG,
+            n.mounting_estimate_s,
+        )
+    });
+    if let Some(m) = nhc.and_then(|n| n.mounting_rpy_deg) {
+        summary.mounting = Some(MountingSource::Given(VehicleMounting::from_degrees(
+            m[0], m[1], m[2],
+        )));
+    }
+    let zupt_interval_ns = zupt.map_or(i64::MAX, |z| {
+        sins_model::units::s_to_ns(z.interval_s).unwrap_or(i64::MAX)
+    });
+    let mut last_zupt_ns = i64::MIN;
+    let mut rest: Option<(i64, i64)> = None;
+    let mut next_fix = 0;
+    let mut last_report: Option<MeasurementReport> = None;
+    let mut navigation = crate::replay::ReplaySummary::default();
+
+    // The first row precedes the start: it is not integrated (its increment ends at the start)
+    // and the detector does not see it, but the start may be at its time.
+    for (row, s) in imu.rows()?.enumerate() {
+        let s = s?;
+        let body = rfu::<C>(&s);
+        let mut window: Option<WindowStatistics> =
+            if row == 0 { None } else { detector.push(&body) };
+        let Some(navigator) = nav.as_mut() else {
+            if row == 0 && !start.is_complete() {
+                continue;
+            }
+            // Waiting for the start: the latest fix so far.
+            while next_fix < inside.len() && gnss.epochs[inside[next_fix]].time_ns <= s.time_ns {
+                pending.last_fix = Some(inside[next_fix]);
+                next_fix += 1;
+            }
+            pending.at_rest = window.is_some_and(|w| w.at_rest);
+            if pending.at_rest && row > 0 {
+                pending.level_sum += body.accel;
+                pending.level_s += body.interval_s();
+            }
+            if let Some(n) = try_start::<C>(
+                start,
+                &pending,
+                gnss,
+                &filter_config,
+                nav_config,
+                s.time_ns,
+                &mut summary.start,
+            )? {
+                let mut filter = n;
+                if options.smooth {
+                    let span_s = (last - s.time_ns) as f64 * 1e-9;
+                    filter.enable_smoothing(expected_epochs(span_s, config_file, inside.len()))?;
+                }
+                nav = Some(Navigator::new(filter));
+                summary.start.time_ns = s.time_ns;
+                // A fix at the start's time is applied unless the position came from it; the
+                // ones before are behind the start.
+                if summary.start.position_from_fix_line.is_none()
+                    && let Some(k) = pending.last_fix
+                    && gnss.epochs[k].time_ns == s.time_ns
+                {
+                    next_fix = inside.iter().position(|&i| i == k).unwrap_or(next_fix);
+                }
+            }
+            continue;
+        };
+        let step = navigator.push(&BodySample::<C::Body>::new(s));
+        if step.flags.contains(NavFlags::ESTIMATE_INVALID) {
+            let failure = navigator.inner().failure().copied();
+            return Err(failure.map_or(
+                Error::StateLost {
+                    time_ns: s.time_ns,
+                    flags: step.flags,
+                },
+                Error::from,
+            ));
+        }
+        if step.flags.contains(NavFlags::GAP_TOO_LONG) {
+            summary.restarts.push(s.time_ns);
+            detector.reset();
+            window = None;
+        } else {
+            if step.flags.contains(NavFlags::GAP_BRIDGED) {
+                detector.reset();
+                window = None;
+            }
+            navigation.record(&step, s.time_ns)?;
+        }
+        let now = navigator.state().time_ns;
+        while next_fix < inside.len() && gnss.epochs[inside[next_fix]].time_ns <= now {
+            let k = inside[next_fix];
+            let report = navigator
+                .inner_mut()
+                .push_gnss(&gnss.epochs[k])
+                .map_err(|e| match e {
+                    Error::CovarianceInvalid { .. } => e,
+                    other => parse_error(
+                        &gnss.source_name,
+                        gnss.lines[k],
+                        std::format!("the fix could not be applied: {other}"),
+                    ),
+                })?;
+            if let Some(r) = report.reset {
+                summary.resets.push(r);
+            }
+            last_report = Some(report);
+            if !options.smooth
+                && let Some(w) = states.as_deref_mut()
+            {
+                let f = navigator.inner();
+                line.clear();
+                push_states_row::<C::Body>(
+                    &mut line,
+                    report.time_ns,
+                    f.sensor_errors(),
+                    &f.sensor_sigmas(),
+                    &mut buffer,
+                );
+                line.push(b'\n');
+                w.write_all(&line).map_err(io_error("the states"))?;
+            }
+            next_fix += 1;
+        }
+        // Rest: detected while the filter is slow, or given.
+        let detected = window.is_some_and(|w| w.at_rest);
+        let at_rest = zupt.is_some_and(|z| {
+            let t_s = now as f64 * 1e-9;
+            z.intervals.iter().any(|iv| (iv[0]..=iv[1]).contains(&t_s))
+                || (z.detect && detected && navigator.state().ground_speed_mps() <= z.max_speed_mps)
+        });
+        rest = match (rest, at_rest) {
+            (Some((a, _)), true) => Some((a, now)),
+            (None, true) => Some((window.map_or(now, |w| w.start_ns), now)),
+            (Some(r), false) => {
+                summary.rest_intervals.push(r);
+                None
+            }
+            (None, false) => None,
+        };
+        if let Some(z) = zupt
+            && step.advanced
+            && at_rest
+            && now.saturating_sub(last_zupt_ns) >= zupt_interval_ns
+        {
+            {
+                let f = navigator.inner_mut();
+                f.push_zero_velocity(z.sigma_mps)?;
+                if let Some(w) = window {
+                    f.push_zero_angular_rate(&w.mean_rate, z.rate_sigma_deg_s * DEG)?;
+                }
+                last_zupt_ns = now;
+            }
+        }
+        if let (Some(n), Some(est)) = (&nhc, estimator.as_mut())
+            && step.advanced
+        {
+            let f = navigator.inner();
+            if summary.mounting.is_none() && f.heading_known() {
+                let aided = f.statistics().kind(StatisticKind::GnssPosition).applied > 0;
+                let rate = body.gyro / body.interval_s().max(1e-9);
+                if aided && let Some(e) = est.push(f.state(), &rate, body.interval_s()) {
+                    summary.mounting = Some(MountingSource::Estimated(e, now));
+                }
+            }
+            let mounting = match summary.mounting {
+                Some(MountingSource::Given(m)) => Some(m),
+                Some(MountingSource::Estimated(e, _)) => Some(e.mounting),
+                None => None,
+            };
+            let state = f.state();
+            let rate = body.gyro / body.interval_s().max(1e-9);
+            let yaw_rate = (state.attitude_enu().quaternion() * rate).z.abs();
+            if let Some(m) = mounting
+                && f.heading_known()
+                && now >= next_nhc_ns
+                && state.ground_speed_mps() >= n.min_speed_mps
+                && yaw_rate <= n.max_yaw_rate_deg_s * DEG
+            {
+                navigator.inner_mut().push_non_holonomic_in(
+                    &m.matrix(),
+                    n.sigma_lateral_mps,
+                    n.sigma_vertical_mps,
+                )?;
+                next_nhc_ns = now.saturating_add(nhc_interval_ns);
+            }
+        }
+        if step.advanced && !options.smooth {
+            write_row::<C>(&mut line, navigator, options.frame, &mut buffer);
+            traj.write_all(&line).map_err(io_error("the trajectory"))?;
+            summary.rows += 1;
+        }
+    }
+    if let Some(r) = rest {
+        summary.rest_intervals.push(r);
+    }
+    let Some(mut nav) = nav else {
+        return Err(not_started(start, &pending));
+    };
+    summary.bridged_gaps = navigation.bridged_gaps;
+    summary.replaced_samples = navigation.replaced_samples;
+    let filter = nav.inner_mut();
+    let stats = *filter.statistics();
+    let gnss_stats = stats.kind(StatisticKind::GnssPosition);
+    summary.applied = gnss_stats.applied;
+    summary.rejected = gnss_stats.rejected;
+    summary.mean_nis = gnss_stats.mean_nis();
+    summary.statistics = Some(stats);
+    summary.noise_scales = filter.noise_scales();
+    summary.heading_evidence = filter.heading_evidence();
+    if let Some(r) = last_report {
+        summary.end = EndCheck {
+            last_fix_ns: r.time_ns,
+            last_rejected: !r.accepted && !r.deferred,
+            rejected_run: filter.rejected_run(),
+            innovation_m: r.innovation[0].hypot(r.innovation[1]),
+            innovation_sigma_m: r.innovation_sigma[0].hypot(r.innovation_sigma[1]),
+        };
+    }
+    if options.smooth {
+        let log = filter.take_smoother_log().ok_or(Error::Smoother {
+            reason: "smoothing was not recorded",
+        })?;
+        summary.rows = smoothed_output::<C, S>(imu, log, options.frame, traj, states)?;
+    }
+    Ok(summary)
+}
+
+/// The error when the run ended before it could start.
+fn not_started(start: &StartConditions, pending: &Pending) -> Error {
+    if start.level().is_none() && pending.level_s < LEVEL_S {
+        Error::InvalidParameter {
+            what: "INIT.json roll_deg and pitch_deg",
+            value: pending.level_s,
+            reason: "absent, and the IMU is never at rest for the 1 s levelling needs: give roll_deg and pitch_deg",
+        }
+    } else {
+        Error::InvalidParameter {
+            what: "INIT.json position or velocity",
+            value: f64::NAN,
+            reason: "absent, and no usable GNSS fix (with velocity when the IMU is moving) came to take it from",
+        }
+    }
+}
+
+/// The filter at time `time_ns` once everything the start needs is known (see
+/// [`StartConditions`]).
+fn try_start<C: LocalLevel>(
+    start: &StartConditions,
+    pending: &Pending,
+    gnss: &GnssFile,
+    filter_config: &crate::filter::FilterConfig,
+    nav_config: Config,
+    time_ns: i64,
+    report: &mut StartReport,
+) -> Result<Option<GnssIns>> {
+    let mut config = *filter_config;
+    let (roll, pitch) = match start.level() {
+        Some(rp) => rp,
+        None => {
+            if pending.level_s < LEVEL_S {
+                return Ok(None);
+            }
+            let f = pending.level_sum / pending.level_s;
+            let (r, p) = level_from_specific_force(&f);
+            // The levelling error: the horizontal accelerometer bias over g.
+            let g = f.norm();
+            for k in 0..2 {
+                let bias = config.initial.accel_bias_rfu[k] / g;
+                config.initial.attitude_rad[k] = config.initial.attitude_rad[k].max(bias);
+            }
+            report.levelled = Some((pending.level_s, r, p));
+            (r, p)
+        }
+    };
+    let fix = pending.last_fix.map(|k| &gnss.epochs[k]);
+    let heading_unknown = start.heading_deg.is_none();
+    if heading_unknown {
+        config.initial.attitude_rad[2] = core::f64::consts::PI;
+    }
+    report.heading_unknown = heading_unknown
+        || config.initial.attitude_rad[2] > config.recovery.max_linear_heading_sigma_rad;
+    let euler = EulerAngles {
+        roll_rad: roll,
+        pitch_rad: pitch,
+        heading_rad: start.heading_deg.map_or(0.0, |h| h * DEG),
+    };
+    // Velocity (navigation axes of C).
+    let velocity: Vector3<f64> = match start.vel_mps {
+        Some(v) => v.into(),
+        None if pending.at_rest => {
+            report.velocity_at_rest = Some(true);
+            Vector3::zeros()
+        }
+        None => match fix.and_then(|f| f.velocity) {
+            Some(v) => {
+                report.velocity_at_rest = Some(false);
+                let enu = Vector3::new(v.ned_mps[1], v.ned_mps[0], -v.ned_mps[2]);
+                for k in 0..3 {
+                    config.initial.velocity_ned_mps[k] = 2.0 * v.sigma_ned_mps[k];
+                }
+                C::vector_from_enu(&enu)
+            }
+            None => return Ok(None),
+        },
+    };
+    let attitude = C::attitude_from_euler(&euler);
+    let provisional =
+        NavState::new::<C>(time_ns, 0.0, 0.0, 0.0, Vector::from_raw(velocity), attitude)?;
+    // Position: given, or the latest fix through the lever arm.
+    let position = match start.position() {
+        Some(p) => p,
+        None => {
+            let Some(f) = fix else {
+                return Ok(None);
+            };
+            let k = pending.last_fix.unwrap_or(0);
+            report.position_from_fix_line = Some(gnss.lines[k]);
+            let earth = nav_config.earth;
+            let eq = earth.quantities(f.lat_rad, f.height_m, &Vector3::zeros());
+            let (rm, rn_cos) = (eq.r_m + f.height_m, (eq.r_n + f.height_m) * f.lat_rad.cos());
+            let cl = provisional.attitude_enu().quaternion() * config.lever_arm_rfu_m;
+            let dt = (time_ns - f.time_ns) as f64 * 1e-9;
+            let v = provisional.velocity::<EnuRfu>().into_raw();
+            let imu = -cl + v * dt;
+            let lever_h = if heading_unknown {
+                cl.x.hypot(cl.y)
+            } else {
+                0.0
+            };
+            let [sn, se, sd] = f.sigma_ned_m;
+            config.initial.position_ned_m = [2.0 * sn + lever_h, 2.0 * se + lever_h, 2.0 * sd];
+            [
+                f.lat_rad + imu.y / rm,
+                f.lon_rad + imu.x / rn_cos,
+                f.height_m + imu.z,
+            ]
+        }
+    };
+    let state = provisional.with_position(position[0], position[1], position[2])?;
+    Ok(Some(GnssIns::new(nav_config, state, config)?))
+}
+
+/// One forward trajectory row with its sigmas.
+fn write_row<C: LocalLevel>(
+    line: &mut Vec<u8>,
+    nav: &Navigator<C, GnssIns>,
+    frame: Frame,
+    buffer: &mut zmij::Buffer,
+) {
+    line.clear();
+    let s = nav.state();
+    push_trajectory_row(line, s.time_ns(), s, frame, buffer);
+    push_sigmas::<C>(line, &nav.inner().sigmas(), buffer);
+    line.push(b'\n');
+}
+
+/// The smoother's backward pass and output pass over a second reading of the IMU rows.
+fn smoothed_output<C: LocalLevel, S: ImuSource + ?Sized>(
+    imu: &S,
+    log: SmootherLog,
+    frame: Frame,
+    traj: &mut dyn Write,
+    states: Option<&mut dyn Write>,
+) -> Result<usize> {
+    let run = log.smooth()?;
+    let mut buffer = zmij::Buffer::new();
+    let mut line: Vec<u8> = Vec::with_capacity(512);
+    let mut failure: Option<std::io::Error> = None;
+    let mut read_failure: Option<sins_model::Error> = None;
+    let mut rows = imu.rows()?;
+    rows.next().transpose()?;
+    let samples = rows.map_while(|r| match r {
+        Ok(s) => Some(BodySample::<C::Body>::new(s)),
+        Err(e) => {
+            read_failure = Some(e);
+            None
+        }
+    });
+    let rows = run.replay(samples, |row| {
+        if failure.is_some() {
+            return;
+        }
+        line.clear();
+        push_trajectory_row(&mut line, row.state.time_ns, &row.state, frame, &mut buffer);
+        push_sigmas::<C>(&mut line, &row.sigmas, &mut buffer);
+        line.push(b'\n');
+        if let Err(e) = traj.write_all(&line) {
+            failure = Some(e);
+        }
+    })?;
+    if let Some(e) = read_failure {
+        return Err(e.into());
+    }
+    if let Some(e) = failure {
+        return Err(io_error("the trajectory")(e));
+    }
+    if let Some(w) = states {
+        for e in run.epochs().iter().filter(|e| e.gnss) {
+            line.clear();
+            push_states_row::<C::Body>(
+                &mut line,
+                e.time_ns,
+                &e.sensor,
+                &e.sensor_sigma,
+                &mut buffer,
+            );
+            line.push(b'\n');
+            w.write_all(&line).map_err(io_error("the states"))?;
+        }
+    }
+    Ok(rows)
+}
+
+/// Appends the nine sigma columns (with a leading comma) in convention `C`.
+fn push_sigmas<C: LocalLevel>(out: &mut Vec<u8>, s: &NavSigmas, buffer: &mut zmij::Buffer) {
+    let p = s.position::<C>();
+    let v = s.velocity::<C>();
+    for x in p
+        .iter()
+        .chain(v.iter())
+        .copied()
+        .chain(s.attitude_rad.iter().map(|a| a / DEG))
+    {
+        out.push(b',');
+        push_f64(out, x, buffer);
+    }
+}
+
+/// Appends one states row (without the newline) in the body axes of `B`.
+fn push_states_row<B: BodyFrame>(
+    out: &mut Vec<u8>,
+    time_ns: i64,
+    estimate: &SensorErrors,
+    sigma: &SensorErrors,
+    buffer: &mut zmij::Buffer,
+) {
+    push_ns_as_seconds(out, time_ns);
+    let units = [DEG_PER_H, MICRO_G, PPM, PPM];
+    for values in [estimate.in_body::<B>(false), sigma.in_body::<B>(true)] {
+        for (v, unit) in values.iter().zip(units) {
+            for x in v {
+                out.push(b',');
+                push_f64(out, x / unit, buffer);
+            }
+        }
+    }
+}

@@ -1,0 +1,255 @@
+//! The GNSS CSV of `integrate` (docs/filter.md §8.10).
+//!
+//! `time,lat_deg,lon_deg,h_m,sigma_n_m,sigma_e_m,sigma_d_m`, optionally followed by
+//! `vn_mps,ve_mps,vd_mps,sigma_vn_mps,sigma_ve_mps,sigma_vd_mps`; sigmas always north/east/down;
+//! rows in strictly increasing time; a gap in the rows is an outage. Longitudes in
+//! `[-180, 360)` (the `lon + 360` form of western longitudes is read modulo 360, stored in
+//! `[-180, 180)`); sigmas in `(0, 1e7]` m and `(0, 1e4]` m/s. Every malformed value is an error
+//! naming the file, the line and the column.
+
+use std::string::{String, ToString};
+use std::vec::Vec;
+
+use sins_model::io::csv::parse_seconds_to_ns;
+use sins_model::io::excerpt;
+use sins_model::units::DEG;
+
+use crate::error::{Error, Result};
+use crate::filter::{GnssEpoch, GnssVelocity, MAX_POSITION_SIGMA_M, MAX_VELOCITY_SIGMA_MPS};
+use crate::state::{MAX_LATITUDE_RAD, wrap_longitude};
+
+/// The required GNSS columns, in order.
+pub const GNSS_COLUMNS: [&str; 7] = [
+    "time",
+    "lat_deg",
+    "lon_deg",
+    "h_m",
+    "sigma_n_m",
+    "sigma_e_m",
+    "sigma_d_m",
+];
+/// The optional velocity columns, after the required ones.
+pub const GNSS_VELOCITY_COLUMNS: [&str; 6] = [
+    "vn_mps",
+    "ve_mps",
+    "vd_mps",
+    "sigma_vn_mps",
+    "sigma_ve_mps",
+    "sigma_vd_mps",
+];
+/// The GNSS fixes of a file, with the line of each.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GnssFile {
+    /// The file name (for errors).
+    pub source_name: String,
+    /// The fixes, in time order.
+    pub epochs: Vec<GnssEpoch>,
+    /// The 1-based line of each fix.
+    pub lines: Vec<usize>,
+}
+
+pub(crate) fn parse_error(source_name: &str, line: usize, message: String) -> Error {
+    Error::Model(sins_model::Error::Parse {
+        source_name: source_name.to_string(),
+        line,
+        message,
+    })
+}
+
+/// Reads a GNSS CSV file (see the module docs).
+pub fn read_gnss_csv(path: impl AsRef<std::path::Path>) -> Result<GnssFile> {
+    let path = path.as_ref();
+    let text = std::fs::read(path).map_err(|source| {
+        Error::Model(sins_model::Error::Io {
+            path: path.display().to_string(),
+            source,
+        })
+    })?;
+    parse_gnss_csv(&text, &path.display().to_string())
+}
+
+/// Parses GNSS CSV text; errors name `source_name`, the line and the column.
+pub fn parse_gnss_csv(bytes: &[u8], source_name: &str) -> Result<GnssFile> {
+    let text = std::str::from_utf8(bytes).map_err(|e| {
+        let line = 1 + bytes[..e.valid_up_to()]
+            .iter()
+            .filter(|&&b| b == b'\n')
+            .count();
+        parse_error(source_name, line, "not UTF-8 text".into())
+    })?;
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .map(|(k, l)| (k + 1, l.trim_end_matches('\r')))
+        .filter(|(_, l)| !l.trim().is_empty());
+    let Some((header_line, header)) = lines.next() else {
+        return Err(parse_error(source_name, 1, "empty file: no header".into()));
+    };
+    let names: Vec<&str> = header.split(',').map(str::trim).collect();
+    let with_velocity = names.len() > GNSS_COLUMNS.len();
+    let expected: Vec<&str> = if with_velocity {
+        GNSS_COLUMNS
+            .iter()
+            .chain(GNSS_VELOCITY_COLUMNS.iter())
+            .copied()
+            .collect()
+    } else {
+        GNSS_COLUMNS.to_vec()
+    };
+    for (k, want) in expected.iter().enumerate() {
+        match names.get(k) {
+            Some(got) if got == want => {}
+            Some(got) => {
+                return Err(parse_error(
+                    source_name,
+                    header_line,
+                    format!("column {} is {}, expected `{want}`", k + 1, excerpt(got)),
+                ));
+            }
+            None => {
+                return Err(parse_error(
+                    source_name,
+                    header_line,
+                    format!("missing column `{want}`"),
+                ));
+            }
+        }
+    }
+    if names.len() > expected.len() {
+        return Err(parse_error(
+            source_name,
+            header_line,
+            format!(
+                "unexpected column {} ({}): the columns are the seven required ones, optionally followed by the six velocity ones",
+                expected.len() + 1,
+                excerpt(names[expected.len()])
+            ),
+        ));
+    }
+    let mut out = GnssFile {
+        source_name: source_name.to_string(),
+        epochs: Vec::new(),
+        lines: Vec::new(),
+    };
+    let mut previous: Option<i64> = None;
+    for (line, row) in lines {
+        let count = row.split(',').count();
+        if count != expected.len() {
+            let what = if count < expected.len() {
+                format!("missing field `{}`", expected[count])
+            } else {
+                "extra fields".to_string()
+            };
+            return Err(parse_error(
+                source_name,
+                line,
+                format!("{count} fields, expected {} ({what})", expected.len()),
+            ));
+        }
+        let fields: Vec<&str> = row.split(',').map(str::trim).collect();
+        let time_ns = parse_seconds_to_ns(fields[0]).ok_or_else(|| {
+            parse_error(
+                source_name,
+                line,
+                format!(
+                    "field `time`: not a time in seconds: {}",
+                    excerpt(fields[0])
+                ),
+            )
+        })?;
+        let mut values = [0.0; 13];
+        for k in 1..expected.len() {
+            let v: f64 = fields[k].parse().map_err(|_| {
+                parse_error(
+                    source_name,
+                    line,
+                    format!(
+                        "field `{}`: not a number: {}",
+                        expected[k],
+                        excerpt(fields[k])
+                    ),
+                )
+            })?;
+            if !v.is_finite() {
+                return Err(parse_error(
+                    source_name,
+                    line,
+                    format!("field `{}`: not finite ({v})", expected[k]),
+                ));
+            }
+            let is_sigma = expected[k].starts_with("sigma_");
+            if is_sigma && !(v > 0.0) {
+                return Err(parse_error(
+                    source_name,
+                    line,
+                    format!("field `{}`: a sigma must be > 0, got {v}", expected[k]),
+                ));
+            }
+            let largest = if expected[k].ends_with("_mps") {
+                MAX_VELOCITY_SIGMA_MPS
+            } else {
+                MAX_POSITION_SIGMA_M
+            };
+            if is_sigma && v > largest {
+                return Err(parse_error(
+                    source_name,
+                    line,
+                    format!(
+                        "field `{}`: a sigma of {v:e} is beyond the largest accepted ({largest:e})",
+                        expected[k]
+                    ),
+                ));
+            }
+            values[k] = v;
+        }
+        if values[1].abs() > MAX_LATITUDE_RAD / DEG {
+            return Err(parse_error(
+                source_name,
+                line,
+                format!("field `lat_deg`: {} is beyond ±89.5°", values[1]),
+            ));
+        }
+        if !(-180.0..360.0).contains(&values[2]) {
+            return Err(parse_error(
+                source_name,
+                line,
+                format!(
+                    "field `lon_deg`: {} is outside [-180, 360) (longitudes east of Greenwich up to 360 are read modulo 360)",
+                    values[2]
+                ),
+            ));
+        }
+        if let Some(p) = previous
+            && time_ns <= p
+        {
+            return Err(Error::Model(sins_model::Error::NonIncreasingTime {
+                source_name: source_name.to_string(),
+                line,
+                previous_ns: p,
+                time_ns,
+            }));
+        }
+        previous = Some(time_ns);
+        out.epochs.push(GnssEpoch {
+            time_ns,
+            lat_rad: values[1] * DEG,
+            lon_rad: wrap_longitude(values[2] * DEG),
+            height_m: values[3],
+            sigma_ned_m: [values[4], values[5], values[6]],
+            velocity: with_velocity.then(|| GnssVelocity {
+                ned_mps: [values[7], values[8], values[9]],
+                sigma_ned_mps: [values[10], values[11], values[12]],
+            }),
+        });
+        out.lines.push(line);
+    }
+    if out.epochs.is_empty() {
+        return Err(parse_error(
+            source_name,
+            header_line,
+            "no GNSS rows after the header".into(),
+        ));
+    }
+    Ok(out)
+}
