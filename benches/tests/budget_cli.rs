@@ -78,10 +78,14 @@ fn json_contract_plots_and_errors() {
     assert_eq!(budget(&["--plan", "four-direction"]).0, 2);
     assert_eq!(budget(&["--check-seeds", "0"]).0, 2);
     let out = dir.join("never.json");
-    let (status, _, stderr) = budget(&["--error-scale", "0", "--json", out.to_str().unwrap()]);
-    assert_eq!(status, 1);
-    assert!(stderr.contains("--error-scale"), "{stderr}");
-    assert!(!out.exists());
+    // A bad number exits 2 with the flag named, before any work.
+    for (flag, value) in [("--error-scale", "0"), ("--step-s", "nan"), ("--nl", "-1")] {
+        let arg = format!("{flag}={value}");
+        let (status, _, stderr) = budget(&[&arg, "--json", out.to_str().unwrap()]);
+        assert_eq!(status, 2, "{flag} {value}: {stderr}");
+        assert!(stderr.contains(flag), "{stderr}");
+        assert!(!out.exists());
+    }
     let (status, _, stderr) = budget(&["--json", "/nonexistent/dir/b.json"]);
     assert_eq!(status, 1);
     assert!(stderr.contains("cannot write"), "{stderr}");

@@ -90,11 +90,21 @@ fn table1_checks_its_outputs_before_the_run() {
         "{stderr}"
     );
     assert!(!stderr.contains("seed"), "refused before the run: {stderr}");
-    for bad in [&["--seeds", "0"][..], &["--bogus"], &["--nl", "x"]] {
+    for bad in [
+        &["--seeds", "0"][..],
+        &["--bogus"],
+        &["--nl", "x"],
+        &["--nl=-1"],
+        &["--imu-rate-hz", "0"],
+        &["--imu-rate-hz", "inf"],
+    ] {
         let out = std::process::Command::new(env!("CARGO_BIN_EXE_table1"))
             .args(bad)
             .output()
             .unwrap();
         assert_eq!(out.status.code(), Some(2), "{bad:?}");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        let flag = bad[0].split('=').next().unwrap();
+        assert!(stderr.contains(flag), "{bad:?}: {stderr}");
     }
 }

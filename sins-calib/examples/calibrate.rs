@@ -17,7 +17,10 @@ use std::process::ExitCode;
 
 use clap::Parser;
 use sins_calib::session_file::SessionFile;
-use sins_model::io::output::{check_output_path, write_atomically, write_stdout};
+use sins_model::io::output::{
+    check_distinct, check_output_path, remove_partial_files_on_signal, write_atomically,
+    write_stdout,
+};
 
 /// Calibrates a turntable session file (SESSION.json) into a node table (JSON).
 #[derive(Parser)]
@@ -42,11 +45,17 @@ fn main() -> ExitCode {
 }
 
 fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
+    remove_partial_files_on_signal();
+    let session = SessionFile::read(&args.session)?;
+    let base = args.session.parent().unwrap_or(Path::new("."));
     if let Some(out) = &args.out {
+        let runs = session.input_files(base);
+        let mut inputs = vec![("the session", args.session.as_path())];
+        inputs.extend(runs.iter().map(|p| ("a run of the session", p.as_path())));
+        check_distinct(&inputs, &[("--out", out)])?;
         check_output_path(out)?;
     }
-    let session = SessionFile::read(&args.session)?;
-    let table = session.calibrate(args.session.parent().unwrap_or(Path::new(".")))?;
+    let table = session.calibrate(base)?;
     for node in &table.nodes {
         for w in &node.report.warnings {
             eprintln!(

@@ -7,6 +7,8 @@
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
+
+use sins_model::io::cli::positive_f64;
 use std::process::ExitCode;
 
 use clap::Parser;
@@ -28,10 +30,10 @@ struct Args {
     #[arg(long, requires = "csv")]
     sections: Option<PathBuf>,
     /// Sample rate (Hz).
-    #[arg(long, default_value_t = 102.4)]
+    #[arg(long, default_value_t = 102.4, value_parser = positive_f64)]
     rate_hz: f64,
     /// Local gravity (m/s²).
-    #[arg(long, default_value_t = STANDARD_GRAVITY)]
+    #[arg(long, default_value_t = STANDARD_GRAVITY, value_parser = positive_f64)]
     gravity: f64,
 }
 

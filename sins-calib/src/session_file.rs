@@ -120,6 +120,23 @@ impl SessionFile {
         Ok(sins_model::io::read_json(path)?)
     }
 
+    /// The increments CSV files the session reads, resolved against `base_dir` (so that a
+    /// caller can refuse an output that would overwrite one of them).
+    pub fn input_files(&self, base_dir: &Path) -> Vec<PathBuf> {
+        self.points
+            .iter()
+            .flat_map(|p| p.runs.iter())
+            .filter_map(|r| r.increments_csv.as_ref())
+            .map(|csv| {
+                if csv.is_absolute() {
+                    csv.clone()
+                } else {
+                    base_dir.join(csv)
+                }
+            })
+            .collect()
+    }
+
     /// The site, validated.
     pub fn site(&self) -> Result<Site> {
         let lat = self.site.latitude_deg * DEG;

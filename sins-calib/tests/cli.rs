@@ -66,6 +66,23 @@ fn calibrate_command_line() {
         "{stderr}"
     );
     assert!(!out.exists());
+    // --out naming the session itself, or a run's increments, is refused and changes nothing.
+    let copy = dir.join("session.json");
+    std::fs::copy(session, &copy).unwrap();
+    let before = std::fs::read(&copy).unwrap();
+    let (status, _, stderr) = run(
+        "calibrate",
+        &[copy.to_str().unwrap(), "--out", copy.to_str().unwrap()],
+    );
+    assert_eq!(status, 1);
+    assert!(
+        stderr.contains("--out names the same file as the input the session"),
+        "{stderr}"
+    );
+    assert_eq!(std::fs::read(&copy).unwrap(), before);
+    let (status, _, stderr) = run("calibrate", &[session, "--out", "/dev/null"]);
+    assert_eq!(status, 1);
+    assert!(stderr.contains("not a regular file"), "{stderr}");
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -75,6 +92,18 @@ fn ferraris_command_line() {
     let (status, _, stderr) = run("ferraris", &["--rate-hz", "abc"]);
     assert_eq!(status, 2);
     assert!(stderr.contains("invalid value 'abc'"), "{stderr}");
+    for (flag, value) in [
+        ("--rate-hz", "nan"),
+        ("--rate-hz", "-5"),
+        ("--gravity", "0"),
+    ] {
+        let (status, _, stderr) = run("ferraris", &[&format!("{flag}={value}")]);
+        assert_eq!(status, 2, "{flag} {value}");
+        assert!(
+            stderr.contains(flag) && stderr.contains("finite number > 0"),
+            "{stderr}"
+        );
+    }
     assert_eq!(
         run("ferraris", &["--csv", "x.csv"]).0,
         2,

@@ -110,6 +110,16 @@ pub enum Error {
         #[source]
         source: std::io::Error,
     },
+    /// An output path that must not be written: an input or another output of the same run, or
+    /// an existing file that is not a regular one (a device, a FIFO, a directory).
+    #[cfg(feature = "std")]
+    #[error("refusing to write {path}: {reason}")]
+    UnsafeOutput {
+        /// The path.
+        path: String,
+        /// Why.
+        reason: String,
+    },
     /// A malformed line in a text log.
     #[cfg(feature = "std")]
     #[error("{source_name}:{line}: {message}")]

@@ -89,6 +89,81 @@ fn irregular_steps_and_duplicates() {
     }
 }
 
+/// A lasting change of the IMU's rate (50 Hz, then 25 Hz) is one rate change, never a gap per
+/// row: refused with its line and the flag that accepts it, or accepted with each row keeping
+/// its own step; later gaps are judged against the new rate. Both readers agree.
+#[test]
+fn a_rate_change_is_one_change_not_a_gap_per_row() {
+    let mut text = String::from("time,dtheta_x,dtheta_y,dtheta_z,dv_x,dv_y,dv_z\n");
+    let mut t = 0i64;
+    for k in 0..600 {
+        // 50 Hz for 300 rows, then 25 Hz, with one row missing at 25 Hz (row 450).
+        t += if k < 300 { 20_000_000 } else { 40_000_000 };
+        if k == 450 {
+            continue;
+        }
+        let ts = sins_model::io::csv::format_ns_as_seconds(t);
+        text.push_str(&format!("{ts},1e-6,2e-6,3e-6,0.0,0.0,0.098\n"));
+    }
+    let err = parse_increments_csv(text.as_bytes(), "rate.csv").unwrap_err();
+    let message = err.to_string();
+    // Row 300 (line 302) is the first 40 ms step.
+    assert!(message.starts_with("rate.csv:302:"), "{message}");
+    assert!(
+        message.contains("changes from 0.020000000 s to 0.040000000 s")
+            && message.contains("--accept-gaps"),
+        "{message}"
+    );
+    let read = parse_increments_csv_bytes(text.as_bytes(), "rate.csv", CsvGaps::Accept).unwrap();
+    assert_eq!(read.irregularities.len(), 2, "{:?}", read.irregularities);
+    assert_eq!(
+        read.irregularities[0].kind,
+        IrregularityKind::RateChange {
+            from_ns: 20_000_000,
+            to_ns: 40_000_000
+        }
+    );
+    // The missing row at 25 Hz is a gap of one 40 ms row, not an irregular step.
+    assert_eq!(
+        read.irregularities[1].kind,
+        IrregularityKind::Gap {
+            missing_ns: 40_000_000,
+            missing_rows: 1
+        }
+    );
+    // Every 25 Hz row covers its 40 ms: nothing is left to bridge but the missing row.
+    assert!(
+        read.samples[300..]
+            .iter()
+            .all(|s| s.interval_ns == 40_000_000)
+    );
+    // The streamed reader says the same.
+    let path = std::env::temp_dir().join(format!("sins-rate-{}.csv", std::process::id()));
+    std::fs::write(&path, &text).unwrap();
+    let stream =
+        sins_model::io::csv_stream::IncrementCsvStream::open(&path, CsvGaps::Accept).unwrap();
+    assert_eq!(stream.irregularities(), read.irregularities.as_slice());
+    let streamed: Vec<IncrementSample> = stream.samples().unwrap().map(|s| s.unwrap()).collect();
+    assert_eq!(streamed, read.samples);
+    let refused = sins_model::io::csv_stream::IncrementCsvStream::open(&path, CsvGaps::Refuse);
+    assert!(refused.unwrap_err().to_string().contains(":302:"));
+    std::fs::remove_file(&path).ok();
+    // Jitter of a millisecond counter (6 to 9 ms steps) is never taken for a rate change.
+    let mut jitter = String::from("time,dtheta_x,dtheta_y,dtheta_z,dv_x,dv_y,dv_z\n");
+    let mut t = 0i64;
+    for k in 0..2000u64 {
+        t += [6, 6, 7, 6, 8, 6, 9, 6, 6, 8][(k * 7 % 10) as usize] * 1_000_000;
+        let ts = sins_model::io::csv::format_ns_as_seconds(t);
+        jitter.push_str(&format!("{ts},1e-6,2e-6,3e-6,0.0,0.0,0.098\n"));
+    }
+    let read = parse_increments_csv_bytes(jitter.as_bytes(), "j.csv", CsvGaps::Accept).unwrap();
+    assert!(
+        read.irregularities
+            .iter()
+            .all(|i| i.kind == IrregularityKind::Irregular)
+    );
+}
+
 #[test]
 fn time_steps_that_overflow_are_refused() {
     let text = "time,dtheta_x,dtheta_y,dtheta_z,dv_x,dv_y,dv_z\n-9000000000,0,0,0,0,0,0\n9000000000,0,0,0,0,0,0\n";

@@ -23,7 +23,9 @@
 //!   their sigmas in the body axes of `--frame`, one row per GNSS epoch.
 //!
 //! Every float is written in its shortest round-trip form; outputs are written atomically (an
-//! error leaves no file). The IMU log is read in passes, never held in memory: memory grows with
+//! error or an interrupt leaves no file, a symbolic link is written through to its target), and
+//! an output that names an input or another output, or an existing file that is not a regular
+//! one, is refused before anything is read. The IMU log is read in passes, never held in memory: memory grows with
 //! the smoother's epochs (about 15 KB per second of data), not with the samples. Errors name the file, the line and the field; exit status 1 for bad
 //! data, 2 for bad arguments. Gated GNSS epochs are counted and reported on stderr.
 
@@ -33,7 +35,9 @@ use std::process::ExitCode;
 use clap::{Parser, ValueEnum};
 use sins_model::io::csv::CsvGaps;
 use sins_model::io::csv_stream::IncrementCsvStream;
-use sins_model::io::output::{AtomicFile, check_output_path};
+use sins_model::io::output::{
+    AtomicFile, check_distinct, check_output_path, remove_partial_files_on_signal,
+};
 use sins_nav::integrate::{
     ConfigFile, IntegrateOptions, StartConditions, integrate, read_gnss_csv,
 };
@@ -101,9 +105,21 @@ fn main() -> ExitCode {
 const LISTED: usize = 5;
 
 fn run(args: &Args) -> Result<ExitCode, Box<dyn std::error::Error>> {
-    check_output_path(&args.out)?;
-    if let Some(s) = &args.states {
-        check_output_path(s)?;
+    remove_partial_files_on_signal();
+    let mut outputs = vec![("--out", args.out.as_path())];
+    outputs.extend(args.states.as_deref().map(|p| ("--states", p)));
+    outputs.extend(args.report.as_deref().map(|p| ("--report", p)));
+    check_distinct(
+        &[
+            ("--imu", &args.imu),
+            ("--gnss", &args.gnss),
+            ("--init", &args.init),
+            ("--config", &args.config),
+        ],
+        &outputs,
+    )?;
+    for (_, path) in &outputs {
+        check_output_path(path)?;
     }
     let frame = match args.frame {
         FrameArg::Ned => Frame::Ned,

@@ -33,7 +33,9 @@ use clap::{Parser, ValueEnum};
 use sins_model::IncrementSample;
 use sins_model::io::csv::CsvGaps;
 use sins_model::io::csv_stream::IncrementCsvStream;
-use sins_model::io::output::{AtomicFile, check_output_path};
+use sins_model::io::output::{
+    AtomicFile, check_distinct, check_output_path, remove_partial_files_on_signal,
+};
 use sins_model::io::psins::read_psins_imu;
 use sins_nav::replay::{
     Frame, InitialConditions, ReplayOptions, TRAJECTORY_COLUMNS, TrajectoryRow,
@@ -126,6 +128,12 @@ fn main() -> ExitCode {
 }
 
 fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
+    remove_partial_files_on_signal();
+    let mut inputs = Vec::new();
+    inputs.extend(args.imu.as_deref().map(|p| ("--imu", p)));
+    inputs.extend(args.psins.as_deref().map(|p| ("--psins", p)));
+    inputs.extend(args.init.as_deref().map(|p| ("--init", p)));
+    check_distinct(&inputs, &[("--out", &args.out)])?;
     check_output_path(&args.out)?;
     let frame = match args.frame {
         FrameArg::Ned => Frame::Ned,
@@ -141,7 +149,8 @@ fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
                 CsvGaps::Refuse
             };
             let stream = IncrementCsvStream::open(imu, gaps)?;
-            for g in stream.irregularities() {
+            let irregular = stream.irregularities();
+            for g in irregular.iter().take(5) {
                 eprintln!(
                     "navigate: {}:{}: accepted {:?} (time step {} ns, nominal {} ns)",
                     imu.display(),
@@ -149,6 +158,13 @@ fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
                     g.kind,
                     g.step_ns,
                     stream.nominal_interval_ns()
+                );
+            }
+            if irregular.len() > 5 {
+                eprintln!(
+                    "navigate: {}: {} more irregular time steps accepted",
+                    imu.display(),
+                    irregular.len() - 5
                 );
             }
             (Source::Csv(stream), None)

@@ -28,6 +28,56 @@ fn navigate_arguments() {
     }
 }
 
+/// `navigate --out` naming its own input is refused before anything is read, and the input
+/// stays as it was; the message of a refused gap names the flag that accepts it.
+#[test]
+fn navigate_never_overwrites_its_input() {
+    let dir = scratch("navigate-same");
+    let imu = dir.join("imu.csv");
+    std::fs::copy(data("drive.csv"), &imu).unwrap();
+    let before = std::fs::read(&imu).unwrap();
+    let init = data("drive_init.json");
+    let (i, n) = (imu.to_str().unwrap(), init.to_str().unwrap());
+    for out in [i, n] {
+        let r = run(
+            "navigate",
+            &["--imu", i, "--init", n, "--frame", "enu", "--out", out],
+        );
+        assert_eq!(r.status, 1, "{}", r.stderr);
+        assert!(
+            r.stderr.contains("names the same file as the input"),
+            "{}",
+            r.stderr
+        );
+    }
+    assert_eq!(std::fs::read(&imu).unwrap(), before);
+    let csv = String::from_utf8(before).unwrap();
+    let dropped: String = csv
+        .lines()
+        .enumerate()
+        .filter(|(k, _)| *k != 2000)
+        .map(|(_, l)| format!("{l}\n"))
+        .collect();
+    std::fs::write(&imu, dropped).unwrap();
+    let out = dir.join("traj.csv");
+    let r = run(
+        "navigate",
+        &[
+            "--imu",
+            i,
+            "--init",
+            n,
+            "--frame",
+            "enu",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
+    assert_eq!(r.status, 1);
+    assert!(r.stderr.contains("`--accept-gaps`"), "{}", r.stderr);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 #[test]
 fn navigate_runs_the_shipped_data_and_refuses_bad_files_without_output() {
     let dir = scratch("navigate");

@@ -405,3 +405,116 @@ fn states_not_estimated_report_no_estimate_and_no_sigma() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Outputs never destroy inputs or each other, never replace a device, write through symbolic
+/// links, and leave nothing behind when the run is interrupted (docs/filter.md §8.17).
+#[test]
+fn outputs_are_safe() {
+    let dir = scratch("outputs");
+    let (gnss, init, config) = (
+        data("drive_gnss.csv"),
+        data("drive_init.json"),
+        data("drive_filter.json"),
+    );
+    let imu = dir.join("imu.csv");
+    std::fs::copy(data("drive_tactical.csv"), &imu).unwrap();
+    let original = std::fs::read(&imu).unwrap();
+    // --out naming the IMU log, by its name, through another path, or as a hard link.
+    let linked = dir.join("hard.csv");
+    std::fs::hard_link(&imu, &linked).unwrap();
+    let via = dir.join(".").join("imu.csv");
+    for out in [imu.clone(), via, linked.clone()] {
+        let r = integrate(&args(&imu, &gnss, &init, &config, "enu", &out));
+        assert_eq!(r.status, 1, "{}", r.stderr);
+        assert!(
+            r.stderr
+                .contains("--out names the same file as the input --imu"),
+            "{}",
+            r.stderr
+        );
+        assert_eq!(std::fs::read(&imu).unwrap(), original);
+    }
+    // --out and --states one file.
+    let out = dir.join("traj.csv");
+    let mut a = args(&imu, &gnss, &init, &config, "enu", &out);
+    a.extend(["--states", s(&out)]);
+    let r = integrate(&a);
+    assert_eq!(r.status, 1);
+    assert!(
+        r.stderr.contains("--states names the same file as --out"),
+        "{}",
+        r.stderr
+    );
+    assert!(!out.exists());
+    // A device is never replaced.
+    let r = integrate(&args(
+        &imu,
+        &gnss,
+        &init,
+        &config,
+        "enu",
+        Path::new("/dev/null"),
+    ));
+    assert_eq!(r.status, 1);
+    assert!(r.stderr.contains("not a regular file"), "{}", r.stderr);
+    // A symbolic link is written through: the link stays, its target gets the trajectory.
+    let target = dir.join("target.csv");
+    std::fs::write(&target, "old\n").unwrap();
+    let link = dir.join("link.csv");
+    std::os::unix::fs::symlink(&target, &link).unwrap();
+    let r = integrate(&args(&imu, &gnss, &init, &config, "enu", &link));
+    assert_eq!(r.status, 0, "{}", r.stderr);
+    assert!(
+        std::fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink()
+    );
+    assert!(
+        std::fs::read_to_string(&target)
+            .unwrap()
+            .starts_with("time,lat_deg")
+    );
+    // A link to the input is the input.
+    let to_input = dir.join("to_input.csv");
+    std::os::unix::fs::symlink(&imu, &to_input).unwrap();
+    let r = integrate(&args(&imu, &gnss, &init, &config, "enu", &to_input));
+    assert_eq!(r.status, 1);
+    assert_eq!(std::fs::read(&imu).unwrap(), original);
+    // Interrupted (SIGINT, then SIGTERM): no output, no partial file, status 130.
+    for signal in ["-INT", "-TERM"] {
+        let out = dir.join(format!("interrupted{signal}.csv"));
+        let mut a = args(&imu, &gnss, &init, &config, "enu", &out);
+        a.push("--smooth");
+        let mut child = std::process::Command::new(examples::example("integrate"))
+            .args(&a)
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        // Wait until the partial file exists, then interrupt.
+        let partial = || {
+            std::fs::read_dir(&dir)
+                .unwrap()
+                .filter_map(|e| e.ok())
+                .any(|e| e.file_name().to_string_lossy().contains(".partial"))
+        };
+        let started = std::time::Instant::now();
+        while !partial() && started.elapsed().as_secs() < 20 {
+            std::thread::sleep(std::time::Duration::from_millis(2));
+        }
+        let done = child.try_wait().unwrap();
+        if done.is_none() {
+            std::process::Command::new("kill")
+                .args([signal, &child.id().to_string()])
+                .status()
+                .unwrap();
+            let status = child.wait().unwrap();
+            assert_eq!(status.code(), Some(130), "{signal}");
+            assert!(!out.exists(), "{signal}");
+            assert!(!partial(), "{signal}: a partial file was left");
+        } else {
+            eprintln!("the run ended before it could be interrupted ({signal})");
+        }
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

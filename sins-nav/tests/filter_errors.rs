@@ -211,3 +211,96 @@ fn a_gap_too_long_restarts_the_error_and_the_fixes_recover() {
     assert!(sigma_after_gap > 100.0);
     assert!(dr.norm() < 0.5);
 }
+
+/// Numerical safety (docs/filter.md §8.15): a Gauss-Markov correlation time far below the
+/// covariance interval stays stable (exact discretisation); sigmas whose squares would overflow
+/// are refused with their name; an invalid covariance is refused; a smoother reservation the
+/// allocator cannot give is an error, not an abort.
+#[test]
+fn numerical_safety() {
+    let scenario = Scenario::route(60.0, 540.0, 100.0);
+    // τ = 0.01 s, a tenth of the covariance interval: the second-order expansion alone diverges
+    // (|1 − T/τ + (T/τ)²/2| = 41 per step).
+    let mut config = matched_config();
+    config.imu.gyro_bias = ErrorProcess::GaussMarkov {
+        sigma: 0.5 * sins_model::units::DEG_PER_H,
+        correlation_time_s: 0.01,
+    };
+    config.imu.accel_bias = ErrorProcess::GaussMarkov {
+        sigma: 200.0 * sins_model::units::MICRO_G,
+        correlation_time_s: 0.01,
+    };
+    let mut filter = GnssIns::new(Config::at_rate(100.0), scenario.start, config).unwrap();
+    let plan = GnssPlan::standard();
+    let mut rng = Rng::new(4);
+    let mut max_sigma: f64 = 0.0;
+    for g in &scenario.samples {
+        filter.push(&BodySample::<Rfu>::new(g.imu));
+        let now = filter.state().time_ns();
+        if now % 1_000_000_000 == 0 {
+            let fix = plan.fix(scenario.truth_at(now), &Default::default(), &mut rng);
+            let r = filter.push_gnss(&fix).unwrap();
+            assert!(r.accepted);
+            max_sigma = max_sigma.max(filter.sigmas().position_enu_m.norm());
+        }
+    }
+    let bias_sigma = filter.sensor_sigmas().gyro_bias;
+    eprintln!(
+        "tau = 0.01 s: largest position sigma {max_sigma:.3} m, gyro bias sigma {:.3} °/h (its stationary sigma 0.5)",
+        bias_sigma.x / sins_model::units::DEG_PER_H
+    );
+    assert!(filter.failure().is_none() && max_sigma < 1.0);
+    // The bias decorrelates within a step: its sigma is its stationary one.
+    assert!((bias_sigma.x / (0.5 * sins_model::units::DEG_PER_H) - 1.0).abs() < 0.05);
+    // Sigmas beyond the largest accepted are refused, named.
+    let mut huge = matched_config();
+    huge.initial.position_ned_m[0] = 1e200;
+    let e = GnssIns::new(Config::at_rate(100.0), scenario.start, huge).unwrap_err();
+    assert!(e.to_string().contains("initial position sigma"), "{e}");
+    let mut gm = matched_config();
+    gm.imu.accel_bias = ErrorProcess::GaussMarkov {
+        sigma: 1e300,
+        correlation_time_s: 10.0,
+    };
+    let e = GnssIns::new(Config::at_rate(100.0), scenario.start, gm).unwrap_err();
+    assert!(e.to_string().contains("accelerometer bias process"), "{e}");
+    let mut fix = plan.fix(
+        scenario.truth_at(filter.state().time_ns()),
+        &Default::default(),
+        &mut rng,
+    );
+    fix.sigma_ned_m[0] = 1e200;
+    assert!(matches!(
+        filter.push_gnss(&fix),
+        Err(Error::InvalidMeasurement {
+            what: "GNSS sigma north",
+            ..
+        })
+    ));
+    assert!(matches!(
+        filter.push_non_holonomic(1e300, 0.1),
+        Err(Error::InvalidMeasurement { .. })
+    ));
+    // An invalid covariance is refused and changes nothing.
+    let mut bad = *filter.covariance();
+    bad[(4, 4)] = -1.0;
+    let before = *filter.covariance();
+    assert!(matches!(
+        filter.set_covariance(&bad),
+        Err(Error::CovarianceInvalid { state: 4, .. })
+    ));
+    bad[(4, 4)] = f64::NAN;
+    assert!(filter.set_covariance(&bad).is_err());
+    assert_eq!(*filter.covariance(), before);
+    filter.set_covariance(&before).unwrap();
+    // A smoother reservation no allocator gives.
+    assert!(matches!(
+        filter.enable_smoothing(usize::MAX),
+        Err(Error::SmootherMemory { .. })
+    ));
+    // A smoother interval below the documented minimum.
+    let mut short = matched_config();
+    short.smoother_interval_ns = 1;
+    let e = GnssIns::new(Config::at_rate(100.0), scenario.start, short).unwrap_err();
+    assert!(e.to_string().contains("smoother interval"), "{e}");
+}

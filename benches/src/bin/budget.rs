@@ -27,7 +27,10 @@ use sins_benches::budget::{Budget, Prediction, SOURCES, predict_all};
 use sins_benches::experiment::{
     CaseKey, Compensation, ExperimentConfig, PlanKind, ScenarioKind, run,
 };
-use sins_model::io::output::{check_output_path, write_atomically, write_stdout};
+use sins_model::io::cli::{non_negative_f64, positive_f64};
+use sins_model::io::output::{
+    check_output_path, remove_partial_files_on_signal, write_atomically, write_stdout,
+};
 use sins_model::units::NAUTICAL_MILE;
 use sins_tempcomp::ModelSpec;
 
@@ -77,16 +80,16 @@ struct Args {
     #[arg(long, default_value_t = 1)]
     first_seed: u64,
     /// Nonlinearity factor of the truth curves.
-    #[arg(long, default_value_t = 2.0)]
+    #[arg(long, default_value_t = 2.0, value_parser = non_negative_f64)]
     nl: f64,
     /// No sensor noise (calibration and runs).
     #[arg(long)]
     noise_free: bool,
     /// Scale ARW, VRW and the nonlinearity by this factor (the linearity check).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, value_parser = positive_f64)]
     error_scale: f64,
     /// Step of the propagation \[s\].
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, value_parser = positive_f64)]
     step_s: f64,
     /// Worker threads of the Monte Carlo.
     #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u64).range(1..=64))]
@@ -341,6 +344,7 @@ fn plot(dir: &std::path::Path, budget: &Budget) -> Result<(), Box<dyn std::error
 }
 
 fn run_budget(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
+    remove_partial_files_on_signal();
     let config = config(args)?;
     if let Some(path) = &args.json {
         check_output_path(path)?;

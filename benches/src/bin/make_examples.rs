@@ -24,6 +24,7 @@ use clap::Parser;
 
 use sins_calib::sim::{RunTruth, SimulationConfig, derive_seed, simulate_run};
 use sins_calib::{Plan, Site, WindowSelection, means_from_increments, session_file::SessionFile};
+use sins_model::io::cli::positive_f64;
 use sins_model::io::csv::write_increments_csv;
 use sins_model::io::output::write_atomically;
 use sins_model::noise::{ImuNoise, NoiseSpec};
@@ -286,10 +287,10 @@ struct Args {
 #[derive(clap::Args)]
 struct DriveArgs {
     /// Driving time after the 120 s parked \[s\].
-    #[arg(long, default_value_t = 120.0)]
+    #[arg(long, default_value_t = 120.0, value_parser = positive_f64)]
     drive_s: f64,
     /// IMU rate \[Hz\].
-    #[arg(long, default_value_t = 50.0)]
+    #[arg(long, default_value_t = 50.0, value_parser = positive_f64)]
     rate_hz: f64,
 }
 

@@ -17,7 +17,10 @@ use sins_benches::experiment::{
     ByScenario, CaseKey, Compensation, ExperimentConfig, ExperimentResult, PlanKind, RunErrors,
     ScenarioKind, run,
 };
-use sins_model::io::output::{check_output_path, write_atomically, write_stdout};
+use sins_model::io::cli::{non_negative_f64, positive_f64};
+use sins_model::io::output::{
+    check_output_path, remove_partial_files_on_signal, write_atomically, write_stdout,
+};
 use sins_tempcomp::ModelSpec;
 
 /// The paper's Table 1 in simulation: calibrate at six chamber temperatures (four-direction and
@@ -30,13 +33,13 @@ struct Args {
     #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u64).range(1..))]
     seeds: u64,
     /// Scale of the nonlinear temperature terms (2 = docs/experiment.md §6.1).
-    #[arg(long, default_value_t = 2.0)]
+    #[arg(long, default_value_t = 2.0, value_parser = non_negative_f64)]
     nl: f64,
     /// No sensor noise (calibration and runs).
     #[arg(long)]
     noise_free: bool,
     /// IMU rate of the navigation runs (Hz).
-    #[arg(long, default_value_t = 100.0)]
+    #[arg(long, default_value_t = 100.0, value_parser = positive_f64)]
     imu_rate_hz: f64,
     /// Write every figure, per seed, as JSON here (checked before the run, written atomically).
     #[arg(long, value_name = "PATH")]
@@ -184,6 +187,7 @@ fn main() -> ExitCode {
 }
 
 fn run_table1(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
+    remove_partial_files_on_signal();
     let config = args.config()?;
     // Outputs are checked before the run, not found unwritable after it.
     if let Some(path) = &args.json {

@@ -12,6 +12,7 @@
 //! increase; nothing is skipped silently. Every writer uses the shortest representation of each
 //! float that reads back to the same `f64`.
 
+pub mod cli;
 pub mod csv;
 pub mod csv_stream;
 pub mod decimal;

@@ -314,6 +314,35 @@ impl GnssIns {
         &self.p
     }
 
+    /// Replaces the error-state covariance (a warm restart from a saved one, ENU/RFU, the
+    /// [`super::states`] order): refused, changing nothing, unless it passes the checks of
+    /// [`super::health`] (frozen states must keep unit variance and no coupling, and an unknown
+    /// heading stays held).
+    pub fn set_covariance(&mut self, p: &StateMatrix) -> Result<()> {
+        let mut candidate = (p + p.transpose()) * 0.5;
+        for k in 0..STATES {
+            if !self.config.states.contains_state(k) {
+                for j in 0..STATES {
+                    candidate[(k, j)] = 0.0;
+                    candidate[(j, k)] = 0.0;
+                }
+                candidate[(k, k)] = 1.0;
+            }
+        }
+        if !self.recovery.heading_known() {
+            hold_heading(&mut candidate);
+        }
+        if let Some(state) = first_invalid_state(&candidate) {
+            return Err(Error::CovarianceInvalid {
+                time_ns: self.nav.state().time_ns,
+                stage: CovarianceStage::Reset.name(),
+                state,
+            });
+        }
+        self.p = candidate;
+        Ok(())
+    }
+
     /// The time of the last covariance propagation \[ns\].
     pub fn covariance_time_ns(&self) -> i64 {
         self.covariance_time_ns
@@ -756,8 +785,28 @@ impl GnssIns {
         self.history.restart(after);
         clear_navigation_block(&mut self.p);
         self.p.fixed_view_mut::<9, 9>(0, 0).copy_from(nav_p);
+        if matches!(
+            reason,
+            Some(ResetReason::SustainedRejection { .. } | ResetReason::AfterOutage { .. })
+        ) {
+            // The filter has shown its covariance wrong: the sensor estimates are kept with
+            // doubled sigmas (they may have absorbed the error).
+            for i in 9..STATES {
+                for j in 9..STATES {
+                    if self.config.states.contains_state(i) && self.config.states.contains_state(j)
+                    {
+                        self.p[(i, j)] *= 4.0;
+                    }
+                }
+            }
+        }
         if reason == Some(ResetReason::HeadingAlignment) {
             self.recovery.heading = HeadingStatus::Known;
+        } else if reason.is_some() && heading_change_rad == 0.0 && after.ground_speed_mps() < 1.0 {
+            // A reset at rest has no evidence of the heading, which may be what was wrong (it
+            // shows only in motion): it is aligned again once moving.
+            self.recovery.heading = HeadingStatus::Unknown { anchor: None };
+            self.recovery.velocity_evidence = Default::default();
         }
         self.hold_heading();
         self.recovery.rejections.clear();
@@ -766,6 +815,9 @@ impl GnssIns {
         self.check(CovarianceStage::Reset);
         self.record_restart(true);
         let reason = reason?;
+        for n in &mut self.noise_scale {
+            n.hold_after_reset();
+        }
         self.statistics.resets += 1;
         let (rm, rn_cos) = self.radii();
         let moved = local_m(

@@ -68,7 +68,7 @@ impl Default for RecoveryConfig {
     /// Reset after 10 s and 5 fixes rejected in a row; heading alignment once the track fixes it
     /// to 3°, or above 1 m/s to 10°; headings
     /// with a sigma above 10° treated as unknown; a bridged gap's motion as a 3 m/s³ jerk and a
-    /// 20 °/s² angular acceleration.
+    /// 5 °/s² angular acceleration.
     fn default() -> Self {
         Self {
             reset_after_s: Some(10.0),
@@ -77,7 +77,7 @@ impl Default for RecoveryConfig {
             alignment_sigma_rad: 3.0 * core::f64::consts::PI / 180.0,
             max_linear_heading_sigma_rad: 10.0 * core::f64::consts::PI / 180.0,
             gap_jerk_mps3: 3.0,
-            gap_angular_acceleration_rad_s2: 20.0 * core::f64::consts::PI / 180.0,
+            gap_angular_acceleration_rad_s2: 5.0 * core::f64::consts::PI / 180.0,
         }
     }
 }

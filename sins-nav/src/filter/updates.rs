@@ -31,8 +31,12 @@ const HOLD_S: f64 = 1.0;
 
 /// The smallest heading sigma a reset claims \[rad\] (0.5°).
 const MIN_RESET_HEADING_SIGMA_RAD: f64 = 0.5 * core::f64::consts::PI / 180.0;
-/// Without evidence of the heading, a reset keeps it with at least this sigma \[rad\] (2°).
-const KEPT_HEADING_SIGMA_RAD: f64 = 2.0 * core::f64::consts::PI / 180.0;
+/// Without evidence of the heading, a reset after sustained rejections keeps it with at least
+/// this sigma \[rad\] (10°): the filter has shown its covariance wrong, and a heading error
+/// hides at constant velocity.
+const KEPT_HEADING_SIGMA_RAD: f64 = 10.0 * core::f64::consts::PI / 180.0;
+/// A rotation of the track is applied when it exceeds three of its sigmas and this \[rad\] (2°).
+const MIN_TRACK_ROTATION_RAD: f64 = 2.0 * core::f64::consts::PI / 180.0;
 
 /// What a GNSS fix says, prepared at the filter's time.
 struct Fix {
@@ -560,7 +564,7 @@ impl GnssIns {
                     + 0.05 * 0.05 * (dp_i.x * dp_i.x + dp_i.y * dp_i.y),
             );
             if let Some((angle, sigma)) = track_rotation(&dp_i, &dp_g, sigma_m)
-                && angle.abs() > (3.0 * sigma).max(KEPT_HEADING_SIGMA_RAD)
+                && angle.abs() > (3.0 * sigma).max(MIN_TRACK_ROTATION_RAD)
             {
                 rotation = angle;
                 let s = sigma.max(MIN_RESET_HEADING_SIGMA_RAD);

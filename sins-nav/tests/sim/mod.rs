@@ -3,6 +3,8 @@
 //! fixes with noise and outages, and the filter and smoother run against the truth.
 #![allow(dead_code)]
 
+pub mod faults;
+
 use nalgebra::{SMatrix, Vector3};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -28,6 +30,16 @@ impl Scenario {
     pub fn route(static_s: f64, drive_s: f64, rate_hz: f64) -> Self {
         let profile = MotionProfile::vehicle_route(static_s, drive_s);
         let mut generator = TrajectoryGenerator::new(&profile, Earth::wgs84(), rate_hz).unwrap();
+        Self {
+            rate_hz,
+            start: generator.initial_state(),
+            samples: generator.collect(),
+        }
+    }
+
+    /// Any profile.
+    pub fn from_profile(profile: &MotionProfile, rate_hz: f64) -> Self {
+        let mut generator = TrajectoryGenerator::new(profile, Earth::wgs84(), rate_hz).unwrap();
         Self {
             rate_hz,
             start: generator.initial_state(),
@@ -113,6 +125,10 @@ impl Rng {
     }
     pub fn normal(&mut self) -> f64 {
         StandardNormal.sample(&mut self.0)
+    }
+    /// Uniform in `[0, 1)`.
+    pub fn uniform(&mut self) -> f64 {
+        rand_distr::StandardUniform.sample(&mut self.0)
     }
     pub fn normal3(&mut self) -> Vector3<f64> {
         Vector3::new(self.normal(), self.normal(), self.normal())

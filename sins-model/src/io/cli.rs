@@ -1,0 +1,60 @@
+//! Value parsers of the workspace's command lines: a number that is not one, not finite or out
+//! of its range is refused by the argument parser (exit status 2, the flag named, for example
+//! `invalid value 'nan' for '--rate-hz <RATE_HZ>': must be a finite number > 0`), never later
+//! as a failure of the run.
+
+use std::format;
+use std::string::String;
+
+fn number(s: &str) -> Result<f64, String> {
+    s.trim()
+        .parse::<f64>()
+        .map_err(|_| format!("{s:?} is not a number"))
+}
+
+/// A finite number > 0.
+pub fn positive_f64(s: &str) -> Result<f64, String> {
+    let v = number(s)?;
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err("must be a finite number > 0".into())
+    }
+}
+
+/// A finite number ≥ 0.
+pub fn non_negative_f64(s: &str) -> Result<f64, String> {
+    let v = number(s)?;
+    if v.is_finite() && v >= 0.0 {
+        Ok(v)
+    } else {
+        Err("must be a finite number >= 0".into())
+    }
+}
+
+/// A finite number.
+pub fn finite_f64(s: &str) -> Result<f64, String> {
+    let v = number(s)?;
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err("must be a finite number".into())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_are_checked() {
+        assert_eq!(positive_f64("2.5"), Ok(2.5));
+        for bad in ["0", "-1", "nan", "inf", "x", ""] {
+            assert!(positive_f64(bad).is_err(), "{bad}");
+        }
+        assert_eq!(non_negative_f64("0"), Ok(0.0));
+        assert!(non_negative_f64("-0.1").is_err());
+        assert_eq!(finite_f64("-3"), Ok(-3.0));
+        assert!(finite_f64("NaN").is_err());
+    }
+}
