@@ -4,6 +4,7 @@
 //! the field named, exit status 1 and no output file.
 
 mod examples;
+mod walk;
 
 use std::path::Path;
 
@@ -516,5 +517,93 @@ fn outputs_are_safe() {
             eprintln!("the run ended before it could be interrupted ({signal})");
         }
     }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The command line on the real walk (tests/data/walk0827), started from an empty `INIT.json`,
+/// and from one 1 km off: exit 0, the start, the alignment and the resets said on stderr, the
+/// report written.
+#[test]
+fn the_real_walk_from_the_command_line() {
+    let w = walk::Walk::load();
+    let dir = scratch("walk");
+    let imu = dir.join("imu.csv");
+    let file = std::fs::File::create(&imu).unwrap();
+    write_increments_csv(std::io::BufWriter::new(file), &w.samples, false).unwrap();
+    let gnss = dir.join("gnss.csv");
+    let mut text = String::from(
+        "time,lat_deg,lon_deg,h_m,sigma_n_m,sigma_e_m,sigma_d_m,vn_mps,ve_mps,vd_mps,sigma_vn_mps,sigma_ve_mps,sigma_vd_mps\n",
+    );
+    for e in &w.gnss.epochs {
+        let v = e.velocity.unwrap();
+        text.push_str(&format!(
+            "{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            sins_model::io::csv::format_ns_as_seconds(e.time_ns),
+            e.lat_rad.to_degrees(),
+            e.lon_rad.to_degrees(),
+            e.height_m,
+            e.sigma_ned_m[0],
+            e.sigma_ned_m[1],
+            e.sigma_ned_m[2],
+            v.ned_mps[0],
+            v.ned_mps[1],
+            v.ned_mps[2],
+            v.sigma_ned_mps[0],
+            v.sigma_ned_mps[1],
+            v.sigma_ned_mps[2]
+        ));
+    }
+    std::fs::write(&gnss, text).unwrap();
+    let config = dir.join("config.json");
+    std::fs::write(
+        &config,
+        serde_json::to_string(&walk::Walk::config()).unwrap(),
+    )
+    .unwrap();
+    let init = dir.join("init.json");
+    std::fs::write(&init, "{}").unwrap();
+    let out = dir.join("traj.csv");
+    let report = dir.join("report.json");
+    let mut a = args(&imu, &gnss, &init, &config, "enu", &out);
+    a.extend(["--accept-gaps", "--report", s(&report)]);
+    let r = integrate(&a);
+    assert_eq!(r.status, 0, "{}", r.stderr);
+    for said in [
+        "position from the GNSS fix",
+        "levelled from",
+        "heading aligned in motion",
+        "more irregular time steps accepted",
+        "at rest (zero-velocity",
+    ] {
+        assert!(r.stderr.contains(said), "{said}: {}", r.stderr);
+    }
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    assert_eq!(json["start"]["heading_unknown"], true);
+    assert_eq!(json["resets"][0]["reason"], "heading_alignment");
+    assert_eq!(json["kinds"][0]["kind"], "gnss_position");
+    assert_eq!(json["kinds"][0]["verdict"], "noise_too_small");
+    assert_eq!(json["end"]["unconfirmed"], false);
+    // Without --accept-gaps the millisecond counter's irregular steps are refused, the flag named.
+    let r = integrate(&args(&imu, &gnss, &init, &config, "enu", &out));
+    assert_eq!(r.status, 1);
+    assert!(r.stderr.contains("`--accept-gaps`"), "{}", r.stderr);
+    // INIT.json 1 km off: the run resets and says so.
+    let p0 = w.gnss.epochs[0];
+    std::fs::write(
+        &init,
+        format!(
+            "{{\"lat_deg\": {}, \"lon_deg\": {}, \"h_m\": {}, \"vel_mps\": [0, 0, 0]}}",
+            p0.lat_rad.to_degrees() + 0.0063,
+            p0.lon_rad.to_degrees() - 0.0082,
+            p0.height_m
+        ),
+    )
+    .unwrap();
+    let mut a = args(&imu, &gnss, &init, &config, "enu", &out);
+    a.push("--accept-gaps");
+    let r = integrate(&a);
+    assert_eq!(r.status, 0, "{}", r.stderr);
+    assert!(r.stderr.contains("position moved"), "{}", r.stderr);
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -806,7 +806,9 @@ impl GnssIns {
             // A reset at rest has no evidence of the heading, which may be what was wrong (it
             // shows only in motion): it is aligned again once moving.
             self.recovery.heading = HeadingStatus::Unknown { anchor: None };
-            self.recovery.velocity_evidence = Default::default();
+            // The velocity changes so far stay evidence; the track restarts.
+            self.recovery.velocity_evidence.last = None;
+            self.recovery.velocity_evidence.held = false;
         }
         self.hold_heading();
         self.recovery.rejections.clear();

@@ -123,7 +123,7 @@ impl IntegrationSummary {
         for (name, (now, max)) in ["position", "velocity"].iter().zip(self.noise_scales) {
             if max > 1.0 {
                 out.push(format!(
-                    "GNSS {name} variances scaled by up to {max:.3} (sigmas × {:.2}; {now:.3} at the end) where the fixes showed the receiver's sigmas optimistic",
+                    "GNSS {name} variances scaled by up to {max:.3} (sigmas × {:.2}; {now:.3} at the end) where the fixes disagreed with the filter beyond their sigmas (the receiver's sigmas optimistic, or the state wrong until a reset)",
                     max.sqrt()
                 ));
             }
