@@ -6,7 +6,7 @@
 mod examples;
 mod walk;
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use examples::{data, run, scratch};
 use sins_model::io::csv::{read_increments_csv, write_increments_csv};
@@ -605,5 +605,315 @@ fn the_real_walk_from_the_command_line() {
     let r = integrate(&a);
     assert_eq!(r.status, 0, "{}", r.stderr);
     assert!(r.stderr.contains("position moved"), "{}", r.stderr);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The horizontal RMS error of a trajectory file against the shipped drive's truth over
+/// `[from_s, to_s)`, and the share of its rows beyond 3 sigma there.
+fn drive_errors(path: &Path, from_s: f64, to_s: f64) -> (f64, f64) {
+    let profile = MotionProfile::vehicle_route(120.0, 120.0);
+    let mut generator = TrajectoryGenerator::new(&profile, Earth::wgs84(), 50.0).unwrap();
+    let _ = generator.initial_state();
+    let truth: Vec<_> = generator.map(|g| g.truth).collect();
+    let (mut sum, mut n, mut beyond) = (0.0, 0usize, 0usize);
+    for row in read_rows(path) {
+        if !(from_s..to_s).contains(&row[0]) {
+            continue;
+        }
+        let k = (row[0] * 50.0).round() as usize - 1;
+        let t = &truth[k];
+        let q = Earth::wgs84().quantities(t.lat_rad(), 0.0, &Default::default());
+        let dn = (row[1].to_radians() - t.lat_rad()) * q.r_m;
+        let de = (row[2].to_radians() - t.lon_rad()) * q.r_n * t.lat_rad().cos();
+        sum += dn * dn + de * de;
+        n += 1;
+        beyond += (dn.abs() > 3.0 * row[11] || de.abs() > 3.0 * row[10]) as usize;
+    }
+    ((sum / n as f64).sqrt(), beyond as f64 / n as f64)
+}
+
+/// Each fault of the issue through the command line on the shipped drive (120 s parked, 120 s
+/// driving with a 30 s outage): it recovers to the clean run's accuracy, or is refused with the
+/// line and the flag, and says on stderr what it did.
+#[test]
+fn faults_through_integrate() {
+    let dir = scratch("faults");
+    let (imu, gnss, init, config) = (
+        data("drive_tactical.csv"),
+        data("drive_gnss.csv"),
+        data("drive_init.json"),
+        data("drive_filter.json"),
+    );
+    let out = dir.join("traj.csv");
+    let go = |imu: &Path, gnss: &Path, init: &Path, config: &Path, extra: &[&str]| {
+        let mut a = args(imu, gnss, init, config, "enu", &out);
+        a.extend_from_slice(extra);
+        integrate(&a)
+    };
+    let r = go(&imu, &gnss, &init, &config, &[]);
+    assert_eq!(r.status, 0, "{}", r.stderr);
+    let (clean, _) = drive_errors(&out, 200.0, 240.0);
+    let gnss_text = std::fs::read_to_string(&gnss).unwrap();
+    let edited = |name: &str, edit: &dyn Fn(usize, &str) -> String| -> PathBuf {
+        let text: String = gnss_text
+            .lines()
+            .enumerate()
+            .map(|(k, l)| {
+                if k == 0 {
+                    format!("{l}\n")
+                } else {
+                    edit(k, l) + "\n"
+                }
+            })
+            .collect();
+        let p = dir.join(name);
+        std::fs::write(&p, text).unwrap();
+        p
+    };
+    let shift = |l: &str, dlat_deg: f64| {
+        let mut f: Vec<String> = l.split(',').map(String::from).collect();
+        f[1] = (f[1].parse::<f64>().unwrap() + dlat_deg).to_string();
+        f.join(",")
+    };
+    let report = |what: &str, r: &examples::Run, from_s: f64| {
+        assert_eq!(r.status, 0, "{what}: {}", r.stderr);
+        let (e, beyond) = drive_errors(&out, from_s, 240.0);
+        eprintln!(
+            "{what}: RMS from {from_s} s {e:.3} m (clean {clean:.3} m), rows beyond 3 sigma {:.1}%",
+            100.0 * beyond
+        );
+        (e, r.stderr.clone())
+    };
+    // The first fix 1.5 m off with its nominal sigma.
+    let first = edited("first.csv", &|k, l| {
+        if k == 1 {
+            shift(l, 1.5 / 111_000.0)
+        } else {
+            l.into()
+        }
+    });
+    let (e, said) = report(
+        "first fix 1.5 m off",
+        &go(&imu, &first, &init, &config, &[]),
+        200.0,
+    );
+    // Recovered by a reset or by the adaptive noise scale, and said.
+    assert!(
+        e < 3.0 * clean && (said.contains("reset to GNSS") || said.contains("variances scaled")),
+        "{said}"
+    );
+    // A 10 s block of fixes 30 m off and 5% outliers.
+    let block = edited("block.csv", &|k, l| {
+        if (130..140).contains(&k) {
+            shift(l, 30.0 / 111_000.0)
+        } else if k % 20 == 7 {
+            shift(l, 20.0 / 111_000.0)
+        } else {
+            l.into()
+        }
+    });
+    let (e, said) = report(
+        "a wrong-fix block and outliers",
+        &go(&imu, &block, &init, &config, &[]),
+        200.0,
+    );
+    assert!(e < 3.0 * clean && said.contains("rejected"), "{said}");
+    // INIT.json 1 km off, then 30° off in heading, then empty.
+    let init_text = std::fs::read_to_string(&init).unwrap();
+    let init_edit = |name: &str, from: &str, to: &str| -> PathBuf {
+        let p = dir.join(name);
+        std::fs::write(&p, init_text.replace(from, to)).unwrap();
+        p
+    };
+    let far = init_edit("far.json", "\"lat_deg\": 40.0", "\"lat_deg\": 40.009");
+    let (e, said) = report(
+        "INIT.json 1 km off",
+        &go(&imu, &gnss, &far, &config, &[]),
+        200.0,
+    );
+    assert!(
+        e < 3.0 * clean && said.contains("reset to GNSS after"),
+        "{said}"
+    );
+    let turned = init_edit(
+        "turned.json",
+        "\"heading_deg\": 0.0",
+        "\"heading_deg\": 30.0",
+    );
+    let (e, said) = report(
+        "INIT.json heading 30° off",
+        &go(&imu, &gnss, &turned, &config, &[]),
+        200.0,
+    );
+    assert!(e < 3.0 * clean && said.contains("heading"), "{said}");
+    let empty = dir.join("empty.json");
+    std::fs::write(&empty, "{}").unwrap();
+    let (e, said) = report(
+        "an empty INIT.json",
+        &go(&imu, &gnss, &empty, &config, &[]),
+        200.0,
+    );
+    assert!(e < 3.0 * clean, "{said}");
+    for words in [
+        "position from the GNSS fix",
+        "levelled",
+        "heading aligned in motion",
+    ] {
+        assert!(said.contains(words), "{words}: {said}");
+    }
+    // The receiver's sigmas ten times optimistic: scaled, and said.
+    let optimistic = edited("optimistic.csv", &|_, l| {
+        l.replace(",0.05,0.05,0.1", ",0.005,0.005,0.01")
+    });
+    let (e, said) = report(
+        "sigmas 10 times optimistic",
+        &go(&imu, &optimistic, &init, &config, &[]),
+        200.0,
+    );
+    assert!(
+        e < 3.0 * clean && said.contains("variances scaled") && said.contains("too small"),
+        "{said}"
+    );
+    // The IMU noise ten times too small in CONFIG.json: the 30 s outage's drift is said.
+    let cfg_text = std::fs::read_to_string(&config).unwrap();
+    let small = dir.join("small.json");
+    std::fs::write(
+        &small,
+        cfg_text
+            .replace(
+                "\"arw_deg_per_sqrt_h\": 0.003",
+                "\"arw_deg_per_sqrt_h\": 0.0003",
+            )
+            .replace(
+                "\"vrw_mps_per_sqrt_h\": 0.03",
+                "\"vrw_mps_per_sqrt_h\": 0.003",
+            )
+            .replace(
+                "\"gyro_bias_sigma_deg_per_h\": 0.027",
+                "\"gyro_bias_sigma_deg_per_h\": 0.0027",
+            )
+            .replace(
+                "\"accel_bias_sigma_ug\": 15",
+                "\"accel_bias_sigma_ug\": 1.5",
+            )
+            .replace(
+                "\"gyro_bias_deg_per_h\": [\n      1,\n      1,\n      1\n    ]",
+                "\"gyro_bias_deg_per_h\": [0.1, 0.1, 0.1]",
+            )
+            .replace(
+                "\"accel_bias_ug\": [\n      300,\n      300,\n      300\n    ]",
+                "\"accel_bias_ug\": [30, 30, 30]",
+            ),
+    )
+    .unwrap();
+    let r = go(
+        &imu,
+        &gnss,
+        &init,
+        &small,
+        &["--report", dir.join("small_report.json").to_str().unwrap()],
+    );
+    let (_, said) = report("IMU noise ten times too small", &r, 200.0);
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("small_report.json")).unwrap())
+            .unwrap();
+    let drift = json["outages"]["drift_to_sigma"].as_f64().unwrap();
+    let tail = json["outages"]["chi_square_tail"].as_f64().unwrap();
+    eprintln!("  drift over the outage / sigma: {drift:.1} (chi-square tail {tail:.1e})");
+    assert!(
+        json["outages"]["noise_too_small"] == true && said.contains("outage"),
+        "{said}"
+    );
+    // The non-holonomic constraint counted apart: the GNSS mean NIS is the GNSS's.
+    let nhc = dir.join("nhc.json");
+    let mut v: serde_json::Value = serde_json::from_str(&cfg_text).unwrap();
+    v["non_holonomic"] = serde_json::json!({"sigma_lateral_mps": 0.1, "sigma_vertical_mps": 0.1, "interval_s": 0.1, "mounting_rpy_deg": [0, 0, 0]});
+    std::fs::write(&nhc, v.to_string()).unwrap();
+    let (_, said) = report(
+        "with the non-holonomic constraint",
+        &go(&imu, &gnss, &init, &nhc, &[]),
+        200.0,
+    );
+    assert!(
+        said.contains("non_holonomic:") && said.contains("gnss_position:"),
+        "{said}"
+    );
+    // The IMU: a 1.5 s gap as the vehicle starts, a 5 s gap, and the rate halved for the second
+    // half (rows merged in pairs: the increments of 40 ms).
+    let samples = read_increments_csv(&imu).unwrap().samples;
+    let write = |name: &str, rows: &[sins_model::IncrementSample]| -> PathBuf {
+        let p = dir.join(name);
+        write_increments_csv(std::fs::File::create(&p).unwrap(), rows, false).unwrap();
+        p
+    };
+    let t = |s: &sins_model::IncrementSample| s.time_ns as f64 * 1e-9;
+    let bridged = write(
+        "bridged.csv",
+        &samples
+            .iter()
+            .copied()
+            .filter(|s| !(120.5..122.0).contains(&t(s)))
+            .collect::<Vec<_>>(),
+    );
+    let r = go(&bridged, &gnss, &init, &config, &[]);
+    assert_eq!(r.status, 1);
+    assert!(r.stderr.contains("`--accept-gaps`"), "{}", r.stderr);
+    let (e, _) = report(
+        "a 1.5 s IMU gap as the vehicle starts",
+        &go(&bridged, &gnss, &init, &config, &["--accept-gaps"]),
+        200.0,
+    );
+    assert!(e < 3.0 * clean);
+    let long = write(
+        "long.csv",
+        &samples
+            .iter()
+            .copied()
+            .filter(|s| !(150.0..155.0).contains(&t(s)))
+            .collect::<Vec<_>>(),
+    );
+    let (e, said) = report(
+        "a 5 s IMU gap",
+        &go(&long, &gnss, &init, &config, &["--accept-gaps"]),
+        200.0,
+    );
+    assert!(
+        e < 3.0 * clean && said.contains("navigation restarted"),
+        "{said}"
+    );
+    let mut halved: Vec<sins_model::IncrementSample> = samples[..6000].to_vec();
+    for pair in samples[6000..].chunks_exact(2) {
+        let mut m = pair[1];
+        m.gyro += pair[0].gyro;
+        m.accel += pair[0].accel;
+        m.interval_ns = 40_000_000;
+        halved.push(m);
+    }
+    let halved = write("halved.csv", &halved);
+    let r = go(&halved, &gnss, &init, &config, &[]);
+    assert_eq!(r.status, 1);
+    assert!(
+        r.stderr.contains("changes from") && r.stderr.contains("`--accept-gaps`"),
+        "{}",
+        r.stderr
+    );
+    let (e, said) = report(
+        "the IMU rate halved at 120 s",
+        &go(&halved, &gnss, &init, &config, &["--accept-gaps"]),
+        200.0,
+    );
+    assert!(e < 3.0 * clean && said.contains("RateChange"), "{said}");
+    // Longitudes beyond 360° are refused with the line.
+    let wild = edited("wild.csv", &|k, l| {
+        if k == 3 {
+            l.replacen(",115.", ",475.", 1)
+                .replacen(",116.", ",476.", 1)
+        } else {
+            l.into()
+        }
+    });
+    let r = go(&imu, &wild, &init, &config, &[]);
+    assert_eq!(r.status, 1);
+    assert!(r.stderr.contains(":4: field `lon_deg`"), "{}", r.stderr);
     std::fs::remove_dir_all(&dir).ok();
 }

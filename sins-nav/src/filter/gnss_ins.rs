@@ -789,13 +789,26 @@ impl GnssIns {
             reason,
             Some(ResetReason::SustainedRejection { .. } | ResetReason::AfterOutage { .. })
         ) {
-            // The filter has shown its covariance wrong: the sensor estimates are kept with
-            // doubled sigmas (they may have absorbed the error).
+            // The filter has shown its covariance wrong: the sensor estimates are kept, with
+            // doubled sigmas and at least the initial ones (they may have absorbed the error).
+            let initial = initial_covariance(&self.config, &after, true);
             for i in 9..STATES {
+                if !self.config.states.contains_state(i) {
+                    continue;
+                }
                 for j in 9..STATES {
-                    if self.config.states.contains_state(i) && self.config.states.contains_state(j)
-                    {
+                    if self.config.states.contains_state(j) {
                         self.p[(i, j)] *= 4.0;
+                    }
+                }
+            }
+            for i in 9..STATES {
+                if self.config.states.contains_state(i) && self.p[(i, i)] < initial[(i, i)] {
+                    // Raise the variance, keeping the correlation coefficients.
+                    let k = math::sqrt(initial[(i, i)] / self.p[(i, i)]);
+                    for j in 9..STATES {
+                        self.p[(i, j)] *= k;
+                        self.p[(j, i)] *= k;
                     }
                 }
             }

@@ -244,6 +244,21 @@ pub struct OutageStatistics {
 }
 
 impl OutageStatistics {
+    /// `P(χ²_{3n} > Σ NIS)` for the `n` fixes: the probability that a consistent filter drifts
+    /// this much (1 without outages).
+    pub fn tail(&self) -> f64 {
+        if self.fixes == 0 || !self.nis_sum.is_finite() {
+            return 1.0;
+        }
+        super::chi_square::chi_square_tail(3.0 * self.fixes as f64, self.nis_sum)
+    }
+
+    /// True when the drift is beyond the filter's sigma with a tail below 1%: the process noise
+    /// is too small for the data.
+    pub fn too_large(&self) -> bool {
+        self.tail() < 0.01
+    }
+
     /// `√(mean NIS / 3)`: the drift over the outages in units of the filter's own sigma (1 for
     /// a consistent filter; NaN without outages).
     pub fn drift_to_sigma(&self) -> f64 {

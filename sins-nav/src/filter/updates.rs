@@ -563,12 +563,21 @@ impl GnssIns {
                 2.0 * last.sigma_h_m * last.sigma_h_m
                     + 0.05 * 0.05 * (dp_i.x * dp_i.x + dp_i.y * dp_i.y),
             );
-            if let Some((angle, sigma)) = track_rotation(&dp_i, &dp_g, sigma_m)
-                && angle.abs() > (3.0 * sigma).max(MIN_TRACK_ROTATION_RAD)
-            {
-                rotation = angle;
-                let s = sigma.max(MIN_RESET_HEADING_SIGMA_RAD);
-                heading_var = s * s;
+            match track_rotation(&dp_i, &dp_g, sigma_m) {
+                Some((angle, sigma)) if angle.abs() > (3.0 * sigma).max(MIN_TRACK_ROTATION_RAD) => {
+                    rotation = angle;
+                    let s = sigma.max(MIN_RESET_HEADING_SIGMA_RAD);
+                    heading_var = s * s;
+                }
+                Some((angle, sigma)) => {
+                    // The tracks agree: the heading is right to their resolution.
+                    let s = (2.0 * math::sqrt(p[(8, 8)]))
+                        .max(sigma)
+                        .max(angle.abs())
+                        .max(MIN_RESET_HEADING_SIGMA_RAD);
+                    heading_var = s * s;
+                }
+                None => {}
             }
         }
         let heading_sigma = math::sqrt(heading_var);

@@ -262,17 +262,23 @@ fn integrate_in<C: LocalLevel, S: ImuSource + ?Sized>(
         let now = navigator.state().time_ns;
         while next_fix < inside.len() && gnss.epochs[inside[next_fix]].time_ns <= now {
             let k = inside[next_fix];
-            let report = navigator
-                .inner_mut()
-                .push_gnss(&gnss.epochs[k])
-                .map_err(|e| match e {
-                    Error::CovarianceInvalid { .. } => e,
-                    other => parse_error(
+            let report = match navigator.inner_mut().push_gnss(&gnss.epochs[k]) {
+                Ok(r) => r,
+                Err(Error::MeasurementTooOld { .. }) => {
+                    // Inside an IMU gap: no navigation state to compare it with.
+                    summary.fixes_in_gaps += 1;
+                    next_fix += 1;
+                    continue;
+                }
+                Err(e @ Error::CovarianceInvalid { .. }) => return Err(e),
+                Err(other) => {
+                    return Err(parse_error(
                         &gnss.source_name,
                         gnss.lines[k],
                         std::format!("the fix could not be applied: {other}"),
-                    ),
-                })?;
+                    ));
+                }
+            };
             if let Some(r) = report.reset {
                 summary.resets.push(r);
             }

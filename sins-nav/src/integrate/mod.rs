@@ -141,6 +141,8 @@ pub struct IntegrationSummary {
     pub rest_intervals: Vec<(i64, i64)>,
     /// GNSS fixes ignored before the IMU's first row and after its last.
     pub fixes_outside: (usize, usize),
+    /// GNSS fixes ignored inside IMU gaps (no navigation state at their time).
+    pub fixes_in_gaps: usize,
     /// The mounting of the non-holonomic constraint, once known.
     pub mounting: Option<MountingSource>,
     /// The end against the last fix.

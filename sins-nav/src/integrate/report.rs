@@ -128,6 +128,12 @@ impl IntegrationSummary {
                 ));
             }
         }
+        if self.fixes_in_gaps > 0 {
+            out.push(format!(
+                "{} GNSS fix(es) inside IMU gaps ignored (no navigation state at their time)",
+                self.fixes_in_gaps
+            ));
+        }
         let (before, after) = self.fixes_outside;
         if before + after > 0 {
             out.push(format!(
@@ -179,11 +185,12 @@ impl IntegrationSummary {
                 }
             }
             let o = &stats.outages;
-            let ratio = o.drift_to_sigma();
-            if o.fixes > 0 && ratio > 3.0 {
+            if o.too_large() {
                 out.push(format!(
-                    "the drift over {} GNSS outage(s) was {ratio:.1} times the filter's own sigma: the IMU noise settings are too small for this data",
-                    o.fixes
+                    "the drift over {} GNSS outage(s) was {:.1} times the filter's own sigma (chi-square tail {:.1e}): the IMU noise settings are too small for this data",
+                    o.fixes,
+                    o.drift_to_sigma(),
+                    o.tail()
                 ));
             }
             let deferred = stats.kind(StatisticKind::GnssPosition).deferred;
@@ -261,6 +268,8 @@ impl IntegrationSummary {
             fixes: st.outages.fixes,
             drift_to_sigma: st.outages.drift_to_sigma(),
             max_nis: st.outages.nis_max,
+            chi_square_tail: st.outages.tail(),
+            noise_too_small: st.outages.too_large(),
         });
         Report {
             schema_version: 1,
@@ -336,6 +345,7 @@ impl IntegrationSummary {
                 },
             }),
             fixes_outside: [self.fixes_outside.0, self.fixes_outside.1],
+            fixes_in_gaps: self.fixes_in_gaps,
             bridged_gaps: self.bridged_gaps,
             replaced_samples: self.replaced_samples,
             end: EndJson {
@@ -378,6 +388,8 @@ pub struct Report {
     pub mounting: Option<MountingJson>,
     /// GNSS fixes ignored before the IMU's first row and after its last.
     pub fixes_outside: [usize; 2],
+    /// GNSS fixes ignored inside IMU gaps.
+    pub fixes_in_gaps: usize,
     /// Samples after a bridged gap.
     pub bridged_gaps: usize,
     /// Samples replaced with held rates.
@@ -478,6 +490,10 @@ pub struct OutageReport {
     pub drift_to_sigma: f64,
     /// The largest of their NIS.
     pub max_nis: f64,
+    /// `P(χ²_{3n} > Σ NIS)` over those fixes.
+    pub chi_square_tail: f64,
+    /// The tail is below 1%: the IMU noise settings are too small for the data.
+    pub noise_too_small: bool,
 }
 
 /// See [`Report::mounting`].
