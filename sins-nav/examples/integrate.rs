@@ -1,33 +1,48 @@
 //! GNSS/INS integration of a recorded log: forward Kalman filter, optionally smoothed, with a
-//! one-sigma on every output.
+//! one-sigma on every output, that survives real logs and says what it did.
 //!
 //! ```sh
 //! cargo run --release -p sins-nav --example integrate -- --imu IMU.csv --gnss GNSS.csv \
 //!     --init INIT.json --config CONFIG.json --frame ned|enu [--smooth] --out TRAJ.csv \
-//!     [--states STATES.csv] [--accept-gaps]
+//!     [--states STATES.csv] [--report REPORT.json] [--accept-gaps]
 //! ```
 //!
-//! * `IMU.csv`, `INIT.json`: exactly as for `navigate` (compensated increments in the body
-//!   axes of `--frame`; the initial conditions at the first row, whose increment is not
-//!   integrated).
+//! * `IMU.csv`: as for `navigate` (compensated increments in the body axes of `--frame`; the
+//!   first row's increment is not integrated). Gaps, irregular steps and rate changes are
+//!   refused with the line unless `--accept-gaps`.
+//! * `INIT.json`: `navigate`'s keys, each optional (docs/filter.md §8.13): without a position
+//!   the first GNSS fix gives it, without roll and pitch the accelerometers level at rest,
+//!   without a velocity it is zero at rest, without a heading (or with a heading sigma above
+//!   10°) the heading is aligned in motion from the GNSS track. `{}` is a valid start.
 //! * `GNSS.csv`: `time,lat_deg,lon_deg,h_m,sigma_n_m,sigma_e_m,sigma_d_m`, optionally followed
 //!   by `vn_mps,ve_mps,vd_mps,sigma_vn_mps,sigma_ve_mps,sigma_vd_mps`; sigmas north/east/down
-//!   whatever `--frame`; rows in increasing time; a gap in the rows is an outage.
+//!   whatever `--frame`; rows in increasing time; a gap in the rows is an outage; fixes outside
+//!   the IMU's span are ignored and counted.
 //! * `CONFIG.json`: the filter settings (`imu`, `initial_sigma`, `lever_arm_m`,
-//!   `estimate_scale_factors`, `estimate_lever_arm`, `gating_sigma`, `covariance_interval_s`,
-//!   `smoother_interval_s`, `non_holonomic`), every key optional with a documented default
-//!   (`sins_nav::integrate::ConfigFile`), an unknown key an error naming it.
+//!   `estimate_scale_factors`, `estimate_lever_arm`, `gating_sigma`, `robust`,
+//!   `adaptive_gnss_noise`, `recovery`, `covariance_interval_s`, `smoother_interval_s`,
+//!   `zero_velocity`, `non_holonomic`), every key optional with a documented default
+//!   (`sins_nav::integrate::ConfigFile`, docs/filter.md §8.10), an unknown key or a value out of
+//!   range an error naming it.
 //! * `TRAJ.csv`: `navigate`'s columns then `sigma_p1_m,sigma_p2_m,sigma_p3_m,sigma_v1_mps,
 //!   sigma_v2_mps,sigma_v3_mps,sigma_roll_deg,sigma_pitch_deg,sigma_heading_deg` (axes of
-//!   `--frame`), one row per navigation update; `STATES.csv`: biases and scale factors with
-//!   their sigmas in the body axes of `--frame`, one row per GNSS epoch.
+//!   `--frame`), one row per navigation update from the start; `STATES.csv`: biases and scale
+//!   factors with their sigmas in the body axes of `--frame`, one row per GNSS epoch;
+//!   `REPORT.json`: what the run did (`sins_nav::integrate::Report`, docs/filter.md §8.14).
+//!
+//! On stderr: how the start was found, every reset (sustained rejection, after an outage, after
+//! a long IMU gap, the heading alignment) with what it changed, the rest intervals, the counts
+//! and mean NIS per measurement kind, and warnings when the data contradict the noise settings
+//! or the end is not confirmed by the GNSS.
 //!
 //! Every float is written in its shortest round-trip form; outputs are written atomically (an
 //! error or an interrupt leaves no file, a symbolic link is written through to its target), and
 //! an output that names an input or another output, or an existing file that is not a regular
-//! one, is refused before anything is read. The IMU log is read in passes, never held in memory: memory grows with
-//! the smoother's epochs (about 15 KB per second of data), not with the samples. Errors name the file, the line and the field; exit status 1 for bad
-//! data, 2 for bad arguments. Gated GNSS epochs are counted and reported on stderr.
+//! one, is refused before anything is read. The IMU log is read in passes, never held in
+//! memory: memory grows with the smoother's epochs (about 15 KB per second of data), not with
+//! the samples. Exit status: 0 written; 1 refused (errors name the file, the line and the
+//! field, or the time); 2 bad arguments; 3 written, but its end disagrees with the last GNSS
+//! fixes beyond doubt; 130 interrupted.
 
 use std::path::PathBuf;
 use std::process::ExitCode;

@@ -6,7 +6,12 @@
 //! §4.4); streaming analytic, inertial-frame and Kalman fine alignment (§4.6, §4.6.1, §4.8); the
 //! real-time chain of a POS as one type ([`CompensatedNavigator`]: raw sample -> compensator ->
 //! navigator); a trajectory generator producing the exact increments of an ideal IMU (§6.5);
-//! and the error metrics of the paper's Table 1 (§4.7).
+//! and the error metrics of the paper's Table 1 (§4.7). Beyond it, the POS core: the GNSS/INS
+//! error-state filter and its RTS smoother ([`filter`], docs/filter.md §8), robust to real logs
+//! (outliers, optimistic sigmas, wrong starts, outages and gaps: §8.11–§8.17), the stationary
+//! detector behind zero-velocity updates ([`stationary`]), the engine and file formats of the
+//! `integrate` example ([`integrate`], with `std`), and the linear covariance analysis of the
+//! error budget ([`analysis`], docs/budget.md §9).
 //!
 //! ## Conventions
 //!

@@ -18,26 +18,24 @@
 //! agreeing fixes, the first rejected fix after a long gap and the in-motion heading alignment
 //! reset the navigation state instead ([`super::recovery`]).
 
-use nalgebra::{Matrix3, SMatrix, Vector3};
+use nalgebra::{Matrix3, Vector3};
 use sins_model::frames::{BodyFrame, Rfu};
-use sins_model::{
-    BodySample, ImuModel, IncrementSample, LocalLevel, Mechanization, NavFlags, NavStep,
-    TriadModel, math,
-};
+use sins_model::{BodySample, ImuModel, Mechanization, NavFlags, NavStep, math};
 
 use super::adaptive::NoiseScale;
 use super::chi_square::gate_threshold;
-use super::config::{FilterConfig, rfu_sigmas_to_body};
-use super::errors::{correct, euler_sigmas, phi_covariance_from_euler};
+use super::config::FilterConfig;
+use super::errors::{correct, phi_covariance_from_euler};
 use super::health::{CovarianceFailure, CovarianceStage, first_invalid_state};
 use super::history::History;
 use super::measurement::{MeasurementKind, MeasurementReport, Update};
 use super::model::{
     ModelInputs, continuous_f_enu, decay_rates, discretize, process_noise_diagonal,
 };
-use super::recovery::{HeadingStatus, Recovery, ResetReason, ResetReport, local_m};
+use super::outputs::{NavSigmas, SensorErrors, sensor_sigmas};
+use super::recovery::{HeadingStatus, Recovery, local_m};
 use super::smoother::{EpochRecord, SmootherLog};
-use super::states::{ActiveStates, STATES, StateBlock, StateMatrix, StateVector};
+use super::states::{STATES, StateBlock, StateMatrix, StateVector};
 use super::statistics::{FilterStatistics, StatisticKind};
 use crate::config::{Config, VerticalChannel};
 use crate::error::{Error, Result};
@@ -52,117 +50,9 @@ pub(crate) const HELD_HEADING_VARIANCE: f64 = 1e-12;
 /// while the heading is unknown.
 pub const UNKNOWN_HEADING_SIGMA_RAD: f64 = core::f64::consts::PI / 1.732_050_807_568_877_2;
 
-/// Four body-axis vectors of sensor errors (RFU): biases and scale-factor errors of both
-/// triads. Used for the filter's estimates (the correction it applies) and for their sigmas.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct SensorErrors {
-    /// Gyro bias \[rad/s\].
-    pub gyro_bias: Vector3<f64>,
-    /// Accelerometer bias \[m/s²\].
-    pub accel_bias: Vector3<f64>,
-    /// Gyro scale-factor error \[1\].
-    pub gyro_scale: Vector3<f64>,
-    /// Accelerometer scale-factor error \[1\].
-    pub accel_scale: Vector3<f64>,
-}
-
-impl SensorErrors {
-    /// Corrects a compensated sample: `Δθ' = (Δθ − b_g Δt) ⊘ (1 + s_g)`, the same for `Δv`.
-    #[inline]
-    pub fn apply(&self, s: &IncrementSample) -> IncrementSample {
-        let dt = s.interval_s().max(0.0);
-        let one = Vector3::repeat(1.0);
-        s.with_values(
-            (s.gyro - self.gyro_bias * dt).component_div(&(one + self.gyro_scale)),
-            (s.accel - self.accel_bias * dt).component_div(&(one + self.accel_scale)),
-        )
-    }
-
-    /// A mean angular rate corrected like the increments: `ω' = (ω − b_g) ⊘ (1 + s_g)`.
-    #[inline]
-    pub fn apply_to_rate(&self, rate: &Vector3<f64>) -> Vector3<f64> {
-        (rate - self.gyro_bias).component_div(&(Vector3::repeat(1.0) + self.gyro_scale))
-    }
-
-    /// The estimate as a residual-error model (`y = (I + diag(s)) x + b`) for
-    /// [`sins_model::Corrected`], in the body axes of frame `B`.
-    pub fn to_imu_model<B: BodyFrame>(&self) -> Result<ImuModel> {
-        let triad = |bias: &Vector3<f64>, scale: &Vector3<f64>| -> Result<TriadModel> {
-            let s = rfu_sigmas_to_body::<B>([scale.x, scale.y, scale.z]);
-            let one_plus = Vector3::new(1.0 + s[0], 1.0 + s[1], 1.0 + s[2]);
-            Ok(TriadModel::ideal()
-                .with_scale(one_plus)?
-                .with_bias(B::from_rfu(bias))?)
-        };
-        Ok(ImuModel::new(
-            triad(&self.gyro_bias, &self.gyro_scale)?,
-            triad(&self.accel_bias, &self.accel_scale)?,
-        ))
-    }
-
-    /// The four vectors in the body axes of frame `B` (biases with their signs, scale factors
-    /// and sigmas permuted without).
-    pub fn in_body<B: BodyFrame>(&self, sigmas: bool) -> [[f64; 3]; 4] {
-        let signed = |v: &Vector3<f64>| {
-            if sigmas {
-                rfu_sigmas_to_body::<B>([v.x, v.y, v.z])
-            } else {
-                let w = B::from_rfu(v);
-                [w.x, w.y, w.z]
-            }
-        };
-        let unsigned = |v: &Vector3<f64>| rfu_sigmas_to_body::<B>([v.x, v.y, v.z]);
-        [
-            signed(&self.gyro_bias),
-            signed(&self.accel_bias),
-            unsigned(&self.gyro_scale),
-            unsigned(&self.accel_scale),
-        ]
-    }
-}
-
-/// One-sigma uncertainties of the navigation solution.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct NavSigmas {
-    /// Position \[m\], ENU.
-    pub position_enu_m: Vector3<f64>,
-    /// Velocity \[m/s\], ENU.
-    pub velocity_enu_mps: Vector3<f64>,
-    /// Roll, pitch, heading \[rad\].
-    pub attitude_rad: [f64; 3],
-}
-
-impl NavSigmas {
-    /// From a covariance's navigation block at attitude `q_b_n` (a valid covariance: positive
-    /// diagonal).
-    pub(crate) fn from_covariance(
-        nav: &SMatrix<f64, 9, 9>,
-        q_b_n: &nalgebra::UnitQuaternion<f64>,
-    ) -> Self {
-        let d = |i: usize| math::sqrt(nav[(i, i)].max(0.0));
-        Self {
-            position_enu_m: Vector3::new(d(0), d(1), d(2)),
-            velocity_enu_mps: Vector3::new(d(3), d(4), d(5)),
-            attitude_rad: euler_sigmas(q_b_n, &nav.fixed_view::<3, 3>(6, 6).into_owned()),
-        }
-    }
-
-    /// Position sigmas in the navigation axes of convention `C` (NED: north, east, down).
-    pub fn position<C: LocalLevel>(&self) -> [f64; 3] {
-        let v = C::vector_from_enu(&self.position_enu_m);
-        [v.x.abs(), v.y.abs(), v.z.abs()]
-    }
-
-    /// Velocity sigmas in the navigation axes of convention `C`.
-    pub fn velocity<C: LocalLevel>(&self) -> [f64; 3] {
-        let v = C::vector_from_enu(&self.velocity_enu_mps);
-        [v.x.abs(), v.y.abs(), v.z.abs()]
-    }
-}
-
 /// Running sums over the samples of one propagation interval (ENU/RFU).
 #[derive(Clone, Copy, Debug, PartialEq)]
-struct Sums {
+pub(super) struct Sums {
     t_s: f64,
     c: Matrix3<f64>,
     c_omega: Matrix3<f64>,
@@ -171,7 +61,7 @@ struct Sums {
 }
 
 impl Sums {
-    fn zero() -> Self {
+    pub(super) fn zero() -> Self {
         Self {
             t_s: 0.0,
             c: Matrix3::zeros(),
@@ -180,6 +70,19 @@ impl Sums {
             force_n: Vector3::zeros(),
         }
     }
+}
+
+/// What a measurement update produced, for [`GnssIns::conclude`].
+pub(super) struct Outcome {
+    pub kind: MeasurementKind,
+    pub time_ns: i64,
+    /// The innovation (first `kind.dimension()` entries).
+    pub innovation: [f64; 6],
+    pub update: Update,
+    /// The robust weights of the components.
+    pub weights: [f64; 6],
+    /// The nominal NIS of the position and velocity parts.
+    pub nis_parts: [f64; 2],
 }
 
 /// The GNSS/INS filter (see the module docs). It is a [`Mechanization`]: wrap it in a
@@ -194,10 +97,10 @@ pub struct GnssIns {
     decay: StateVector,
     pub(super) correction: SensorErrors,
     pub(super) lever_arm: Vector3<f64>,
-    sums: Sums,
+    pub(super) sums: Sums,
     /// The means used by the last propagation (for intervals without a good sample).
     last_inputs: ModelInputs,
-    covariance_time_ns: i64,
+    pub(super) covariance_time_ns: i64,
     /// The last good corrected angular rate \[rad/s\], RFU.
     pub(super) rate: Vector3<f64>,
     pub(super) history: History,
@@ -206,7 +109,7 @@ pub struct GnssIns {
     pub(super) statistics: FilterStatistics,
     recording: Option<SmootherLog>,
     pub(super) recovery: Recovery,
-    failure: Option<CovarianceFailure>,
+    pub(super) failure: Option<CovarianceFailure>,
     /// The adaptive scales of the GNSS position and velocity noise.
     pub(super) noise_scale: [NoiseScale; 2],
 }
@@ -484,20 +387,17 @@ impl GnssIns {
         }
     }
 
-    /// Feedback, statistics, smoother record and report after an update. `parts`: the
-    /// statistic groups of the measurement's first and second three components (the second
-    /// only for a GNSS fix with velocity).
-    pub(super) fn conclude(
-        &mut self,
-        kind: MeasurementKind,
-        time_ns: i64,
-        dimension: usize,
-        innovation: [f64; 6],
-        update: Update,
-        weights: [f64; 6],
-        nis_parts: [f64; 2],
-        p_prior: &StateMatrix,
-    ) -> MeasurementReport {
+    /// Feedback, statistics, smoother record and report after an update.
+    pub(super) fn conclude(&mut self, o: Outcome, p_prior: &StateMatrix) -> MeasurementReport {
+        let Outcome {
+            kind,
+            time_ns,
+            innovation,
+            update,
+            weights,
+            nis_parts,
+        } = o;
+        let dimension = kind.dimension();
         let gnss = matches!(
             kind,
             MeasurementKind::GnssPosition | MeasurementKind::GnssPositionVelocity
@@ -604,7 +504,7 @@ impl GnssIns {
 
     /// A smoother record that carries no information across it (after a restart or a reset):
     /// a zero transition into the current covariance.
-    fn record_restart(&mut self, gnss: bool) {
+    pub(super) fn record_restart(&mut self, gnss: bool) {
         if let Some(log) = &mut self.recording {
             let _ = log.take_transition();
             let p = self.p;
@@ -704,156 +604,6 @@ impl GnssIns {
         self.statistics.covariance_epochs += 1;
         self.check(CovarianceStage::Propagation);
     }
-
-    /// The motion a bridged gap of `bridged_s` did not see, added to the covariance: a random
-    /// jerk `j` and angular acceleration `α` held over the gap give
-    /// `σ_v = j T²/2`, `σ_r = j T³/6` (correlation `j² T⁵/12`), `σ_φ = α T²/2` per axis.
-    fn add_gap_uncertainty(&mut self, bridged_s: f64) {
-        let j = self.config.recovery.gap_jerk_mps3;
-        let a = self.config.recovery.gap_angular_acceleration_rad_s2;
-        let t = bridged_s;
-        let (t2, t3) = (t * t, t * t * t);
-        let vv = (j * t2 / 2.0) * (j * t2 / 2.0);
-        let rr = (j * t3 / 6.0) * (j * t3 / 6.0);
-        let rv = j * j * t2 * t3 / 12.0;
-        let aa = (a * t2 / 2.0) * (a * t2 / 2.0);
-        let (r, v, f) = (
-            StateBlock::Position.offset(),
-            StateBlock::Velocity.offset(),
-            StateBlock::Attitude.offset(),
-        );
-        for i in 0..3 {
-            self.p[(r + i, r + i)] += rr;
-            self.p[(v + i, v + i)] += vv;
-            self.p[(r + i, v + i)] += rv;
-            self.p[(v + i, r + i)] += rv;
-            self.p[(f + i, f + i)] += aa;
-        }
-        self.hold_heading();
-        self.statistics.bridged_gaps += 1;
-        self.check(CovarianceStage::Reset);
-    }
-
-    /// After a gap too long to bridge: the navigation error is unknown. Position, velocity and
-    /// attitude variances restart at the initial sigmas, plus the distance the vehicle could have
-    /// covered at its last speed; the sensor-error estimates are kept, and the first rejected
-    /// fix after it resets the state to GNSS ([`super::recovery`]).
-    fn restart_after_gap(&mut self) {
-        let s = *self.nav.state();
-        let gap_s = (s.time_ns - self.covariance_time_ns) as f64 * 1e-9;
-        let speed = s.vel_enu_mps.norm();
-        let fresh = initial_covariance(&self.config, &s, self.recovery.heading_known());
-        clear_navigation_block(&mut self.p);
-        self.p
-            .fixed_view_mut::<9, 9>(0, 0)
-            .copy_from(&fresh.fixed_view::<9, 9>(0, 0));
-        for i in 0..2 {
-            self.p[(i, i)] += (speed * gap_s) * (speed * gap_s);
-        }
-        self.covariance_time_ns = s.time_ns;
-        self.sums = Sums::zero();
-        self.history.restart(s);
-        self.statistics.restarts += 1;
-        self.recovery.after_gap = true;
-        self.recovery.rejections.clear();
-        self.check(CovarianceStage::Reset);
-        self.record_restart(false);
-    }
-
-    /// Replaces the navigation state by `state` (at the filter's time) with the navigation block
-    /// of the covariance `nav_p` (its cross-covariances with the sensor states cleared), and
-    /// reports it; see [`super::recovery`]. Without a reason it is the hold of the INS on a fix
-    /// while the heading is unknown: neither counted nor reported.
-    pub(super) fn reset_to(
-        &mut self,
-        state: NavState,
-        nav_p: &SMatrix<f64, 9, 9>,
-        reason: Option<ResetReason>,
-        heading_change_rad: f64,
-    ) -> Option<ResetReport> {
-        let before = *self.nav.state();
-        let time = before.time_ns;
-        if !self.nav.correct_state(|s| {
-            *s = NavState {
-                time_ns: time,
-                ..state
-            }
-        }) {
-            return None;
-        }
-        let after = *self.nav.state();
-        self.history.restart(after);
-        clear_navigation_block(&mut self.p);
-        self.p.fixed_view_mut::<9, 9>(0, 0).copy_from(nav_p);
-        if matches!(
-            reason,
-            Some(ResetReason::SustainedRejection { .. } | ResetReason::AfterOutage { .. })
-        ) {
-            // The filter has shown its covariance wrong: the sensor estimates are kept, with
-            // doubled sigmas and at least the initial ones (they may have absorbed the error).
-            let initial = initial_covariance(&self.config, &after, true);
-            for i in 9..STATES {
-                if !self.config.states.contains_state(i) {
-                    continue;
-                }
-                for j in 9..STATES {
-                    if self.config.states.contains_state(j) {
-                        self.p[(i, j)] *= 4.0;
-                    }
-                }
-            }
-            for i in 9..STATES {
-                if self.config.states.contains_state(i) && self.p[(i, i)] < initial[(i, i)] {
-                    // Raise the variance, keeping the correlation coefficients.
-                    let k = math::sqrt(initial[(i, i)] / self.p[(i, i)]);
-                    for j in 9..STATES {
-                        self.p[(i, j)] *= k;
-                        self.p[(j, i)] *= k;
-                    }
-                }
-            }
-        }
-        if reason == Some(ResetReason::HeadingAlignment) {
-            self.recovery.heading = HeadingStatus::Known;
-        } else if reason.is_some() && heading_change_rad == 0.0 && after.ground_speed_mps() < 1.0 {
-            // A reset at rest has no evidence of the heading, which may be what was wrong (it
-            // shows only in motion): it is aligned again once moving.
-            self.recovery.heading = HeadingStatus::Unknown { anchor: None };
-            // The velocity changes so far stay evidence; the track restarts.
-            self.recovery.velocity_evidence.last = None;
-            self.recovery.velocity_evidence.held = false;
-        }
-        self.hold_heading();
-        self.recovery.rejections.clear();
-        self.recovery.after_gap = false;
-        self.recovery.after_outage = false;
-        self.check(CovarianceStage::Reset);
-        self.record_restart(true);
-        let reason = reason?;
-        for n in &mut self.noise_scale {
-            n.hold_after_reset();
-        }
-        self.statistics.resets += 1;
-        let (rm, rn_cos) = self.radii();
-        let moved = local_m(
-            &[after.lat_rad, after.lon_rad, after.height_m],
-            &[before.lat_rad, before.lon_rad, before.height_m],
-            rm,
-            rn_cos,
-        );
-        Some(ResetReport {
-            time_ns: time,
-            reason,
-            position_change_m: moved.norm(),
-            velocity_change_mps: (after.vel_enu_mps - before.vel_enu_mps).norm(),
-            heading_change_rad,
-            heading_sigma_rad: if self.recovery.heading_known() {
-                math::sqrt(self.p[(8, 8)])
-            } else {
-                UNKNOWN_HEADING_SIGMA_RAD
-            },
-        })
-    }
 }
 
 impl Mechanization for GnssIns {
@@ -939,16 +689,6 @@ impl From<CovarianceFailure> for Error {
     }
 }
 
-/// Zeroes the navigation states' rows and columns (their cross-covariances with everything).
-fn clear_navigation_block(p: &mut StateMatrix) {
-    for i in 0..9 {
-        for j in 0..STATES {
-            p[(i, j)] = 0.0;
-            p[(j, i)] = 0.0;
-        }
-    }
-}
-
 /// Holds the heading state (φ_U, index 8) decoupled at [`HELD_HEADING_VARIANCE`].
 pub(crate) fn hold_heading(p: &mut StateMatrix) {
     let u = StateBlock::Attitude.offset() + 2;
@@ -961,7 +701,7 @@ pub(crate) fn hold_heading(p: &mut StateMatrix) {
 
 /// `P₀` from the configured sigmas at the initial attitude; frozen states get unit variance.
 /// Without a known heading the heading state is held decoupled.
-fn initial_covariance(
+pub(super) fn initial_covariance(
     config: &FilterConfig,
     initial: &NavState,
     heading_known: bool,
@@ -1000,31 +740,4 @@ fn initial_covariance(
         }
     }
     p
-}
-
-/// Standard deviations of the sensor-error estimates (`√P_ii (1 + ŝ)`, zero when frozen).
-pub(crate) fn sensor_sigmas(
-    p: &StateMatrix,
-    correction: &SensorErrors,
-    states: &ActiveStates,
-) -> SensorErrors {
-    let one = Vector3::repeat(1.0);
-    let sd = |block: StateBlock, scale: &Vector3<f64>| -> Vector3<f64> {
-        if !states.contains(block) {
-            return Vector3::zeros();
-        }
-        let o = block.offset();
-        Vector3::new(
-            math::sqrt(p[(o, o)].max(0.0)),
-            math::sqrt(p[(o + 1, o + 1)].max(0.0)),
-            math::sqrt(p[(o + 2, o + 2)].max(0.0)),
-        )
-        .component_mul(&(one + scale))
-    };
-    SensorErrors {
-        gyro_bias: sd(StateBlock::GyroBias, &correction.gyro_scale),
-        accel_bias: sd(StateBlock::AccelBias, &correction.accel_scale),
-        gyro_scale: sd(StateBlock::GyroScale, &correction.gyro_scale),
-        accel_scale: sd(StateBlock::AccelScale, &correction.accel_scale),
-    }
 }

@@ -68,6 +68,17 @@ pub enum MeasurementKind {
     NonHolonomic,
 }
 
+impl MeasurementKind {
+    /// The number of components `m`.
+    pub const fn dimension(self) -> usize {
+        match self {
+            MeasurementKind::GnssPositionVelocity => 6,
+            MeasurementKind::NonHolonomic => 2,
+            _ => 3,
+        }
+    }
+}
+
 /// The outcome of one measurement.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MeasurementReport {

@@ -54,26 +54,31 @@
 pub mod adaptive;
 pub mod chi_square;
 mod config;
+mod constraints;
 mod errors;
 mod gnss_ins;
+mod gnss_update;
+mod heading;
 pub mod health;
 pub mod history;
 mod measurement;
 pub mod model;
 pub mod mounting;
+mod outputs;
 pub mod recovery;
+mod reset;
 pub mod robust;
 mod smoother;
 pub mod states;
 pub mod statistics;
-mod updates;
 
 pub use config::{
     ErrorProcess, FilterConfig, ImuErrorModel, InitialUncertainty, MAX_SIGMA,
     MIN_SMOOTHER_INTERVAL_NS, body_sigmas_to_rfu, body_to_rfu, max_sigma, rfu_sigmas_to_body,
 };
 pub use errors::{euler_error_map, euler_sigmas, navigation_error};
-pub use gnss_ins::{GnssIns, NavSigmas, SensorErrors, UNKNOWN_HEADING_SIGMA_RAD};
+pub use gnss_ins::{GnssIns, UNKNOWN_HEADING_SIGMA_RAD};
+pub use heading::STATIONARY_SPEED_MPS;
 pub use health::{CovarianceFailure, CovarianceStage};
 pub use measurement::{
     GnssEpoch, GnssVelocity, MAX_POSITION_SIGMA_M, MAX_RATE_SIGMA_RAD_S, MAX_VELOCITY_SIGMA_MPS,
@@ -81,6 +86,7 @@ pub use measurement::{
 };
 pub use model::{ContinuousModel, LinearizationPoint, continuous_model};
 pub use mounting::{MountingEstimate, MountingEstimator, VehicleMounting};
+pub use outputs::{NavSigmas, SensorErrors};
 pub use recovery::{RecoveryConfig, ResetReason, ResetReport};
 pub use robust::RobustWeighting;
 pub use smoother::{SmoothedEpoch, SmoothedRow, SmoothedRun, SmootherLog};
@@ -88,4 +94,3 @@ pub use states::{ActiveStates, STATES, StateBlock, StateMatrix, StateVector};
 pub use statistics::{
     Consistency, FilterStatistics, KindStatistics, OutageStatistics, StatisticKind,
 };
-pub use updates::STATIONARY_SPEED_MPS;

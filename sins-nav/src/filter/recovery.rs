@@ -108,7 +108,7 @@ impl RecoveryConfig {
                 self.gap_angular_acceleration_rad_s2,
             ),
         ] {
-            if !(v.is_finite() && v >= 0.0 && v <= 1e6) {
+            if !(v.is_finite() && (0.0..=1e6).contains(&v)) {
                 return Err((what, v, "must be finite, >= 0 and <= 1e6"));
             }
         }
@@ -295,7 +295,7 @@ pub(crate) fn track_rotation(
         sins_model::math::hypot(ins.x, ins.y),
         sins_model::math::hypot(gnss.x, gnss.y),
     );
-    if !(lg > 10.0 * sigma_m && li > 0.0) || !(0.7..=1.3).contains(&(li / lg)) {
+    if !(lg > 10.0 * sigma_m && li > 0.0 && (0.7..=1.3).contains(&(li / lg))) {
         return None;
     }
     let cross = ins.x * gnss.y - ins.y * gnss.x;

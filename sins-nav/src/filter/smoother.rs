@@ -30,8 +30,8 @@ use sins_model::frames::{BodyFrame, Rfu};
 use sins_model::{BodySample, Mechanization, math};
 
 use super::errors::correct;
-use super::gnss_ins::{NavSigmas, SensorErrors, sensor_sigmas};
 use super::health::{CovarianceStage, first_invalid_state};
+use super::outputs::{NavSigmas, SensorErrors, sensor_sigmas};
 use super::states::{ActiveStates, STATES, StateBlock, StateMatrix, StateVector};
 use crate::error::{Error, Result};
 use crate::mechanization::Strapdown;

@@ -1,0 +1,366 @@
+//! GNSS fixes in the integration filter: position and velocity through the lever arm at their
+//! own time (docs/filter.md §8.4.1–§8.4.3), the robust weighting and the adaptive noise scale
+//! (§8.11), and the lock-out watch that may reset the state (§8.12).
+
+use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
+use sins_model::Mechanization;
+use sins_model::rotation::skew;
+
+use super::constraints::check_sigma;
+use super::gnss_ins::{GnssIns, Outcome};
+use super::history::Interpolated;
+use super::measurement::{
+    GnssEpoch, MAX_POSITION_SIGMA_M, MAX_VELOCITY_SIGMA_MPS, MeasurementKind, MeasurementReport,
+    Update, weighted_update,
+};
+use super::recovery::{FixPair, local_m, wrap_pi};
+use super::states::{STATES, StateBlock};
+use super::statistics::OUTAGE_S;
+use crate::error::{Error, Result};
+use crate::state::MAX_LATITUDE_RAD;
+
+/// What a GNSS fix says, prepared at the filter's time.
+pub(super) struct Fix {
+    /// The interpolated INS state at the fix's time (position in metres from the current state).
+    pub at: Interpolated,
+    /// The lever arm in navigation axes at the fix's time.
+    pub cl: Vector3<f64>,
+    /// The innovation of the antenna position (predicted − measured), ENU metres.
+    pub z_pos: Vector3<f64>,
+    /// Its `H` and noise variances (ENU).
+    pub h_pos: SMatrix<f64, 3, STATES>,
+    pub r_pos: SVector<f64, 3>,
+    /// The IMU's velocity the fix measures (the lever-arm term removed) and its sigmas, ENU.
+    pub velocity: Option<(Vector3<f64>, Vector3<f64>)>,
+    /// The antenna's velocity innovation, its `H` rows and variances.
+    pub z_vel: Vector3<f64>,
+    pub h_vel: SMatrix<f64, 3, STATES>,
+    pub r_vel: SVector<f64, 3>,
+    pub pair: FixPair,
+}
+
+impl GnssIns {
+    /// Applies a GNSS epoch at its own time (see the module docs). The filter's time must have
+    /// reached the epoch (push the IMU samples up to it first), and the epoch must be within the
+    /// recent states ([`super::history::HISTORY_LEN`] updates). Invalid values are errors; a
+    /// gated-out epoch is `Ok` with `accepted == false` (and may reset the state, see
+    /// [`MeasurementReport::reset`]); with the heading unknown, an epoch in motion is deferred
+    /// for the heading alignment.
+    pub fn push_gnss(&mut self, epoch: &GnssEpoch) -> Result<MeasurementReport> {
+        validate_epoch(epoch)?;
+        self.healthy()?;
+        let now = self.nav.state().time_ns;
+        if epoch.time_ns > now {
+            return Err(Error::MeasurementAhead {
+                time_ns: epoch.time_ns,
+                filter_time_ns: now,
+            });
+        }
+        self.propagate();
+        self.healthy()?;
+        let fix = self.prepare_fix(epoch)?;
+        let previous = self.recovery.last_fix.replace(fix.pair);
+        let outage_end =
+            previous.is_some_and(|p| (epoch.time_ns - p.time_ns) as f64 * 1e-9 >= OUTAGE_S);
+        self.recovery.after_outage |= outage_end;
+        if !self.recovery.heading_known() {
+            return Ok(self.gnss_without_heading(epoch, &fix, previous.as_ref()));
+        }
+        let report = match fix.velocity {
+            None => self.apply_gnss(
+                MeasurementKind::GnssPosition,
+                epoch,
+                &fix,
+                &fix.z_pos,
+                &fix.h_pos,
+                &fix.r_pos,
+            ),
+            Some(_) => {
+                let mut z = SVector::<f64, 6>::zeros();
+                z.fixed_rows_mut::<3>(0).copy_from(&fix.z_pos);
+                z.fixed_rows_mut::<3>(3).copy_from(&fix.z_vel);
+                let mut h = SMatrix::<f64, 6, STATES>::zeros();
+                h.fixed_view_mut::<3, STATES>(0, 0).copy_from(&fix.h_pos);
+                h.fixed_view_mut::<3, STATES>(3, 0).copy_from(&fix.h_vel);
+                let mut r = SVector::<f64, 6>::zeros();
+                r.fixed_rows_mut::<3>(0).copy_from(&fix.r_pos);
+                r.fixed_rows_mut::<3>(3).copy_from(&fix.r_vel);
+                self.apply_gnss(
+                    MeasurementKind::GnssPositionVelocity,
+                    epoch,
+                    &fix,
+                    &z,
+                    &h,
+                    &r,
+                )
+            }
+        };
+        if outage_end {
+            let o = &mut self.statistics.outages;
+            o.fixes += 1;
+            o.nis_sum += report.nis_parts[0];
+            o.nis_max = o.nis_max.max(report.nis_parts[0]);
+        }
+        Ok(report)
+    }
+
+    /// The innovation, `H` and `R` of a fix at the filter's time (see docs/filter.md §8.4.2,
+    /// §8.4.3).
+    pub(super) fn prepare_fix(&self, epoch: &GnssEpoch) -> Result<Fix> {
+        let reference = *self.nav.state();
+        let (rm, rn_cos) = self.radii();
+        let Some(at) = self.history.at(epoch.time_ns, &reference, rm, rn_cos) else {
+            return Err(Error::MeasurementTooOld {
+                time_ns: epoch.time_ns,
+                oldest_ns: self.history.oldest_ns(),
+            });
+        };
+        let now = reference.time_ns;
+        let dt = (now - epoch.time_ns) as f64 * 1e-9;
+        let c = at.q_b_n.to_rotation_matrix().into_inner();
+        let l = self.lever_arm;
+        let cl = c * l;
+        let here = [reference.lat_rad, reference.lon_rad, reference.height_m];
+        let gnss = [epoch.lat_rad, wrap_pi(epoch.lon_rad), epoch.height_m];
+        let measured = local_m(&gnss, &here, rm, rn_cos);
+        let predicted = at.position_m + cl;
+        let z_pos = predicted - measured;
+        let active = self.config.states;
+        let mut h_pos = SMatrix::<f64, 3, STATES>::zeros();
+        h_pos
+            .fixed_view_mut::<3, 3>(0, StateBlock::Position.offset())
+            .copy_from(&Matrix3::identity());
+        h_pos
+            .fixed_view_mut::<3, 3>(0, StateBlock::Velocity.offset())
+            .copy_from(&(Matrix3::identity() * -dt));
+        h_pos
+            .fixed_view_mut::<3, 3>(0, StateBlock::Attitude.offset())
+            .copy_from(&skew(&cl));
+        if active.contains(StateBlock::LeverArm) {
+            h_pos
+                .fixed_view_mut::<3, 3>(0, StateBlock::LeverArm.offset())
+                .copy_from(&c);
+        }
+        let [sn, se, sd] = epoch.sigma_ned_m;
+        let mut r_pos = SVector::<f64, 3>::new(se * se, sn * sn, sd * sd);
+        if !self.recovery.heading_known() {
+            // The lever arm's horizontal direction is unknown with the heading.
+            let lh2 = cl.x * cl.x + cl.y * cl.y;
+            r_pos[0] += lh2;
+            r_pos[1] += lh2;
+        }
+        let eq = self.nav.config().earth.quantities(
+            reference.lat_rad,
+            reference.height_m,
+            &reference.vel_enu_mps,
+        );
+        let w = self.rate;
+        let w_in = eq.w_in();
+        let lever_velocity = c * w.cross(&l) - w_in.cross(&cl);
+        let mut z_vel = Vector3::zeros();
+        let mut h_vel = SMatrix::<f64, 3, STATES>::zeros();
+        let mut r_vel = SVector::<f64, 3>::zeros();
+        let velocity = epoch.velocity.map(|vel| {
+            let measured_v = Vector3::new(vel.ned_mps[1], vel.ned_mps[0], -vel.ned_mps[2]);
+            z_vel = at.velocity + lever_velocity - measured_v;
+            h_vel
+                .fixed_view_mut::<3, 3>(0, StateBlock::Velocity.offset())
+                .copy_from(&Matrix3::identity());
+            h_vel
+                .fixed_view_mut::<3, 3>(0, StateBlock::Attitude.offset())
+                .copy_from(&(skew(&(c * w.cross(&l))) - skew(&w_in) * skew(&cl)));
+            let c_lx = c * skew(&l);
+            if active.contains(StateBlock::GyroBias) {
+                h_vel
+                    .fixed_view_mut::<3, 3>(0, StateBlock::GyroBias.offset())
+                    .copy_from(&(-c_lx));
+            }
+            if active.contains(StateBlock::GyroScale) {
+                h_vel
+                    .fixed_view_mut::<3, 3>(0, StateBlock::GyroScale.offset())
+                    .copy_from(&(-c_lx * Matrix3::from_diagonal(&w)));
+            }
+            if active.contains(StateBlock::LeverArm) {
+                h_vel
+                    .fixed_view_mut::<3, 3>(0, StateBlock::LeverArm.offset())
+                    .copy_from(&(c * skew(&w) - skew(&w_in) * c));
+            }
+            let [svn, sve, svd] = vel.sigma_ned_mps;
+            r_vel = SVector::<f64, 3>::new(sve * sve, svn * svn, svd * svd);
+            (measured_v - lever_velocity, Vector3::new(sve, svn, svd))
+        });
+        let ins = [
+            here[0] + predicted.y / rm,
+            here[1] + predicted.x / rn_cos,
+            here[2] + predicted.z,
+        ];
+        Ok(Fix {
+            at,
+            cl,
+            z_pos,
+            h_pos,
+            r_pos,
+            velocity,
+            z_vel,
+            h_vel,
+            r_vel,
+            pair: FixPair {
+                time_ns: epoch.time_ns,
+                gnss,
+                ins,
+                ins_velocity: at.velocity,
+                sigma_h_m: sn.max(se),
+                sigma_v_m: sd,
+            },
+        })
+    }
+
+    /// The gated, robustly weighted update of a fix with the heading known, and the lock-out
+    /// watch after it.
+    pub(super) fn apply_gnss<const M: usize>(
+        &mut self,
+        kind: MeasurementKind,
+        epoch: &GnssEpoch,
+        fix: &Fix,
+        z: &SVector<f64, M>,
+        h: &SMatrix<f64, M, STATES>,
+        r: &SVector<f64, M>,
+    ) -> MeasurementReport {
+        let p_prior = self.p;
+        let scales = if self.config.adaptive_noise {
+            [self.noise_scale[0].scale(), self.noise_scale[1].scale()]
+        } else {
+            [1.0; 2]
+        };
+        let mut r_used = *r;
+        for i in 0..M {
+            r_used[i] *= scales[i / 3];
+        }
+        let mut wu = weighted_update(
+            &mut self.p,
+            z,
+            h,
+            &r_used,
+            self.gates[M],
+            &self.config.robust,
+        );
+        // The scales judge the NIS with the noise used; the statistics the nominal one.
+        for part in 0..2 {
+            if wu.nis_parts[part].is_finite() {
+                self.noise_scale[part].push(wu.nis_parts[part]);
+            }
+        }
+        for (part, start) in [(0, 0), (1, 3)] {
+            if start + 3 <= M && scales[part] != 1.0 {
+                let mut block = wu.s.fixed_view::<3, 3>(start, start).into_owned();
+                for i in 0..3 {
+                    block[(i, i)] -= r_used[start + i] - r[start + i];
+                }
+                let zb = z.fixed_rows::<3>(start).into_owned();
+                wu.nis_parts[part] = block.cholesky().map_or(f64::NAN, |c| zb.dot(&c.solve(&zb)));
+            }
+        }
+        let mut innovation = [0.0; 6];
+        innovation[..M].copy_from_slice(z.as_slice());
+        if wu.update.accepted {
+            self.recovery.rejections.clear();
+            self.recovery.after_gap = false;
+            self.recovery.after_outage = false;
+            self.recovery.last_applied_ns = Some(epoch.time_ns);
+        } else if wu.update.nis.is_finite() {
+            let (rm, rn_cos) = self.radii();
+            self.recovery.rejections.push(fix.pair, rm, rn_cos);
+            if let Some(reason) = self.recovery.reset_due(&self.config.recovery) {
+                let mut report = self.conclude(
+                    Outcome {
+                        kind,
+                        time_ns: epoch.time_ns,
+                        innovation,
+                        update: Update {
+                            accepted: false,
+                            ..wu.update
+                        },
+                        weights: wu.weights,
+                        nis_parts: wu.nis_parts,
+                    },
+                    &p_prior,
+                );
+                report.reset = self.reset_from_fix(fix, reason);
+                report.noise_scale = scales;
+                if report.reset.is_some() {
+                    self.recovery.last_applied_ns = Some(epoch.time_ns);
+                }
+                return report;
+            }
+        }
+        let mut report = self.conclude(
+            Outcome {
+                kind,
+                time_ns: epoch.time_ns,
+                innovation,
+                update: wu.update,
+                weights: wu.weights,
+                nis_parts: wu.nis_parts,
+            },
+            &p_prior,
+        );
+        report.noise_scale = scales;
+        report
+    }
+}
+
+fn validate_epoch(e: &GnssEpoch) -> Result<()> {
+    let finite = |what: &'static str, value: f64| {
+        if value.is_finite() {
+            Ok(())
+        } else {
+            Err(Error::InvalidMeasurement {
+                what,
+                value,
+                reason: "must be finite",
+            })
+        }
+    };
+    finite("GNSS latitude", e.lat_rad)?;
+    finite("GNSS longitude", e.lon_rad)?;
+    finite("GNSS height", e.height_m)?;
+    if e.lat_rad.abs() > MAX_LATITUDE_RAD {
+        return Err(Error::InvalidMeasurement {
+            what: "GNSS latitude",
+            value: e.lat_rad,
+            reason: "must be within ±89.5°",
+        });
+    }
+    let pi = core::f64::consts::PI;
+    if !(-pi..2.0 * pi).contains(&e.lon_rad) {
+        return Err(Error::InvalidMeasurement {
+            what: "GNSS longitude",
+            value: e.lon_rad,
+            reason: "must be within [-180°, 360°)",
+        });
+    }
+    for (what, s) in [
+        ("GNSS sigma north", e.sigma_ned_m[0]),
+        ("GNSS sigma east", e.sigma_ned_m[1]),
+        ("GNSS sigma down", e.sigma_ned_m[2]),
+    ] {
+        check_sigma(what, s, MAX_POSITION_SIGMA_M)?;
+    }
+    if let Some(v) = &e.velocity {
+        for (what, x) in [
+            ("GNSS velocity north", v.ned_mps[0]),
+            ("GNSS velocity east", v.ned_mps[1]),
+            ("GNSS velocity down", v.ned_mps[2]),
+        ] {
+            finite(what, x)?;
+        }
+        for (what, s) in [
+            ("GNSS velocity sigma north", v.sigma_ned_mps[0]),
+            ("GNSS velocity sigma east", v.sigma_ned_mps[1]),
+            ("GNSS velocity sigma down", v.sigma_ned_mps[2]),
+        ] {
+            check_sigma(what, s, MAX_VELOCITY_SIGMA_MPS)?;
+        }
+    }
+    Ok(())
+}

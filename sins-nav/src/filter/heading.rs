@@ -1,0 +1,251 @@
+//! GNSS fixes while the heading is unknown (docs/filter.md §8.13): applied at rest, deferred in
+//! motion, and the heading aligned in motion from the GNSS track or from the velocity changes.
+
+use nalgebra::{SMatrix, SVector, Vector3};
+use sins_model::{Mechanization, math};
+
+use super::gnss_ins::{GnssIns, HELD_HEADING_VARIANCE};
+use super::gnss_update::Fix;
+use super::measurement::{GnssEpoch, MeasurementKind, MeasurementReport};
+use super::recovery::{FixPair, HeadingStatus, ResetReason, local_m, track_rotation};
+use super::reset::MIN_RESET_HEADING_SIGMA_RAD;
+use super::states::{STATES, StateMatrix};
+
+/// While the heading is unknown, a fix whose GNSS horizontal speed plus its uncertainty is below
+/// 1.5 times this is taken at rest \[m/s\].
+pub const STATIONARY_SPEED_MPS: f64 = 0.2;
+
+/// While the heading is unknown and the fixes carry velocities, the INS is held on a fix at
+/// most this often \[s\] (the velocity changes between holds fix the heading).
+const HOLD_S: f64 = 1.0;
+
+impl GnssIns {
+    /// A fix while the heading is unknown (docs/filter.md §8.13): applied at rest, deferred in
+    /// motion, and the heading aligned once the track allows.
+    pub(super) fn gnss_without_heading(
+        &mut self,
+        epoch: &GnssEpoch,
+        fix: &Fix,
+        previous: Option<&FixPair>,
+    ) -> MeasurementReport {
+        let (rm, rn_cos) = self.radii();
+        let (speed, speed_sigma) = match (fix.velocity, previous) {
+            (Some((v, s)), _) => (math::hypot(v.x, v.y), math::hypot(s.x, s.y)),
+            (None, Some(p)) if fix.pair.time_ns > p.time_ns => {
+                let dt = (fix.pair.time_ns - p.time_ns) as f64 * 1e-9;
+                let d = local_m(&fix.pair.gnss, &p.gnss, rm, rn_cos);
+                (
+                    math::hypot(d.x, d.y) / dt,
+                    2.0 * (fix.pair.sigma_h_m + p.sigma_h_m) / dt,
+                )
+            }
+            _ => (f64::INFINITY, f64::INFINITY),
+        };
+        let horizontal_variance = |p: &StateMatrix| p[(0, 0)] + p[(1, 1)];
+        if speed + speed_sigma < 1.5 * STATIONARY_SPEED_MPS {
+            let report = match fix.velocity {
+                None => self.apply_gnss(
+                    MeasurementKind::GnssPosition,
+                    epoch,
+                    fix,
+                    &fix.z_pos,
+                    &fix.h_pos,
+                    &fix.r_pos,
+                ),
+                Some(_) => {
+                    let mut z = SVector::<f64, 6>::zeros();
+                    z.fixed_rows_mut::<3>(0).copy_from(&fix.z_pos);
+                    z.fixed_rows_mut::<3>(3).copy_from(&fix.z_vel);
+                    let mut h = SMatrix::<f64, 6, STATES>::zeros();
+                    h.fixed_view_mut::<3, STATES>(0, 0).copy_from(&fix.h_pos);
+                    h.fixed_view_mut::<3, STATES>(3, 0).copy_from(&fix.h_vel);
+                    let mut r = SVector::<f64, 6>::zeros();
+                    r.fixed_rows_mut::<3>(0).copy_from(&fix.r_pos);
+                    r.fixed_rows_mut::<3>(3).copy_from(&fix.r_vel);
+                    self.apply_gnss(
+                        MeasurementKind::GnssPositionVelocity,
+                        epoch,
+                        fix,
+                        &z,
+                        &h,
+                        &r,
+                    )
+                }
+            };
+            self.recovery.velocity_evidence.last = fix.velocity.map(|(v, _)| (epoch.time_ns, v));
+            self.recovery.velocity_evidence.held = false;
+            if report.accepted {
+                // The start of the track that will fix the heading: the INS antenna after the
+                // update.
+                let mut anchor = fix.pair;
+                let s = self.nav.state();
+                let cl = s.q_b_n * self.lever_arm;
+                anchor.ins = [
+                    s.lat_rad + cl.y / rm,
+                    s.lon_rad + cl.x / rn_cos,
+                    s.height_m + cl.z,
+                ];
+                anchor.gnss = fix.pair.gnss;
+                anchor.time_ns = s.time_ns;
+                self.recovery.heading = HeadingStatus::Unknown {
+                    anchor: Some((anchor, horizontal_variance(&self.p))),
+                };
+            }
+            return report;
+        }
+        let recovery = self.config.recovery;
+        let fast = speed >= recovery.alignment_speed_mps;
+        let mut report = self.deferred_report(epoch);
+        // The track since the anchor, until the INS is first held on a fix.
+        if !self.recovery.velocity_evidence.held {
+            let anchor = match self.recovery.heading {
+                HeadingStatus::Unknown { anchor: Some(a) } => a,
+                _ => (fix.pair, horizontal_variance(&self.p)),
+            };
+            self.recovery.heading = HeadingStatus::Unknown {
+                anchor: Some(anchor),
+            };
+            let (a, variance_then) = anchor;
+            let dp_g = local_m(&fix.pair.gnss, &a.gnss, rm, rn_cos);
+            let dp_i = local_m(&fix.pair.ins, &a.ins, rm, rn_cos);
+            let ins_variance = (horizontal_variance(&self.p) - variance_then).max(0.0) / 2.0;
+            let sigma_m = math::sqrt(
+                a.sigma_h_m * a.sigma_h_m + fix.pair.sigma_h_m * fix.pair.sigma_h_m + ins_variance,
+            );
+            match track_rotation(&dp_i, &dp_g, sigma_m) {
+                Some((angle, sigma))
+                    if sigma <= recovery.alignment_sigma_rad
+                        || (fast && sigma <= recovery.max_linear_heading_sigma_rad) =>
+                {
+                    report.reset =
+                        self.reset_heading(fix, angle, sigma.max(MIN_RESET_HEADING_SIGMA_RAD));
+                    if report.reset.is_some() {
+                        report.accepted = true;
+                        report.deferred = false;
+                        self.recovery.last_applied_ns = Some(epoch.time_ns);
+                        self.count(&report);
+                        return report;
+                    }
+                }
+                None if fix.velocity.is_none() && math::hypot(dp_g.x, dp_g.y) > 10.0 * sigma_m => {
+                    // The tracks differ in length: the INS drifted too far to tell a rotation;
+                    // start a new track here.
+                    self.recovery.heading = HeadingStatus::Unknown {
+                        anchor: Some((fix.pair, horizontal_variance(&self.p))),
+                    };
+                }
+                _ => {}
+            }
+        }
+        // With velocities: the velocity changes over holds at least a second apart.
+        if let Some((v_gnss, v_sigma)) = fix.velocity {
+            let due = self
+                .recovery
+                .velocity_evidence
+                .last
+                .is_none_or(|(t, _)| (epoch.time_ns - t) as f64 * 1e-9 >= HOLD_S);
+            if due && let Some(r) = self.align_from_velocities(epoch, fix, v_gnss, v_sigma, fast) {
+                report = r;
+            }
+        }
+        self.count(&report);
+        report
+    }
+
+    /// The unknown heading from the velocity changes (see [`super::recovery`]): the pair of this
+    /// fix's and the last hold's changes added to the fit, the INS held on the fix, the heading
+    /// aligned once the fit allows (the report of the alignment, `None` otherwise).
+    fn align_from_velocities(
+        &mut self,
+        epoch: &GnssEpoch,
+        fix: &Fix,
+        v_gnss: Vector3<f64>,
+        v_sigma: Vector3<f64>,
+        fast: bool,
+    ) -> Option<MeasurementReport> {
+        let recovery = self.config.recovery;
+        let evidence = &mut self.recovery.velocity_evidence;
+        if let Some((_, previous)) = evidence.last {
+            let noise = v_sigma.x * v_sigma.x + v_sigma.y * v_sigma.y;
+            evidence
+                .fit
+                .push(&(fix.at.velocity - previous), &(v_gnss - previous), noise);
+        }
+        evidence.last = Some((epoch.time_ns, v_gnss));
+        evidence.held = true;
+        if let Some(r) = evidence.fit.result()
+            && r.residual_ratio <= 3.0
+            && (r.sigma <= recovery.alignment_sigma_rad
+                || (fast && r.sigma <= recovery.max_linear_heading_sigma_rad))
+        {
+            let mut report = self.deferred_report(epoch);
+            report.reset =
+                self.reset_heading(fix, r.angle, r.sigma.max(MIN_RESET_HEADING_SIGMA_RAD));
+            if report.reset.is_some() {
+                report.accepted = true;
+                report.deferred = false;
+                self.recovery.last_applied_ns = Some(epoch.time_ns);
+                return Some(report);
+            }
+        }
+        // Hold the INS on the fix: position and velocity from the GNSS, heading unchanged.
+        let p = self.p;
+        let state = self.state_from_fix(fix, 0.0, Some(v_gnss));
+        let nav_p = self.reset_covariance(fix, &p, v_sigma * 2.0, HELD_HEADING_VARIANCE, 1.0);
+        self.reset_to(state, &nav_p, None, 0.0);
+        None
+    }
+
+    fn deferred_report(&self, epoch: &GnssEpoch) -> MeasurementReport {
+        MeasurementReport {
+            kind: if epoch.velocity.is_some() {
+                MeasurementKind::GnssPositionVelocity
+            } else {
+                MeasurementKind::GnssPosition
+            },
+            time_ns: epoch.time_ns,
+            applied_at_ns: self.nav.state().time_ns,
+            dimension: if epoch.velocity.is_some() { 6 } else { 3 },
+            innovation: [0.0; 6],
+            innovation_sigma: [0.0; 6],
+            nis: f64::NAN,
+            nis_parts: [f64::NAN; 2],
+            gate: f64::INFINITY,
+            accepted: false,
+            weights: [1.0; 6],
+            noise_scale: [1.0; 2],
+            deferred: true,
+            reset: None,
+        }
+    }
+
+    /// The in-motion heading alignment (docs/filter.md §8.13).
+    fn reset_heading(
+        &mut self,
+        fix: &Fix,
+        rotation: f64,
+        sigma: f64,
+    ) -> Option<super::recovery::ResetReport> {
+        let p = self.p;
+        let speed = self.nav.state().vel_enu_mps.norm();
+        let extra = speed * sigma;
+        let (velocity, velocity_sigma) = match fix.velocity {
+            Some((v, s)) => (Some(v), s * 2.0),
+            None => (
+                None,
+                Vector3::new(
+                    math::sqrt(p[(3, 3)] + extra * extra),
+                    math::sqrt(p[(4, 4)] + extra * extra),
+                    math::sqrt(p[(5, 5)]),
+                ),
+            ),
+        };
+        let state = self.state_from_fix(fix, rotation, velocity);
+        let nav_p = self.reset_covariance(fix, &p, velocity_sigma, sigma * sigma, 1.0);
+        let report = self.reset_to(state, &nav_p, Some(ResetReason::HeadingAlignment), rotation);
+        if report.is_some() {
+            self.recovery.velocity_evidence = Default::default();
+        }
+        report
+    }
+}

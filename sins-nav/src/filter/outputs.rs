@@ -1,0 +1,146 @@
+//! What the filter reports: the sensor-error estimates it applies and the sigmas of its
+//! solution (docs/filter.md §8.6).
+
+use nalgebra::{SMatrix, Vector3};
+use sins_model::frames::BodyFrame;
+use sins_model::{ImuModel, IncrementSample, LocalLevel, TriadModel, math};
+
+use super::config::rfu_sigmas_to_body;
+use super::errors::euler_sigmas;
+use super::states::{ActiveStates, StateBlock, StateMatrix};
+use crate::error::Result;
+
+/// Four body-axis vectors of sensor errors (RFU): biases and scale-factor errors of both
+/// triads. Used for the filter's estimates (the correction it applies) and for their sigmas.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SensorErrors {
+    /// Gyro bias \[rad/s\].
+    pub gyro_bias: Vector3<f64>,
+    /// Accelerometer bias \[m/s²\].
+    pub accel_bias: Vector3<f64>,
+    /// Gyro scale-factor error \[1\].
+    pub gyro_scale: Vector3<f64>,
+    /// Accelerometer scale-factor error \[1\].
+    pub accel_scale: Vector3<f64>,
+}
+
+impl SensorErrors {
+    /// Corrects a compensated sample: `Δθ' = (Δθ − b_g Δt) ⊘ (1 + s_g)`, the same for `Δv`.
+    #[inline]
+    pub fn apply(&self, s: &IncrementSample) -> IncrementSample {
+        let dt = s.interval_s().max(0.0);
+        let one = Vector3::repeat(1.0);
+        s.with_values(
+            (s.gyro - self.gyro_bias * dt).component_div(&(one + self.gyro_scale)),
+            (s.accel - self.accel_bias * dt).component_div(&(one + self.accel_scale)),
+        )
+    }
+
+    /// A mean angular rate corrected like the increments: `ω' = (ω − b_g) ⊘ (1 + s_g)`.
+    #[inline]
+    pub fn apply_to_rate(&self, rate: &Vector3<f64>) -> Vector3<f64> {
+        (rate - self.gyro_bias).component_div(&(Vector3::repeat(1.0) + self.gyro_scale))
+    }
+
+    /// The estimate as a residual-error model (`y = (I + diag(s)) x + b`) for
+    /// [`sins_model::Corrected`], in the body axes of frame `B`.
+    pub fn to_imu_model<B: BodyFrame>(&self) -> Result<ImuModel> {
+        let triad = |bias: &Vector3<f64>, scale: &Vector3<f64>| -> Result<TriadModel> {
+            let s = rfu_sigmas_to_body::<B>([scale.x, scale.y, scale.z]);
+            let one_plus = Vector3::new(1.0 + s[0], 1.0 + s[1], 1.0 + s[2]);
+            Ok(TriadModel::ideal()
+                .with_scale(one_plus)?
+                .with_bias(B::from_rfu(bias))?)
+        };
+        Ok(ImuModel::new(
+            triad(&self.gyro_bias, &self.gyro_scale)?,
+            triad(&self.accel_bias, &self.accel_scale)?,
+        ))
+    }
+
+    /// The four vectors in the body axes of frame `B` (biases with their signs, scale factors
+    /// and sigmas permuted without).
+    pub fn in_body<B: BodyFrame>(&self, sigmas: bool) -> [[f64; 3]; 4] {
+        let signed = |v: &Vector3<f64>| {
+            if sigmas {
+                rfu_sigmas_to_body::<B>([v.x, v.y, v.z])
+            } else {
+                let w = B::from_rfu(v);
+                [w.x, w.y, w.z]
+            }
+        };
+        let unsigned = |v: &Vector3<f64>| rfu_sigmas_to_body::<B>([v.x, v.y, v.z]);
+        [
+            signed(&self.gyro_bias),
+            signed(&self.accel_bias),
+            unsigned(&self.gyro_scale),
+            unsigned(&self.accel_scale),
+        ]
+    }
+}
+
+/// One-sigma uncertainties of the navigation solution.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct NavSigmas {
+    /// Position \[m\], ENU.
+    pub position_enu_m: Vector3<f64>,
+    /// Velocity \[m/s\], ENU.
+    pub velocity_enu_mps: Vector3<f64>,
+    /// Roll, pitch, heading \[rad\].
+    pub attitude_rad: [f64; 3],
+}
+
+impl NavSigmas {
+    /// From a covariance's navigation block at attitude `q_b_n` (a valid covariance: positive
+    /// diagonal).
+    pub(crate) fn from_covariance(
+        nav: &SMatrix<f64, 9, 9>,
+        q_b_n: &nalgebra::UnitQuaternion<f64>,
+    ) -> Self {
+        let d = |i: usize| math::sqrt(nav[(i, i)].max(0.0));
+        Self {
+            position_enu_m: Vector3::new(d(0), d(1), d(2)),
+            velocity_enu_mps: Vector3::new(d(3), d(4), d(5)),
+            attitude_rad: euler_sigmas(q_b_n, &nav.fixed_view::<3, 3>(6, 6).into_owned()),
+        }
+    }
+
+    /// Position sigmas in the navigation axes of convention `C` (NED: north, east, down).
+    pub fn position<C: LocalLevel>(&self) -> [f64; 3] {
+        let v = C::vector_from_enu(&self.position_enu_m);
+        [v.x.abs(), v.y.abs(), v.z.abs()]
+    }
+
+    /// Velocity sigmas in the navigation axes of convention `C`.
+    pub fn velocity<C: LocalLevel>(&self) -> [f64; 3] {
+        let v = C::vector_from_enu(&self.velocity_enu_mps);
+        [v.x.abs(), v.y.abs(), v.z.abs()]
+    }
+}
+
+/// Standard deviations of the sensor-error estimates (`√P_ii (1 + ŝ)`, zero when frozen).
+pub(crate) fn sensor_sigmas(
+    p: &StateMatrix,
+    correction: &SensorErrors,
+    states: &ActiveStates,
+) -> SensorErrors {
+    let one = Vector3::repeat(1.0);
+    let sd = |block: StateBlock, scale: &Vector3<f64>| -> Vector3<f64> {
+        if !states.contains(block) {
+            return Vector3::zeros();
+        }
+        let o = block.offset();
+        Vector3::new(
+            math::sqrt(p[(o, o)].max(0.0)),
+            math::sqrt(p[(o + 1, o + 1)].max(0.0)),
+            math::sqrt(p[(o + 2, o + 2)].max(0.0)),
+        )
+        .component_mul(&(one + scale))
+    };
+    SensorErrors {
+        gyro_bias: sd(StateBlock::GyroBias, &correction.gyro_scale),
+        accel_bias: sd(StateBlock::AccelBias, &correction.accel_scale),
+        gyro_scale: sd(StateBlock::GyroScale, &correction.gyro_scale),
+        accel_scale: sd(StateBlock::AccelScale, &correction.accel_scale),
+    }
+}
