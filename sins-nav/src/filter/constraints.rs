@@ -17,9 +17,7 @@ impl GnssIns {
     /// with velocity noise `sigma_mps` (per axis).
     pub fn push_zero_velocity(&mut self, sigma_mps: f64) -> Result<MeasurementReport> {
         check_sigma("zero-velocity sigma", sigma_mps, MAX_VELOCITY_SIGMA_MPS)?;
-        self.healthy()?;
-        self.propagate();
-        self.healthy()?;
+        self.ready()?;
         let z = self.nav.state().vel_enu_mps;
         let mut h = SMatrix::<f64, 3, STATES>::zeros();
         h.fixed_view_mut::<3, 3>(0, StateBlock::Velocity.offset())
@@ -68,9 +66,7 @@ impl GnssIns {
                 });
             }
         }
-        self.healthy()?;
-        self.propagate();
-        self.healthy()?;
+        self.ready()?;
         let s = *self.nav.state();
         let earth = self.nav.config().earth;
         let w_ie = earth.earth_rate_enu(s.lat_rad);
@@ -150,9 +146,7 @@ impl GnssIns {
                 reason: "must be a rotation matrix",
             });
         }
-        self.healthy()?;
-        self.propagate();
-        self.healthy()?;
+        self.ready()?;
         let s = *self.nav.state();
         let ct = mounting * s.q_b_n.to_rotation_matrix().into_inner().transpose();
         let vv = ct * s.vel_enu_mps;

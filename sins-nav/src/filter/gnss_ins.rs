@@ -366,6 +366,13 @@ impl GnssIns {
         }
     }
 
+    /// Before a measurement: the covariance healthy and propagated to the filter's time.
+    pub(super) fn ready(&mut self) -> Result<()> {
+        self.healthy()?;
+        self.propagate();
+        self.healthy()
+    }
+
     /// Checks the covariance after `stage`; the first failure is kept.
     pub(super) fn check(&mut self, stage: CovarianceStage) {
         if self.failure.is_some() {

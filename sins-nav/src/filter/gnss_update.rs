@@ -56,8 +56,7 @@ impl GnssIns {
                 filter_time_ns: now,
             });
         }
-        self.propagate();
-        self.healthy()?;
+        self.ready()?;
         let fix = self.prepare_fix(epoch)?;
         let previous = self.recovery.last_fix.replace(fix.pair);
         let outage_end =
@@ -66,35 +65,7 @@ impl GnssIns {
         if !self.recovery.heading_known() {
             return Ok(self.gnss_without_heading(epoch, &fix, previous.as_ref()));
         }
-        let report = match fix.velocity {
-            None => self.apply_gnss(
-                MeasurementKind::GnssPosition,
-                epoch,
-                &fix,
-                &fix.z_pos,
-                &fix.h_pos,
-                &fix.r_pos,
-            ),
-            Some(_) => {
-                let mut z = SVector::<f64, 6>::zeros();
-                z.fixed_rows_mut::<3>(0).copy_from(&fix.z_pos);
-                z.fixed_rows_mut::<3>(3).copy_from(&fix.z_vel);
-                let mut h = SMatrix::<f64, 6, STATES>::zeros();
-                h.fixed_view_mut::<3, STATES>(0, 0).copy_from(&fix.h_pos);
-                h.fixed_view_mut::<3, STATES>(3, 0).copy_from(&fix.h_vel);
-                let mut r = SVector::<f64, 6>::zeros();
-                r.fixed_rows_mut::<3>(0).copy_from(&fix.r_pos);
-                r.fixed_rows_mut::<3>(3).copy_from(&fix.r_vel);
-                self.apply_gnss(
-                    MeasurementKind::GnssPositionVelocity,
-                    epoch,
-                    &fix,
-                    &z,
-                    &h,
-                    &r,
-                )
-            }
-        };
+        let report = self.apply_fix(epoch, &fix);
         if outage_end {
             let o = &mut self.statistics.outages;
             o.fixes += 1;
@@ -215,9 +186,42 @@ impl GnssIns {
         })
     }
 
+    /// The update of a whole fix: position alone, or position and velocity stacked.
+    pub(super) fn apply_fix(&mut self, epoch: &GnssEpoch, fix: &Fix) -> MeasurementReport {
+        match fix.velocity {
+            None => self.apply_gnss(
+                MeasurementKind::GnssPosition,
+                epoch,
+                fix,
+                &fix.z_pos,
+                &fix.h_pos,
+                &fix.r_pos,
+            ),
+            Some(_) => {
+                let mut z = SVector::<f64, 6>::zeros();
+                z.fixed_rows_mut::<3>(0).copy_from(&fix.z_pos);
+                z.fixed_rows_mut::<3>(3).copy_from(&fix.z_vel);
+                let mut h = SMatrix::<f64, 6, STATES>::zeros();
+                h.fixed_view_mut::<3, STATES>(0, 0).copy_from(&fix.h_pos);
+                h.fixed_view_mut::<3, STATES>(3, 0).copy_from(&fix.h_vel);
+                let mut r = SVector::<f64, 6>::zeros();
+                r.fixed_rows_mut::<3>(0).copy_from(&fix.r_pos);
+                r.fixed_rows_mut::<3>(3).copy_from(&fix.r_vel);
+                self.apply_gnss(
+                    MeasurementKind::GnssPositionVelocity,
+                    epoch,
+                    fix,
+                    &z,
+                    &h,
+                    &r,
+                )
+            }
+        }
+    }
+
     /// The gated, robustly weighted update of a fix with the heading known, and the lock-out
     /// watch after it.
-    pub(super) fn apply_gnss<const M: usize>(
+    fn apply_gnss<const M: usize>(
         &mut self,
         kind: MeasurementKind,
         epoch: &GnssEpoch,

@@ -1,7 +1,7 @@
 //! GNSS fixes while the heading is unknown (docs/filter.md §8.13): applied at rest, deferred in
 //! motion, and the heading aligned in motion from the GNSS track or from the velocity changes.
 
-use nalgebra::{SMatrix, SVector, Vector3};
+use nalgebra::Vector3;
 use sins_model::{Mechanization, math};
 
 use super::gnss_ins::{GnssIns, HELD_HEADING_VARIANCE};
@@ -9,7 +9,7 @@ use super::gnss_update::Fix;
 use super::measurement::{GnssEpoch, MeasurementKind, MeasurementReport};
 use super::recovery::{FixPair, HeadingStatus, ResetReason, local_m, track_rotation};
 use super::reset::MIN_RESET_HEADING_SIGMA_RAD;
-use super::states::{STATES, StateMatrix};
+use super::states::StateMatrix;
 
 /// While the heading is unknown, a fix whose GNSS horizontal speed plus its uncertainty is below
 /// 1.5 times this is taken at rest \[m/s\].
@@ -43,35 +43,7 @@ impl GnssIns {
         };
         let horizontal_variance = |p: &StateMatrix| p[(0, 0)] + p[(1, 1)];
         if speed + speed_sigma < 1.5 * STATIONARY_SPEED_MPS {
-            let report = match fix.velocity {
-                None => self.apply_gnss(
-                    MeasurementKind::GnssPosition,
-                    epoch,
-                    fix,
-                    &fix.z_pos,
-                    &fix.h_pos,
-                    &fix.r_pos,
-                ),
-                Some(_) => {
-                    let mut z = SVector::<f64, 6>::zeros();
-                    z.fixed_rows_mut::<3>(0).copy_from(&fix.z_pos);
-                    z.fixed_rows_mut::<3>(3).copy_from(&fix.z_vel);
-                    let mut h = SMatrix::<f64, 6, STATES>::zeros();
-                    h.fixed_view_mut::<3, STATES>(0, 0).copy_from(&fix.h_pos);
-                    h.fixed_view_mut::<3, STATES>(3, 0).copy_from(&fix.h_vel);
-                    let mut r = SVector::<f64, 6>::zeros();
-                    r.fixed_rows_mut::<3>(0).copy_from(&fix.r_pos);
-                    r.fixed_rows_mut::<3>(3).copy_from(&fix.r_vel);
-                    self.apply_gnss(
-                        MeasurementKind::GnssPositionVelocity,
-                        epoch,
-                        fix,
-                        &z,
-                        &h,
-                        &r,
-                    )
-                }
-            };
+            let report = self.apply_fix(epoch, fix);
             self.recovery.velocity_evidence.last = fix.velocity.map(|(v, _)| (epoch.time_ns, v));
             self.recovery.velocity_evidence.held = false;
             if report.accepted {
