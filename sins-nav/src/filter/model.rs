@@ -21,7 +21,7 @@
 //! Discretisation over `T` with `F` held at its mean over the interval:
 //! `Φ = I + F T + ½ (F T)²`, `Q_d = Q T + ½ T² (F Q + Q Fᵀ)` (the trapezoidal
 //! `½ (Φ Q Φᵀ + Q) T` to second order), except that the Gauss-Markov states are discretised
-//! exactly in their correlation time ([`discretize`]), so that any `τ > 0` is stable.
+//! exactly in their correlation time (`discretize`), so that any `τ > 0` is stable.
 
 use core::marker::PhantomData;
 
