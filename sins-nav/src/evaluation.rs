@@ -1,7 +1,8 @@
 //! Navigation errors against a truth (docs/navigation.md §4.7).
 //!
-//! * Position: `δr_N = (L̂ − L)(R_M + h)`, `δr_E = (λ̂ − λ) cos L (R_N + h)` with the reference `L`
-//!   and `h`; horizontal `√(δr_N² + δr_E²)`; reported in m and in nautical miles (1852 m).
+//! * Position: `δr_N = (L̂ − L)(R_M + h)`, `δr_E = (λ̂ − λ) cos L (R_N + h)` with the reference
+//!   `L` and `h` (`λ̂ − λ` wrapped into `[−π, π)`, so across the antimeridian too); horizontal
+//!   `√(δr_N² + δr_E²)`; reported in m and in nautical miles (1852 m).
 //! * Velocity: `v̂ − v` in ENU.
 //! * Attitude: `φ` with `C_b^{n̂} = (I − [φ×]) C_b^n`, ENU; the heading error (clockwise) is
 //!   `≈ +φ_U`.
@@ -13,7 +14,7 @@ use sins_model::math;
 use sins_model::rotation::rotation_vector_from_quat;
 use sins_model::units::NAUTICAL_MILE;
 
-use crate::state::NavState;
+use crate::state::{NavState, wrap_longitude};
 
 /// The errors of one estimate.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
@@ -37,8 +38,9 @@ impl NavErrors {
     pub fn between(estimate: &NavState, truth: &NavState, time_s: f64) -> Self {
         let (lat, h) = (truth.lat_rad, truth.height_m);
         let north_m = (estimate.lat_rad - lat) * (meridian_radius(lat) + h);
-        let east_m =
-            (estimate.lon_rad - truth.lon_rad) * math::cos(lat) * (prime_vertical_radius(lat) + h);
+        let east_m = wrap_longitude(estimate.lon_rad - truth.lon_rad)
+            * math::cos(lat)
+            * (prime_vertical_radius(lat) + h);
         // C_b^{n̂} C_n^b = I − [φ×]: the rotation from n to n̂ is −φ.
         let q = estimate.q_b_n * truth.q_b_n.inverse();
         let phi = -rotation_vector_from_quat(&q);
@@ -136,5 +138,32 @@ impl ErrorTrack {
     /// The largest horizontal error \[nmi\].
     pub fn max_horizontal_nmi(&self) -> f64 {
         self.worst.horizontal_nmi()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use sins_model::frames::Vector;
+    use sins_model::{EnuRfu, EulerAngles};
+
+    #[test]
+    fn the_east_error_across_the_antimeridian_is_the_short_way() {
+        let pi = core::f64::consts::PI;
+        let at = |lon: f64| {
+            NavState::from_euler::<EnuRfu>(
+                0,
+                0.5,
+                lon,
+                10.0,
+                Vector::new(0.0, 0.0, 0.0),
+                EulerAngles::new(0.0, 0.0, 0.0),
+            )
+            .unwrap()
+        };
+        // 1e-6 rad east of the truth, the truth just west of the antimeridian.
+        let e = NavErrors::between(&at(-pi + 0.5e-6), &at(pi - 0.5e-6), 0.0);
+        let expected = 1e-6 * math::cos(0.5) * (prime_vertical_radius(0.5) + 10.0);
+        assert!((e.east_m - expected).abs() < 1e-6, "{}", e.east_m);
     }
 }

@@ -20,6 +20,7 @@
 //! kept running and recomputed exactly once per window length.
 
 use nalgebra::Vector3;
+use sins_model::units::DEG;
 use sins_model::{IncrementSample, math};
 
 /// The longest window in samples.
@@ -45,12 +46,11 @@ impl Default for StationaryConfig {
     /// (a consumer IMU held still on the ground shows 0.01–0.06 m/s² and 0.03–0.17 °/s; walking
     /// 0.8 m/s² and 10 °/s).
     fn default() -> Self {
-        let deg = core::f64::consts::PI / 180.0;
         Self {
             window_s: 0.5,
             accel_std_mps2: 0.1,
-            gyro_std_rad_s: 0.3 * deg,
-            max_mean_rate_rad_s: 2.0 * deg,
+            gyro_std_rad_s: 0.3 * DEG,
+            max_mean_rate_rad_s: 2.0 * DEG,
             max_gravity_error_mps2: 0.5,
         }
     }

@@ -1,7 +1,7 @@
-//! The integration engine on a real log with faults injected (docs/filter.md §8.18): the walk of
+//! The integration engine on a real log with faults injected (docs/filter.md §8.17): the walk of
 //! `tests/data/walk0827` (a handheld consumer MEMS IMU with u-blox RTK whose float solutions still
-//! claim 1 cm), started from nothing (an empty `INIT.json`: position from the first fix,
-//! levelled at rest, heading aligned in motion), then with a 30 s outage, a wrong first fix, a
+//! claim 1 cm), started from nothing (an empty `INIT.json`: position from the first fix, levelled
+//! at rest, heading aligned in motion), then with a 30 s and a 60 s outage, a wrong first fix, a
 //! wrong initial state, and a broken IMU. The RTK fixes are the reference: held out inside the
 //! outage, compared everywhere else. Each run recovers or refuses, and says which.
 
@@ -64,36 +64,39 @@ fn the_walk_with_faults() {
     let clean = run(&w, &w.gnss, &empty, &config, false).unwrap();
     let clean_rms = rms(&errors(&clean, &w.gnss, t0 + 20.0, t1));
 
-    // A 30 s outage while walking: coasting, then back on the fixes at once.
-    let (a, b) = (t0 + 40.0, t0 + 70.0);
-    let out = run(&w, &without(&w.gnss, a, b), &empty, &config, false).unwrap();
-    let inside = errors(&out, &w.gnss, a, b);
-    let after = errors(&out, &w.gnss, b + 2.0, t1);
-    let drift = inside.last().unwrap().0;
-    eprintln!(
-        "30 s outage: drift at its end {drift:.1} m (sigma {:.1} m); RMS from 2 s after it {:.3} m (clean {clean_rms:.3} m); resets {:?}",
-        inside.last().unwrap().1,
-        rms(&after),
-        out.summary
-            .resets
-            .iter()
-            .map(|r| r.reason)
-            .collect::<Vec<_>>()
-    );
-    assert!(
-        out.summary
-            .resets
-            .iter()
-            .any(|r| matches!(r.reason, ResetReason::AfterOutage { .. }))
-    );
-    assert!(rms(&after) < 3.0 * clean_rms);
-    // The drift beyond the filter's sigma is said (the datasheet noise is too small for a hand).
-    if drift > 3.0 * inside.last().unwrap().1 {
-        assert!(
-            out.summary.warnings().iter().any(|w| w.contains("outage")),
-            "{:?}",
-            out.summary.warnings()
+    // A 30 s and a 60 s outage while walking: coasting, then back on the fixes at once.
+    for outage_s in [30.0, 60.0] {
+        let (a, b) = (t0 + 40.0, t0 + 40.0 + outage_s);
+        let out = run(&w, &without(&w.gnss, a, b), &empty, &config, false).unwrap();
+        let inside = errors(&out, &w.gnss, a, b);
+        let after = errors(&out, &w.gnss, b + 2.0, t1);
+        let (drift, sigma) = *inside.last().unwrap();
+        eprintln!(
+            "{outage_s} s outage: drift at its end {drift:.1} m (sigma {sigma:.1} m); RMS from 2 s after it {:.3} m over {} fixes (clean {clean_rms:.3} m); resets {:?}",
+            rms(&after),
+            after.len(),
+            out.summary
+                .resets
+                .iter()
+                .map(|r| r.reason)
+                .collect::<Vec<_>>()
         );
+        assert!(
+            out.summary
+                .resets
+                .iter()
+                .any(|r| matches!(r.reason, ResetReason::AfterOutage { .. }))
+        );
+        assert!(after.len() > 100 && rms(&after) < 3.0 * clean_rms);
+        // The drift beyond the filter's sigma is said (the datasheet noise is too small for a
+        // hand).
+        if drift > 3.0 * sigma {
+            assert!(
+                out.summary.warnings().iter().any(|w| w.contains("outage")),
+                "{:?}",
+                out.summary.warnings()
+            );
+        }
     }
 
     // The first fix 1.5 m off (with its 1 cm sigma): the start takes it, the later fixes correct it.

@@ -16,15 +16,15 @@
 //!
 //! **Intervals.** The IMU samples at a fixed rate: the nominal interval is the median of the time
 //! steps (of the current stretch: a lasting change of the rate starts a new stretch, see
-//! [`IrregularityKind::RateChange`]). Each row's interval is that nominal interval; a time step that departs from it is
-//! either a **gap** (about twice the nominal or more: rows are missing before this one) or
-//! **irregular** (any other departure of more than 25%). By default ([`CsvGaps::Refuse`]) both
-//! are errors naming the line, so that a dropped row can never silently turn into a sample that
-//! claims two intervals' worth of motion. With [`CsvGaps::Accept`] they are reported, one entry
-//! per row, in [`IncrementCsv::irregularities`], and the row keeps the nominal interval (a gap)
-//! or its own time step (an irregular step); consumers such as the navigator then see the gap as
-//! the difference between a row's start and the previous row's end. Time-stamp jitter within 25%
-//! is accepted silently, each row taking its own time step.
+//! [`IrregularityKind::RateChange`]). Each row's interval is that nominal interval; a time step
+//! that departs from it is either a **gap** (about twice the nominal or more: rows are missing
+//! before this one) or **irregular** (any other departure of more than 25%). By default
+//! ([`CsvGaps::Refuse`]) both are errors naming the line, so that a dropped row can never silently
+//! turn into a sample that claims two intervals' worth of motion. With [`CsvGaps::Accept`] they are
+//! reported, one entry per row, in [`IncrementCsv::irregularities`], and the row keeps the nominal
+//! interval (a gap) or its own time step (an irregular step); consumers such as the navigator then
+//! see the gap as the difference between a row's start and the previous row's end. Time-stamp
+//! jitter within 25% is accepted silently, each row taking its own time step.
 //!
 //! The first row's interval is not in the file; it takes the nominal one, and
 //! [`IncrementCsv::first_interval_assumed`] says so: navigators start at the first row and do

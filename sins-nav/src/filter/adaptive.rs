@@ -20,8 +20,9 @@
 //! its cap until the reset of [`super::recovery`] puts the state right, and `λ` falls back a
 //! window later. Judging the innovations' changes from fix to fix instead would leave a wrong
 //! state out, but also the slowly varying errors of real float RTK solutions, which are what
-//! the scale is for (tried on the walk of the tests: it left the filter locked out). This is the variance-scaling form of
-//! innovation-based adaptive estimation (Mohamed and Schwarz 1999), made robust by the median.
+//! the scale is for (tried on the walk of the tests: it left the filter locked out). This is the
+//! variance-scaling form of innovation-based adaptive estimation (Mohamed and Schwarz 1999),
+//! made robust by the median.
 
 use super::chi_square::chi_square_quantile;
 

@@ -29,6 +29,11 @@ pub const MAX_SIGMA: [(StateBlock, f64); 8] = [
     (StateBlock::LeverArm, 1000.0),
 ];
 
+/// The largest gyro angle random walk accepted \[rad/√s\].
+pub const MAX_GYRO_ARW: f64 = 1.0;
+/// The largest accelerometer velocity random walk accepted \[m/s/√s\].
+pub const MAX_ACCEL_VRW: f64 = 100.0;
+
 /// The largest sigma accepted for the quantity of `block` (see [`MAX_SIGMA`]).
 pub fn max_sigma(block: StateBlock) -> f64 {
     MAX_SIGMA
@@ -267,11 +272,11 @@ impl FilterConfig {
         non_negative("gyro angle random walk", self.imu.gyro_arw)?;
         non_negative("accelerometer velocity random walk", self.imu.accel_vrw)?;
         for (what, v, max) in [
-            ("gyro angle random walk", self.imu.gyro_arw, 1.0),
+            ("gyro angle random walk", self.imu.gyro_arw, MAX_GYRO_ARW),
             (
                 "accelerometer velocity random walk",
                 self.imu.accel_vrw,
-                100.0,
+                MAX_ACCEL_VRW,
             ),
         ] {
             if v > max {

@@ -23,22 +23,7 @@ impl GnssIns {
         h.fixed_view_mut::<3, 3>(0, StateBlock::Velocity.offset())
             .copy_from(&Matrix3::identity());
         let r = SVector::<f64, 3>::repeat(sigma_mps * sigma_mps);
-        let p_prior = self.p;
-        let u = kalman_update(&mut self.p, &z, &h, &r, self.gates[3]);
-        let mut zz = [0.0; 6];
-        zz[..3].copy_from_slice(z.as_slice());
-        let now = self.nav.state().time_ns;
-        Ok(self.conclude(
-            Outcome {
-                kind: MeasurementKind::ZeroVelocity,
-                time_ns: now,
-                innovation: zz,
-                update: u,
-                weights: [1.0; 6],
-                nis_parts: [f64::NAN; 2],
-            },
-            &p_prior,
-        ))
+        Ok(self.apply_constraint(MeasurementKind::ZeroVelocity, &z, &h, &r))
     }
 
     /// Applies a zero-angular-rate update at the filter's time: the vehicle is known not to
@@ -85,21 +70,7 @@ impl GnssIns {
                 .copy_from(&(-Matrix3::from_diagonal(&corrected)));
         }
         let r = SVector::<f64, 3>::repeat(sigma_rad_s * sigma_rad_s);
-        let p_prior = self.p;
-        let u = kalman_update(&mut self.p, &z, &h, &r, self.gates[3]);
-        let mut zz = [0.0; 6];
-        zz[..3].copy_from_slice(z.as_slice());
-        Ok(self.conclude(
-            Outcome {
-                kind: MeasurementKind::ZeroAngularRate,
-                time_ns: s.time_ns,
-                innovation: zz,
-                update: u,
-                weights: [1.0; 6],
-                nis_parts: [f64::NAN; 2],
-            },
-            &p_prior,
-        ))
+        Ok(self.apply_constraint(MeasurementKind::ZeroAngularRate, &z, &h, &r))
     }
 
     /// Applies the non-holonomic constraint of a land vehicle at the filter's time, with the
@@ -164,21 +135,34 @@ impl GnssIns {
             sigma_lateral_mps * sigma_lateral_mps,
             sigma_vertical_mps * sigma_vertical_mps,
         );
+        Ok(self.apply_constraint(MeasurementKind::NonHolonomic, &z, &h, &r))
+    }
+
+    /// The gated, unweighted update of a pseudo-measurement at the filter's time, concluded
+    /// like every other update (feedback, statistics, health check).
+    fn apply_constraint<const M: usize>(
+        &mut self,
+        kind: MeasurementKind,
+        z: &SVector<f64, M>,
+        h: &SMatrix<f64, M, STATES>,
+        r: &SVector<f64, M>,
+    ) -> MeasurementReport {
         let p_prior = self.p;
-        let u = kalman_update(&mut self.p, &z, &h, &r, self.gates[2]);
-        let mut zz = [0.0; 6];
-        zz[..2].copy_from_slice(z.as_slice());
-        Ok(self.conclude(
+        let update = kalman_update(&mut self.p, z, h, r, self.gates[M]);
+        let mut innovation = [0.0; 6];
+        innovation[..M].copy_from_slice(z.as_slice());
+        let time_ns = self.nav.state().time_ns;
+        self.conclude(
             Outcome {
-                kind: MeasurementKind::NonHolonomic,
-                time_ns: s.time_ns,
-                innovation: zz,
-                update: u,
+                kind,
+                time_ns,
+                innovation,
+                update,
                 weights: [1.0; 6],
                 nis_parts: [f64::NAN; 2],
             },
             &p_prior,
-        ))
+        )
     }
 }
 

@@ -10,13 +10,13 @@
 //! sample: a covariance that fails its check stops the estimation and every later step carries
 //! [`NavFlags::ESTIMATE_INVALID`].
 //!
-//! Per measurement (the `push_*` methods in `updates.rs`): the covariance is propagated to the
-//! filter's time, the measurement is predicted at its own time from the recent states
-//! ([`super::history`]), gated, robustly weighted ([`super::robust`]), applied in Joseph form, and
-//! fed back: position, velocity and attitude corrected, sensor errors composed into the
-//! correction, lever arm corrected, the error state reset to zero. Sustained rejections of
-//! agreeing fixes, the first rejected fix after a long gap and the in-motion heading alignment
-//! reset the navigation state instead ([`super::recovery`]).
+//! Per measurement (the `push_*` methods of `gnss_update.rs` and `constraints.rs`): the covariance
+//! is propagated to the filter's time, the measurement is predicted at its own time from the recent
+//! states ([`super::history`]), gated, robustly weighted ([`super::robust`]), applied in Joseph
+//! form, and fed back: position, velocity and attitude corrected, sensor errors composed into the
+//! correction, lever arm corrected, the error state reset to zero. Sustained rejections of agreeing
+//! fixes, the first rejected fix after a long gap and the in-motion heading alignment reset the
+//! navigation state instead ([`super::recovery`]).
 
 use nalgebra::{Matrix3, Vector3};
 use sins_model::frames::{BodyFrame, Rfu};
@@ -35,7 +35,7 @@ use super::model::{
 use super::outputs::{NavSigmas, SensorErrors, sensor_sigmas};
 use super::recovery::{HeadingStatus, Recovery, local_m};
 use super::smoother::{EpochRecord, SmootherLog};
-use super::states::{STATES, StateBlock, StateMatrix, StateVector};
+use super::states::{ActiveStates, STATES, StateBlock, StateMatrix, StateVector};
 use super::statistics::{FilterStatistics, StatisticKind};
 use crate::config::{Config, VerticalChannel};
 use crate::error::{Error, Result};
@@ -223,15 +223,7 @@ impl GnssIns {
     /// heading stays held).
     pub fn set_covariance(&mut self, p: &StateMatrix) -> Result<()> {
         let mut candidate = (p + p.transpose()) * 0.5;
-        for k in 0..STATES {
-            if !self.config.states.contains_state(k) {
-                for j in 0..STATES {
-                    candidate[(k, j)] = 0.0;
-                    candidate[(j, k)] = 0.0;
-                }
-                candidate[(k, k)] = 1.0;
-            }
-        }
+        freeze_inactive(&mut candidate, &self.config.states);
         if !self.recovery.heading_known() {
             hold_heading(&mut candidate);
         }
@@ -476,7 +468,7 @@ impl GnssIns {
             };
             let k = self.statistics.kind_mut(group);
             if report.accepted {
-                k.record_applied(nis, group.dimension());
+                k.record_applied(nis);
                 k.downweighted += downweighted as u64;
             } else {
                 k.rejected += 1;
@@ -737,8 +729,14 @@ pub(super) fn initial_covariance(
     if !heading_known {
         hold_heading(&mut p);
     }
+    freeze_inactive(&mut p, &config.states);
+    p
+}
+
+/// Gives the frozen states of `p` unit variance and no coupling.
+fn freeze_inactive(p: &mut StateMatrix, active: &ActiveStates) {
     for k in 0..STATES {
-        if !config.states.contains_state(k) {
+        if !active.contains_state(k) {
             for j in 0..STATES {
                 p[(k, j)] = 0.0;
                 p[(j, k)] = 0.0;
@@ -746,5 +744,4 @@ pub(super) fn initial_covariance(
             p[(k, k)] = 1.0;
         }
     }
-    p
 }

@@ -13,7 +13,7 @@ use super::measurement::{
     GnssEpoch, MAX_POSITION_SIGMA_M, MAX_VELOCITY_SIGMA_MPS, MeasurementKind, MeasurementReport,
     Update, weighted_update,
 };
-use super::recovery::{FixPair, local_m, wrap_pi};
+use super::recovery::{FixPair, local_m, offset_by_m, wrap_pi};
 use super::states::{STATES, StateBlock};
 use super::statistics::OUTAGE_S;
 use crate::error::{Error, Result};
@@ -66,7 +66,7 @@ impl GnssIns {
             return Ok(self.gnss_without_heading(epoch, &fix, previous.as_ref()));
         }
         let report = self.apply_fix(epoch, &fix);
-        if outage_end {
+        if outage_end && report.nis_parts[0].is_finite() {
             let o = &mut self.statistics.outages;
             o.fixes += 1;
             o.nis_sum += report.nis_parts[0];
@@ -160,11 +160,7 @@ impl GnssIns {
             r_vel = SVector::<f64, 3>::new(sve * sve, svn * svn, svd * svd);
             (measured_v - lever_velocity, Vector3::new(sve, svn, svd))
         });
-        let ins = [
-            here[0] + predicted.y / rm,
-            here[1] + predicted.x / rn_cos,
-            here[2] + predicted.z,
-        ];
+        let ins = offset_by_m(&here, &predicted, rm, rn_cos);
         Ok(Fix {
             at,
             cl,

@@ -7,7 +7,7 @@ use sins_model::{Mechanization, math};
 use super::gnss_ins::{GnssIns, HELD_HEADING_VARIANCE};
 use super::gnss_update::Fix;
 use super::measurement::{GnssEpoch, MeasurementKind, MeasurementReport};
-use super::recovery::{FixPair, HeadingStatus, ResetReason, local_m, track_rotation};
+use super::recovery::{FixPair, HeadingStatus, ResetReason, local_m, offset_by_m, track_rotation};
 use super::reset::MIN_RESET_HEADING_SIGMA_RAD;
 use super::states::StateMatrix;
 
@@ -52,11 +52,7 @@ impl GnssIns {
                 let mut anchor = fix.pair;
                 let s = self.nav.state();
                 let cl = s.q_b_n * self.lever_arm;
-                anchor.ins = [
-                    s.lat_rad + cl.y / rm,
-                    s.lon_rad + cl.x / rn_cos,
-                    s.height_m + cl.z,
-                ];
+                anchor.ins = offset_by_m(&[s.lat_rad, s.lon_rad, s.height_m], &cl, rm, rn_cos);
                 anchor.gnss = fix.pair.gnss;
                 anchor.time_ns = s.time_ns;
                 self.recovery.heading = HeadingStatus::Unknown {
@@ -89,14 +85,9 @@ impl GnssIns {
                     if sigma <= recovery.alignment_sigma_rad
                         || (fast && sigma <= recovery.max_linear_heading_sigma_rad) =>
                 {
-                    report.reset =
-                        self.reset_heading(fix, angle, sigma.max(MIN_RESET_HEADING_SIGMA_RAD));
-                    if report.reset.is_some() {
-                        report.accepted = true;
-                        report.deferred = false;
-                        self.recovery.last_applied_ns = Some(epoch.time_ns);
-                        self.count(&report);
-                        return report;
+                    if let Some(aligned) = self.align(epoch, fix, angle, sigma) {
+                        self.count(&aligned);
+                        return aligned;
                     }
                 }
                 None if fix.velocity.is_none() && math::hypot(dp_g.x, dp_g.y) > 10.0 * sigma_m => {
@@ -149,16 +140,9 @@ impl GnssIns {
             && r.residual_ratio <= 3.0
             && (r.sigma <= recovery.alignment_sigma_rad
                 || (fast && r.sigma <= recovery.max_linear_heading_sigma_rad))
+            && let Some(aligned) = self.align(epoch, fix, r.angle, r.sigma)
         {
-            let mut report = self.deferred_report(epoch);
-            report.reset =
-                self.reset_heading(fix, r.angle, r.sigma.max(MIN_RESET_HEADING_SIGMA_RAD));
-            if report.reset.is_some() {
-                report.accepted = true;
-                report.deferred = false;
-                self.recovery.last_applied_ns = Some(epoch.time_ns);
-                return Some(report);
-            }
+            return Some(aligned);
         }
         // Hold the INS on the fix: position and velocity from the GNSS, heading unchanged.
         let p = self.p;
@@ -168,16 +152,35 @@ impl GnssIns {
         None
     }
 
+    /// The report of a fix aligning the heading by `rotation` (sigma `sigma`, at least
+    /// [`MIN_RESET_HEADING_SIGMA_RAD`]); `None` when the reset was refused.
+    fn align(
+        &mut self,
+        epoch: &GnssEpoch,
+        fix: &Fix,
+        rotation: f64,
+        sigma: f64,
+    ) -> Option<MeasurementReport> {
+        let mut report = self.deferred_report(epoch);
+        report.reset =
+            Some(self.reset_heading(fix, rotation, sigma.max(MIN_RESET_HEADING_SIGMA_RAD))?);
+        report.accepted = true;
+        report.deferred = false;
+        self.recovery.last_applied_ns = Some(epoch.time_ns);
+        Some(report)
+    }
+
     fn deferred_report(&self, epoch: &GnssEpoch) -> MeasurementReport {
+        let kind = if epoch.velocity.is_some() {
+            MeasurementKind::GnssPositionVelocity
+        } else {
+            MeasurementKind::GnssPosition
+        };
         MeasurementReport {
-            kind: if epoch.velocity.is_some() {
-                MeasurementKind::GnssPositionVelocity
-            } else {
-                MeasurementKind::GnssPosition
-            },
+            kind,
             time_ns: epoch.time_ns,
             applied_at_ns: self.nav.state().time_ns,
-            dimension: if epoch.velocity.is_some() { 6 } else { 3 },
+            dimension: kind.dimension(),
             innovation: [0.0; 6],
             innovation_sigma: [0.0; 6],
             nis: f64::NAN,
@@ -199,18 +202,9 @@ impl GnssIns {
         sigma: f64,
     ) -> Option<super::recovery::ResetReport> {
         let p = self.p;
-        let speed = self.nav.state().vel_enu_mps.norm();
-        let extra = speed * sigma;
         let (velocity, velocity_sigma) = match fix.velocity {
             Some((v, s)) => (Some(v), s * 2.0),
-            None => (
-                None,
-                Vector3::new(
-                    math::sqrt(p[(3, 3)] + extra * extra),
-                    math::sqrt(p[(4, 4)] + extra * extra),
-                    math::sqrt(p[(5, 5)]),
-                ),
-            ),
+            None => (None, self.kept_velocity_sigma(&p, 1.0, sigma)),
         };
         let state = self.state_from_fix(fix, rotation, velocity);
         let nav_p = self.reset_covariance(fix, &p, velocity_sigma, sigma * sigma, 1.0);

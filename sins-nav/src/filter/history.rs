@@ -8,6 +8,7 @@
 
 use nalgebra::{UnitQuaternion, Vector3};
 
+use super::recovery::local_m;
 use crate::state::NavState;
 
 /// How many past navigation states are kept (0.64 s of two-sample updates at 200 Hz).
@@ -79,13 +80,9 @@ impl History {
         rm: f64,
         rn_cos: f64,
     ) -> Option<Interpolated> {
-        let local = |s: &NavState| {
-            Vector3::new(
-                crate::state::wrap_longitude(s.lon_rad - reference.lon_rad) * rn_cos,
-                (s.lat_rad - reference.lat_rad) * rm,
-                s.height_m - reference.height_m,
-            )
-        };
+        let origin = [reference.lat_rad, reference.lon_rad, reference.height_m];
+        let local =
+            |s: &NavState| local_m(&[s.lat_rad, s.lon_rad, s.height_m], &origin, rm, rn_cos);
         let newest = self.get(0);
         if time_ns == newest.time_ns {
             return Some(Interpolated {

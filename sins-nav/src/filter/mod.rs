@@ -73,8 +73,9 @@ pub mod states;
 pub mod statistics;
 
 pub use config::{
-    ErrorProcess, FilterConfig, ImuErrorModel, InitialUncertainty, MAX_SIGMA,
-    MIN_SMOOTHER_INTERVAL_NS, body_sigmas_to_rfu, body_to_rfu, max_sigma, rfu_sigmas_to_body,
+    ErrorProcess, FilterConfig, ImuErrorModel, InitialUncertainty, MAX_ACCEL_VRW, MAX_GYRO_ARW,
+    MAX_SIGMA, MIN_SMOOTHER_INTERVAL_NS, body_sigmas_to_rfu, body_to_rfu, max_sigma,
+    rfu_sigmas_to_body,
 };
 pub use errors::{euler_error_map, euler_sigmas, navigation_error};
 pub use gnss_ins::{GnssIns, UNKNOWN_HEADING_SIGMA_RAD};

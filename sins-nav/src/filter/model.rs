@@ -162,18 +162,9 @@ pub(crate) fn continuous_f_enu(
     if active.contains(AccelScale) {
         set(&mut f, Velocity, AccelScale, &inputs.c_force);
     }
-    for (block, process) in [
-        (GyroBias, &imu.gyro_bias),
-        (AccelBias, &imu.accel_bias),
-        (GyroScale, &imu.gyro_scale),
-        (AccelScale, &imu.accel_scale),
-    ] {
-        if active.contains(block) {
-            for i in 0..3 {
-                let k = block.offset() + i;
-                f[(k, k)] = -process.decay_rate();
-            }
-        }
+    let decay = decay_rates(imu, active);
+    for k in 0..STATES {
+        f[(k, k)] -= decay[k];
     }
     f
 }

@@ -14,6 +14,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 use sins_model::frames::Rotation;
+use sins_model::units::DEG;
 use sins_model::{EnuRfu, EulerAngles, LocalLevel, math};
 
 use crate::state::NavState;
@@ -41,11 +42,10 @@ impl VehicleMounting {
 
     /// From angles in degrees.
     pub fn from_degrees(roll_deg: f64, pitch_deg: f64, yaw_deg: f64) -> Self {
-        let d = core::f64::consts::PI / 180.0;
         Self {
-            roll_rad: roll_deg * d,
-            pitch_rad: pitch_deg * d,
-            yaw_rad: yaw_deg * d,
+            roll_rad: roll_deg * DEG,
+            pitch_rad: pitch_deg * DEG,
+            yaw_rad: yaw_deg * DEG,
         }
     }
 

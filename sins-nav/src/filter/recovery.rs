@@ -40,6 +40,7 @@
 //! rejected fix resets at once.
 
 use nalgebra::Vector3;
+use sins_model::units::DEG;
 
 use crate::state::NavState;
 
@@ -74,10 +75,10 @@ impl Default for RecoveryConfig {
             reset_after_s: Some(10.0),
             reset_after_epochs: 5,
             alignment_speed_mps: 1.0,
-            alignment_sigma_rad: 3.0 * core::f64::consts::PI / 180.0,
-            max_linear_heading_sigma_rad: 10.0 * core::f64::consts::PI / 180.0,
+            alignment_sigma_rad: 3.0 * DEG,
+            max_linear_heading_sigma_rad: 10.0 * DEG,
             gap_jerk_mps3: 3.0,
-            gap_angular_acceleration_rad_s2: 5.0 * core::f64::consts::PI / 180.0,
+            gap_angular_acceleration_rad_s2: 5.0 * DEG,
         }
     }
 }
@@ -177,6 +178,16 @@ pub(crate) fn local_m(p: &[f64; 3], origin: &[f64; 3], rm: f64, rn_cos: f64) -> 
         (p[0] - origin[0]) * rm,
         p[2] - origin[2],
     )
+}
+
+/// The inverse of [`local_m`]: `[lat, lon, h]` of the point `d` local metres (east, north, up)
+/// from `origin`, the longitude wrapped.
+pub(crate) fn offset_by_m(origin: &[f64; 3], d: &Vector3<f64>, rm: f64, rn_cos: f64) -> [f64; 3] {
+    [
+        origin[0] + d.y / rm,
+        wrap_pi(origin[1] + d.x / rn_cos),
+        origin[2] + d.z,
+    ]
 }
 
 pub(crate) use crate::state::wrap_longitude as wrap_pi;

@@ -2,6 +2,7 @@
 //! (docs/filter.md §8.12).
 
 use nalgebra::{SMatrix, Vector3};
+use sins_model::units::DEG;
 use sins_model::{Mechanization, math};
 
 use super::gnss_ins::UNKNOWN_HEADING_SIGMA_RAD;
@@ -9,21 +10,21 @@ use super::gnss_ins::{GnssIns, Sums, initial_covariance};
 use super::gnss_update::Fix;
 use super::health::CovarianceStage;
 use super::recovery::{
-    HeadingStatus, ResetReason, ResetReport, local_m, rotate_about_vertical, track_rotation,
-    wrap_pi,
+    HeadingStatus, ResetReason, ResetReport, local_m, offset_by_m, rotate_about_vertical,
+    track_rotation,
 };
 use super::states::{STATES, StateBlock, StateMatrix};
 use super::statistics::OUTAGE_S;
 use crate::state::NavState;
 
 /// The smallest heading sigma a reset claims \[rad\] (0.5°).
-pub(super) const MIN_RESET_HEADING_SIGMA_RAD: f64 = 0.5 * core::f64::consts::PI / 180.0;
+pub(super) const MIN_RESET_HEADING_SIGMA_RAD: f64 = 0.5 * DEG;
 /// Without evidence of the heading, a reset after sustained rejections keeps it with at least
 /// this sigma \[rad\] (10°): the filter has shown its covariance wrong, and a heading error
 /// hides at constant velocity.
-const KEPT_HEADING_SIGMA_RAD: f64 = 10.0 * core::f64::consts::PI / 180.0;
+const KEPT_HEADING_SIGMA_RAD: f64 = 10.0 * DEG;
 /// A rotation of the track is applied when it exceeds three of its sigmas and this \[rad\] (2°).
-const MIN_TRACK_ROTATION_RAD: f64 = 2.0 * core::f64::consts::PI / 180.0;
+const MIN_TRACK_ROTATION_RAD: f64 = 2.0 * DEG;
 
 impl GnssIns {
     /// The IMU's state at the filter's time from a fix: the fix's antenna position through the
@@ -42,9 +43,7 @@ impl GnssIns {
         let cl = turn * fix.cl;
         let (rm, rn_cos) = self.radii();
         let imu = -cl + since_fix;
-        s.lat_rad = fix.pair.gnss[0] + imu.y / rm;
-        s.lon_rad = wrap_pi(fix.pair.gnss[1] + imu.x / rn_cos);
-        s.height_m = fix.pair.gnss[2] + imu.z;
+        [s.lat_rad, s.lon_rad, s.height_m] = offset_by_m(&fix.pair.gnss, &imu, rm, rn_cos);
         if let Some(v) = velocity {
             s.vel_enu_mps = v + turn * (self.nav.state().vel_enu_mps - fix.at.velocity);
         }
@@ -110,22 +109,28 @@ impl GnssIns {
                     ),
                 )
             }
-            _ => {
-                let speed = self.nav.state().vel_enu_mps.norm();
-                let extra = speed * heading_sigma;
-                (
-                    None,
-                    Vector3::new(
-                        math::sqrt(4.0 * p[(3, 3)] + extra * extra),
-                        math::sqrt(4.0 * p[(4, 4)] + extra * extra),
-                        math::sqrt(4.0 * p[(5, 5)]),
-                    ),
-                )
-            }
+            _ => (None, self.kept_velocity_sigma(&p, 4.0, heading_sigma)),
         };
         let state = self.state_from_fix(fix, rotation, velocity);
         let nav_p = self.reset_covariance(fix, &p, velocity_sigma, heading_var, 4.0);
         self.reset_to(state, &nav_p, Some(reason), rotation)
+    }
+
+    /// The sigmas of the INS's own velocity kept through a reset: its variances times `scale`,
+    /// the horizontal ones with the speed times the heading's sigma added.
+    pub(super) fn kept_velocity_sigma(
+        &self,
+        p: &StateMatrix,
+        scale: f64,
+        heading_sigma: f64,
+    ) -> Vector3<f64> {
+        let extra = self.nav.state().vel_enu_mps.norm() * heading_sigma;
+        let v = StateBlock::Velocity.offset();
+        Vector3::new(
+            math::sqrt(scale * p[(v, v)] + extra * extra),
+            math::sqrt(scale * p[(v + 1, v + 1)] + extra * extra),
+            math::sqrt(scale * p[(v + 2, v + 2)]),
+        )
     }
 
     /// The navigation block after a reset: position from the fix (sigmas doubled, the lever

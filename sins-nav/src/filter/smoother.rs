@@ -70,7 +70,7 @@ impl SmootherLog {
             .try_reserve_exact(epochs)
             .map_err(|_| Error::SmootherMemory {
                 epochs,
-                bytes: epochs.saturating_mul(core::mem::size_of::<EpochRecord>()),
+                bytes: epochs.saturating_mul(Self::EPOCH_BYTES),
             })?;
         Ok(Self {
             records,

@@ -116,6 +116,9 @@ pub struct KindStatistics {
     filled: usize,
     head: usize,
     band: (f64, f64),
+    dimension: usize,
+    /// Applied measurements with a finite NIS (those in `nis_sum`).
+    nis_count: u64,
 }
 
 impl KindStatistics {
@@ -140,15 +143,17 @@ impl KindStatistics {
                 chi_square_quantile(dof, 0.005) / w,
                 chi_square_quantile(dof, 0.995) / w,
             ),
+            dimension,
+            nis_count: 0,
         }
     }
 
     /// The mean NIS of the applied measurements (NaN when none).
     pub fn mean_nis(&self) -> f64 {
-        if self.applied == 0 {
+        if self.nis_count == 0 {
             f64::NAN
         } else {
-            self.nis_sum / self.applied as f64
+            self.nis_sum / self.nis_count as f64
         }
     }
 
@@ -158,12 +163,13 @@ impl KindStatistics {
     }
 
     /// Records an applied measurement's NIS (against the nominal noise) and judges the window.
-    pub(crate) fn record_applied(&mut self, nis: f64, dimension: usize) {
+    pub(crate) fn record_applied(&mut self, nis: f64) {
         self.applied += 1;
         if !nis.is_finite() {
             return;
         }
         self.nis_sum += nis;
+        self.nis_count += 1;
         self.ring[self.head] = nis;
         self.head = (self.head + 1) % NIS_WINDOW;
         self.filled = (self.filled + 1).min(NIS_WINDOW);
@@ -172,7 +178,7 @@ impl KindStatistics {
             self.windows += 1;
             self.windows_high += (mean > self.band.1) as u64;
             self.windows_low += (mean < self.band.0) as u64;
-            let ratio = mean / dimension as f64;
+            let ratio = mean / self.dimension as f64;
             self.window_ratio_max = if self.window_ratio_max.is_nan() {
                 ratio
             } else {
@@ -330,13 +336,13 @@ mod tests {
         let mut k = KindStatistics::new(3);
         // A constant NIS equal to the dimension is the consistent mean.
         for _ in 0..200 {
-            k.record_applied(3.0, 3);
+            k.record_applied(3.0);
         }
         assert_eq!(k.consistency(), Consistency::Consistent);
         assert!((k.mean_nis() - 3.0).abs() < 1e-12);
         let mut high = KindStatistics::new(3);
         for _ in 0..200 {
-            high.record_applied(30.0, 3);
+            high.record_applied(30.0);
         }
         match high.consistency() {
             Consistency::NoiseTooSmall { ratio, share } => {
@@ -346,7 +352,7 @@ mod tests {
         }
         let mut low = KindStatistics::new(3);
         for _ in 0..200 {
-            low.record_applied(0.3, 3);
+            low.record_applied(0.3);
         }
         assert!(matches!(
             low.consistency(),

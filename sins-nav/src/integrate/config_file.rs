@@ -12,9 +12,9 @@ use sins_model::units::{DEG, DEG_PER_H, DEG_PER_SQRT_H, MICRO_G, PPM, s_to_ns};
 
 use crate::error::{Error, Result};
 use crate::filter::{
-    ErrorProcess, FilterConfig, ImuErrorModel, InitialUncertainty, MAX_POSITION_SIGMA_M,
+    ErrorProcess, FilterConfig, ImuErrorModel, InitialUncertainty, MAX_ACCEL_VRW, MAX_GYRO_ARW,
     MAX_RATE_SIGMA_RAD_S, MAX_VELOCITY_SIGMA_MPS, RecoveryConfig, RobustWeighting, StateBlock,
-    body_sigmas_to_rfu,
+    body_sigmas_to_rfu, max_sigma,
 };
 use crate::stationary::StationaryConfig;
 
@@ -324,42 +324,42 @@ impl ConfigFile {
                 "imu.arw_deg_per_sqrt_h",
                 i.arw_deg_per_sqrt_h,
                 0.0,
-                3000.0,
+                MAX_GYRO_ARW / DEG_PER_SQRT_H,
                 true,
             ),
             (
                 "imu.vrw_mps_per_sqrt_h",
                 i.vrw_mps_per_sqrt_h,
                 0.0,
-                6000.0,
+                MAX_ACCEL_VRW * 60.0,
                 true,
             ),
             (
                 "imu.gyro_bias_sigma_deg_per_h",
                 i.gyro_bias_sigma_deg_per_h,
                 0.0,
-                2e5,
+                max_sigma(StateBlock::GyroBias) / DEG_PER_H,
                 true,
             ),
             (
                 "imu.accel_bias_sigma_ug",
                 i.accel_bias_sigma_ug,
                 0.0,
-                1e7,
+                max_sigma(StateBlock::AccelBias) / MICRO_G,
                 true,
             ),
             (
                 "imu.gyro_scale_sigma_ppm",
                 i.gyro_scale_sigma_ppm,
                 0.0,
-                1e6,
+                max_sigma(StateBlock::GyroScale) / PPM,
                 true,
             ),
             (
                 "imu.accel_scale_sigma_ppm",
                 i.accel_scale_sigma_ppm,
                 0.0,
-                1e6,
+                max_sigma(StateBlock::AccelScale) / PPM,
                 true,
             ),
             (
@@ -396,46 +396,62 @@ impl ConfigFile {
             &mut checks,
             "initial_sigma.position_m",
             s.position_m,
-            MAX_POSITION_SIGMA_M,
+            max_sigma(StateBlock::Position),
         );
         triple(
             &mut checks,
             "initial_sigma.velocity_mps",
             s.velocity_mps,
-            MAX_VELOCITY_SIGMA_MPS,
+            max_sigma(StateBlock::Velocity),
         );
         triple(
             &mut checks,
             "initial_sigma.attitude_deg",
             s.attitude_deg,
-            180.0,
+            max_sigma(StateBlock::Attitude) / DEG,
         );
         triple(
             &mut checks,
             "initial_sigma.gyro_bias_deg_per_h",
             s.gyro_bias_deg_per_h,
-            2e5,
+            max_sigma(StateBlock::GyroBias) / DEG_PER_H,
         );
         triple(
             &mut checks,
             "initial_sigma.accel_bias_ug",
             s.accel_bias_ug,
-            1e7,
+            max_sigma(StateBlock::AccelBias) / MICRO_G,
         );
         if let Some(v) = s.gyro_scale_ppm {
-            triple(&mut checks, "initial_sigma.gyro_scale_ppm", v, 1e6);
+            triple(
+                &mut checks,
+                "initial_sigma.gyro_scale_ppm",
+                v,
+                max_sigma(StateBlock::GyroScale) / PPM,
+            );
         }
         if let Some(v) = s.accel_scale_ppm {
-            triple(&mut checks, "initial_sigma.accel_scale_ppm", v, 1e6);
+            triple(
+                &mut checks,
+                "initial_sigma.accel_scale_ppm",
+                v,
+                max_sigma(StateBlock::AccelScale) / PPM,
+            );
         }
         triple(
             &mut checks,
             "initial_sigma.lever_arm_m",
             s.lever_arm_m,
-            1000.0,
+            max_sigma(StateBlock::LeverArm),
         );
         for x in self.lever_arm_m {
-            checks.push(("lever_arm_m", x.abs(), 0.0, 1000.0, true));
+            checks.push((
+                "lever_arm_m",
+                x.abs(),
+                0.0,
+                max_sigma(StateBlock::LeverArm),
+                true,
+            ));
         }
         if let Some(g) = self.gating_sigma {
             checks.push(("gating_sigma", g, 0.0, 1000.0, false));
@@ -653,21 +669,6 @@ impl ConfigFile {
             adaptive_noise: self.adaptive_gnss_noise,
         };
         config.validate()?;
-        if let Some(n) = &self.non_holonomic {
-            for (what, v) in [
-                ("non-holonomic lateral sigma", n.sigma_lateral_mps),
-                ("non-holonomic vertical sigma", n.sigma_vertical_mps),
-                ("non-holonomic interval", n.interval_s),
-            ] {
-                if !(v.is_finite() && v > 0.0) {
-                    return Err(Error::InvalidParameter {
-                        what,
-                        value: v,
-                        reason: "must be finite and > 0",
-                    });
-                }
-            }
-        }
         Ok(config)
     }
 }

@@ -22,6 +22,7 @@ use super::{
 use crate::config::Config;
 use crate::earth::Earth;
 use crate::error::{Error, Result};
+use crate::filter::recovery::offset_by_m;
 use crate::filter::{
     GnssIns, MeasurementReport, MountingEstimator, NavSigmas, SensorErrors, SmootherLog,
     StatisticKind, VehicleMounting,
@@ -63,6 +64,36 @@ struct Pending {
     last_fix: Option<usize>,
     /// The current window is at rest.
     at_rest: bool,
+}
+
+/// The configured rest intervals \[s\], sorted by start, with a cursor past those that ended
+/// before the current time (which only increases), so that each sample looks at the few
+/// intervals around it.
+struct GivenRest {
+    intervals: Vec<[f64; 2]>,
+    ended: usize,
+}
+
+impl GivenRest {
+    fn new(intervals: &[[f64; 2]]) -> Self {
+        let mut intervals = intervals.to_vec();
+        intervals.sort_by(|a, b| a[0].total_cmp(&b[0]));
+        Self {
+            intervals,
+            ended: 0,
+        }
+    }
+
+    /// True when `t_s` is inside one of the intervals.
+    fn contains(&mut self, t_s: f64) -> bool {
+        while self.ended < self.intervals.len() && self.intervals[self.ended][1] < t_s {
+            self.ended += 1;
+        }
+        self.intervals[self.ended..]
+            .iter()
+            .take_while(|iv| iv[0] <= t_s)
+            .any(|iv| t_s <= iv[1])
+    }
 }
 
 /// The sample in RFU axes.
@@ -184,6 +215,7 @@ fn integrate_in<C: LocalLevel, S: ImuSource + ?Sized>(
         sins_model::units::s_to_ns(z.interval_s).unwrap_or(i64::MAX)
     });
     let mut last_zupt_ns = i64::MIN;
+    let mut given_rest = GivenRest::new(zupt.map_or(&[], |z| z.intervals.as_slice()));
     let mut rest: Option<(i64, i64)> = None;
     let mut next_fix = 0;
     let mut last_report: Option<MeasurementReport> = None;
@@ -303,8 +335,7 @@ fn integrate_in<C: LocalLevel, S: ImuSource + ?Sized>(
         // Rest: detected while the filter is slow, or given.
         let detected = window.is_some_and(|w| w.at_rest);
         let at_rest = zupt.is_some_and(|z| {
-            let t_s = now as f64 * 1e-9;
-            z.intervals.iter().any(|iv| (iv[0]..=iv[1]).contains(&t_s))
+            given_rest.contains(now as f64 * 1e-9)
                 || (z.detect && detected && navigator.state().ground_speed_mps() <= z.max_speed_mps)
         });
         rest = match (rest, at_rest) {
@@ -334,9 +365,9 @@ fn integrate_in<C: LocalLevel, S: ImuSource + ?Sized>(
             && step.advanced
         {
             let f = navigator.inner();
+            let rate = body.gyro / body.interval_s().max(1e-9);
             if summary.mounting.is_none() && f.heading_known() {
                 let aided = f.statistics().kind(StatisticKind::GnssPosition).applied > 0;
-                let rate = body.gyro / body.interval_s().max(1e-9);
                 if aided && let Some(e) = est.push(f.state(), &rate, body.interval_s()) {
                     summary.mounting = Some(MountingSource::Estimated(e, now));
                 }
@@ -347,7 +378,6 @@ fn integrate_in<C: LocalLevel, S: ImuSource + ?Sized>(
                 None => None,
             };
             let state = f.state();
-            let rate = body.gyro / body.interval_s().max(1e-9);
             let yaw_rate = (state.attitude_enu().quaternion() * rate).z.abs();
             if let Some(m) = mounting
                 && f.heading_known()
@@ -508,11 +538,7 @@ fn try_start<C: LocalLevel>(
             };
             let [sn, se, sd] = f.sigma_ned_m;
             config.initial.position_ned_m = [2.0 * sn + lever_h, 2.0 * se + lever_h, 2.0 * sd];
-            [
-                f.lat_rad + imu.y / rm,
-                f.lon_rad + imu.x / rn_cos,
-                f.height_m + imu.z,
-            ]
+            offset_by_m(&[f.lat_rad, f.lon_rad, f.height_m], &imu, rm, rn_cos)
         }
     };
     let state = provisional.with_position(position[0], position[1], position[2])?;
@@ -622,5 +648,30 @@ fn push_states_row<B: BodyFrame>(
                 push_f64(out, x / unit, buffer);
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::GivenRest;
+
+    /// The cursor answers as the plain search over every interval does, for unsorted, nested and
+    /// overlapping intervals.
+    #[test]
+    fn given_rest_agrees_with_the_plain_search() {
+        let intervals = [
+            [30.0, 31.0],
+            [10.0, 20.0],
+            [12.0, 13.0],
+            [19.5, 25.0],
+            [40.0, 40.0],
+        ];
+        let mut cursor = GivenRest::new(&intervals);
+        for k in 0..5000 {
+            let t = k as f64 * 0.01;
+            let plain = intervals.iter().any(|iv| (iv[0]..=iv[1]).contains(&t));
+            assert_eq!(cursor.contains(t), plain, "{t}");
+        }
+        assert!(!GivenRest::new(&[]).contains(1.0));
     }
 }

@@ -4,7 +4,7 @@
 
 use nalgebra::Vector3;
 use sins_model::IncrementSample;
-use sins_model::units::DEG;
+use sins_model::units::{DEG, STANDARD_GRAVITY as G};
 use sins_nav::filter::{GnssEpoch, GnssVelocity};
 use sins_nav::integrate::{
     ConfigFile, GnssFile, IntegrateOptions, IntegrationSummary, StartConditions, integrate,
@@ -14,7 +14,6 @@ use sins_nav::replay::Frame;
 const DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/walk0827");
 const GPS_UTC_S: i64 = 315_964_800;
 const WEEK_S: i64 = 604_800;
-const G: f64 = 9.80665;
 
 /// The walk: increments (IMU axes as RFU) and the RTK fixes, times in seconds of the GPS week.
 pub struct Walk {
