@@ -35,15 +35,20 @@
 
 use core::marker::PhantomData;
 
-use sins_model::frames::{BodyFrame, Rotation, Vector};
+use alloc::vec::Vec;
+
+use sins_model::frames::{BodyFrame, Rfu, Rotation, Vector};
 use sins_model::{
-    BodySample, CompensationFlags, Compensator, Corrected, LocalLevel, Mechanization, NavStep,
-    SensorTemperature,
+    BodySample, CompensationFlags, Compensator, Corrected, IncrementSample, LocalLevel,
+    Mechanization, NavStep, SensorTemperature,
 };
 
 use crate::alignment::{Alignment, Position};
 use crate::config::Config;
-use crate::error::Result;
+use crate::error::{Error, Result};
+use crate::filter::{
+    FilterConfig, GnssEpoch, GnssIns, Measurement, MeasurementReport, SmoothedTrajectory, StateAt,
+};
 use crate::mechanization::Strapdown;
 use crate::navigator::Navigator;
 use crate::state::NavState;
@@ -126,6 +131,8 @@ pub struct CompensatedNavigator<
     navigator: Navigator<C, M>,
     fallback: TemperatureFallback,
     last_temperature: Option<(i64, SensorTemperature)>,
+    /// With smoothing on a GNSS/INS chain: every compensated sample fed to the filter.
+    recorded: Option<Vec<IncrementSample>>,
     sensor_frame: PhantomData<fn() -> S>,
 }
 
@@ -167,6 +174,7 @@ impl<Comp: Compensator, C: LocalLevel, M: Mechanization, S: BodyFrame>
             navigator,
             fallback: TemperatureFallback::default(),
             last_temperature: None,
+            recorded: None,
             sensor_frame: PhantomData,
         }
     }
@@ -202,6 +210,9 @@ impl<Comp: Compensator, C: LocalLevel, M: Mechanization, S: BodyFrame>
             self.last_temperature = Some((s.time_ns, s.temperature));
         }
         let compensated = BodySample::<S>::new(out.sample).to_frame::<C::Body>();
+        if let Some(recorded) = &mut self.recorded {
+            recorded.push(*compensated.to_frame::<Rfu>().sample());
+        }
         ChainStep {
             compensation: out.flags,
             temperature,
@@ -252,5 +263,136 @@ impl<Comp: Compensator, C: LocalLevel, M: Mechanization<State = NavState>, S: Bo
     /// The attitude `C_b^n` in `C`.
     pub fn attitude(&self) -> Rotation<C::Body, C::Nav> {
         self.navigator.attitude()
+    }
+}
+
+/// The GNSS/INS chain: raw samples -> compensator -> [`GnssIns`] (docs/filter.md §8.18).
+///
+/// Fixes and any [`Measurement`] go to the chain as they arrive; a fix later than the filter's
+/// time is held until the samples reach it. The solution at any recent time comes from
+/// [`Self::state_at`]. For post-processing, [`Self::enable_smoothing`] records what the chain
+/// feeds the filter, and [`Self::smooth`] runs the smoother over it.
+impl<Comp: Compensator, C: LocalLevel, S: BodyFrame> CompensatedNavigator<Comp, C, GnssIns, S> {
+    /// The filter.
+    pub fn filter(&self) -> &GnssIns {
+        self.navigator.inner()
+    }
+
+    /// The filter, mutably (zero-velocity and vehicle constraints, covariance).
+    pub fn filter_mut(&mut self) -> &mut GnssIns {
+        self.navigator.inner_mut()
+    }
+
+    /// A GNSS fix ([`GnssIns::push_gnss`]): applied at its own time, or held when later than
+    /// the filter's.
+    pub fn push_gnss(&mut self, fix: &GnssEpoch) -> Result<MeasurementReport> {
+        self.navigator.inner_mut().push_gnss(fix)
+    }
+
+    /// Any measurement at or before the filter's time ([`GnssIns::apply`]).
+    pub fn apply<const M: usize, T: Measurement<M> + ?Sized>(
+        &mut self,
+        measurement: &T,
+    ) -> Result<MeasurementReport> {
+        self.navigator.inner_mut().apply(measurement)
+    }
+
+    /// The report of a held fix applied since the last call ([`GnssIns::take_held_report`]).
+    pub fn take_held_report(&mut self) -> Option<MeasurementReport> {
+        self.navigator.inner_mut().take_held_report()
+    }
+
+    /// The solution at `time_ns` within the filter's history ([`GnssIns::state_at`]).
+    pub fn state_at(&self, time_ns: i64) -> Result<StateAt> {
+        self.navigator.inner().state_at(time_ns)
+    }
+
+    /// The solution at a sensor `lever_arm_m` from the IMU in body frame `B`
+    /// ([`GnssIns::state_at_sensor`]).
+    pub fn state_at_sensor<B: BodyFrame>(
+        &self,
+        time_ns: i64,
+        lever_arm_m: &Vector<B>,
+    ) -> Result<StateAt> {
+        self.navigator.inner().state_at_sensor(time_ns, lever_arm_m)
+    }
+
+    /// Post-processing: records smoother epochs in the filter ([`GnssIns::enable_smoothing`])
+    /// and every compensated sample the chain feeds it (room for `expected_samples` reserved;
+    /// about 64 bytes per sample). Recording allocates as it grows: a real-time chain leaves it
+    /// off.
+    pub fn enable_smoothing(
+        &mut self,
+        expected_epochs: usize,
+        expected_samples: usize,
+    ) -> Result<()> {
+        let mut recorded = Vec::new();
+        recorded
+            .try_reserve_exact(expected_samples)
+            .map_err(|_| Error::SmootherMemory {
+                epochs: expected_samples,
+                bytes: expected_samples.saturating_mul(core::mem::size_of::<IncrementSample>()),
+            })?;
+        self.navigator
+            .inner_mut()
+            .enable_smoothing(expected_epochs)?;
+        self.recorded = Some(recorded);
+        Ok(())
+    }
+
+    /// Ends the recording and smooths it: the backward pass and the output pass over exactly
+    /// the samples the filter saw, whatever the compensator did in between. Fails when smoothing
+    /// was not enabled or the smoother fails.
+    pub fn smooth(&mut self) -> Result<SmoothedTrajectory> {
+        let (Some(samples), Some(log)) = (
+            self.recorded.take(),
+            self.navigator.inner_mut().take_smoother_log(),
+        ) else {
+            return Err(Error::Smoother {
+                reason: "smoothing was not enabled on this chain",
+            });
+        };
+        let earth = self.navigator.inner().strapdown().config().earth;
+        SmoothedTrajectory::new(log.smooth()?, samples, earth)
+    }
+}
+
+impl<Comp: Compensator, C: LocalLevel, S: BodyFrame>
+    CompensatedNavigator<Corrected<Comp>, C, GnssIns, S>
+{
+    /// The hand-over from an alignment to the GNSS/INS filter: starts at rest at `position`
+    /// with the alignment's attitude at the end of its window, the alignment's bias estimates
+    /// correcting the compensator ([`Alignment::bias_correction`]), and the filter settings
+    /// `filter` (its initial sigmas are the caller's: the alignment's own accuracy is what they
+    /// should say).
+    pub fn gnss_ins_from_alignment(
+        compensator: Comp,
+        alignment: &Alignment,
+        position: &Position,
+        config: Config,
+        filter: FilterConfig,
+    ) -> Result<Self> {
+        let start = alignment.initial_state(position)?;
+        let navigator = Navigator::new(GnssIns::new(config, start, filter)?);
+        Ok(Self::in_sensor_frame(
+            Corrected::new(compensator, alignment.bias_correction()?),
+            navigator,
+        ))
+    }
+
+    /// Moves the filter's sensor-error estimate into the compensator's correction
+    /// ([`GnssIns::take_sensor_correction`], [`Corrected::refine`]): afterwards the compensator
+    /// delivers what the filter used to correct, and the filter corrects nothing of it twice.
+    /// On an error nothing has changed.
+    pub fn feed_back_sensor_correction(&mut self) -> Result<()> {
+        let filter = self.navigator.inner_mut();
+        let model = filter.sensor_errors().to_imu_model::<S>()?;
+        // Refine a copy first: a composition that fails leaves both halves as they were.
+        let mut probe = Corrected::new((), *self.compensator.correction());
+        probe.refine(&model)?;
+        let refined = *probe.correction();
+        filter.take_sensor_correction::<S>()?;
+        self.compensator.set_correction(refined);
+        Ok(())
     }
 }

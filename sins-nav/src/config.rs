@@ -17,6 +17,7 @@ use crate::error::{Error, Result};
 
 /// The update algorithm.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum Algorithm {
     /// Two samples per update, coning and sculling from the pair (docs/navigation.md §4.4). The default.
     #[default]
@@ -27,6 +28,7 @@ pub enum Algorithm {
 
 /// The vertical channel (docs/navigation.md §4.5).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum VerticalChannel {
     /// Free inertial height (diverges with a time constant of about 570 s).
     #[default]
@@ -57,6 +59,7 @@ pub const MAX_BRIDGED_PIECES: i64 = 1_000_000;
 /// longer than `max_bridge_ns` is not bridged: the time base restarts at the next sample and the
 /// step carries [`sins_model::NavFlags::GAP_TOO_LONG`] (the state was not propagated across it).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct GapPolicy {
     /// The longest gap bridged with held rates \[ns\].
     pub max_bridge_ns: i64,
@@ -76,6 +79,7 @@ impl Default for GapPolicy {
 /// Such a sample, and a non-finite one, is **replaced** by the last good rates held over its
 /// interval ([`sins_model::NavFlags::SAMPLE_REPLACED`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct SampleLimits {
     /// Largest plausible angular rate \[rad/s\].
     pub max_rate_rad_s: f64,
@@ -95,6 +99,7 @@ impl Default for SampleLimits {
 
 /// Mechanization settings (see the module docs for the table).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Config {
     /// The Earth model (the generator must use the same).
     pub earth: Earth,

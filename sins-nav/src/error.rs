@@ -85,6 +85,36 @@ pub enum Error {
         /// The filter's time \[ns\].
         filter_time_ns: i64,
     },
+    /// A filter snapshot of another format version.
+    #[error("filter snapshot of version {found}; this crate reads version {expected}")]
+    SnapshotVersion {
+        /// The snapshot's version.
+        found: u32,
+        /// The version this crate reads.
+        expected: u32,
+    },
+    /// A time outside the span of the filter's recent states.
+    #[error("time {time_ns} ns is outside the recent states ({oldest_ns} ns to {newest_ns} ns)")]
+    TimeOutsideHistory {
+        /// The time asked for \[ns\].
+        time_ns: i64,
+        /// The oldest state kept \[ns\].
+        oldest_ns: i64,
+        /// The newest \[ns\].
+        newest_ns: i64,
+    },
+    /// A GNSS fix later than the filter's time when the queue of held fixes is full.
+    #[error(
+        "GNSS fix at {time_ns} ns is after the filter's time {filter_time_ns} ns and {held} fixes are already held (push the IMU samples up to them first)"
+    )]
+    TooManyHeldFixes {
+        /// The fix's time \[ns\].
+        time_ns: i64,
+        /// The filter's time \[ns\].
+        filter_time_ns: i64,
+        /// The most fixes held.
+        held: usize,
+    },
     /// A measurement older than the filter's recent states.
     #[error("measurement at {time_ns} ns is older than the oldest recent state ({oldest_ns} ns)")]
     MeasurementTooOld {

@@ -58,6 +58,7 @@ use crate::state::{NavState, wrap_longitude};
 
 /// The strapdown navigator of this crate (see the module docs).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Strapdown {
     config: Config,
     state: NavState,

@@ -51,6 +51,7 @@ pub fn wrap_longitude(lon_rad: f64) -> f64 {
 /// # Ok::<(), sins_nav::Error>(())
 /// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct NavState {
     pub(crate) time_ns: i64,
     pub(crate) lat_rad: f64,

@@ -34,13 +34,20 @@ fn unusable_fixes_are_typed_errors() {
         &mut rng,
     );
     let p_before = *filter.covariance();
-    // Ahead of the filter.
+    // Ahead of the filter: validated and held (docs/filter.md §8.18.1), nothing applied yet.
     let mut ahead = good;
     ahead.time_ns += 50_000_000;
+    let held = filter.push_gnss(&ahead).unwrap();
+    assert!(held.held && !held.accepted && held.time_ns == 30_050_000_000);
+    assert_eq!(filter.held_fixes(), 1);
+    // A bad fix ahead is refused at once, not held.
+    let mut bad_ahead = ahead;
+    bad_ahead.lat_rad = f64::NAN;
     assert!(matches!(
-        filter.push_gnss(&ahead),
-        Err(Error::MeasurementAhead { time_ns, filter_time_ns }) if time_ns == 30_050_000_000 && filter_time_ns == 30_000_000_000
+        filter.push_gnss(&bad_ahead),
+        Err(Error::InvalidMeasurement { .. })
     ));
+    assert_eq!(filter.held_fixes(), 1);
     // Older than the recent states.
     let old = plan.fix(
         scenario.truth_at(20_000_000_000),

@@ -39,6 +39,7 @@ pub const MAX_SCALE: f64 = 1.0e4;
 
 /// One group's scale (see the module docs).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct NoiseScale {
     scale: f64,
     median_chi2: f64,

@@ -44,6 +44,7 @@ pub fn max_sigma(block: StateBlock) -> f64 {
 
 /// How a sensor error evolves: a random constant or a first-order Gauss-Markov process.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum ErrorProcess {
     /// Constant over the run, unknown: `ẋ = 0`, no process noise.
     RandomConstant,
@@ -108,6 +109,7 @@ impl ErrorProcess {
 
 /// The stochastic model of the (compensated) IMU's residual errors.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct ImuErrorModel {
     /// Gyro angle random walk \[rad/√s\].
     pub gyro_arw: f64,
@@ -146,6 +148,7 @@ impl Default for ImuErrorModel {
 
 /// One standard deviation of every state at the start.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct InitialUncertainty {
     /// Position \[m\], north, east, down.
     pub position_ned_m: [f64; 3],
@@ -184,6 +187,7 @@ impl Default for InitialUncertainty {
 
 /// Settings of [`super::GnssIns`] (see the module docs for units).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct FilterConfig {
     /// The sensor-error model.
     pub imu: ImuErrorModel,
@@ -210,6 +214,10 @@ pub struct FilterConfig {
     pub recovery: RecoveryConfig,
     /// Scale the GNSS variances when their NIS shows them optimistic (docs/filter.md §8.11.1).
     pub adaptive_noise: bool,
+    /// How far back measurements may refer and [`super::GnssIns::state_at`] may look \[s\]: the
+    /// filter keeps the navigation states of this span (the latency a measurement may have
+    /// when it reaches the filter). At most [`super::history::MAX_HISTORY_S`].
+    pub history_s: f64,
 }
 
 /// The shortest smoother interval accepted \[ns\] (1 ms: an epoch is about 14 KB, so shorter
@@ -219,7 +227,7 @@ pub const MIN_SMOOTHER_INTERVAL_NS: i64 = 1_000_000;
 impl Default for FilterConfig {
     /// The defaults of the parts, no lever arm, 21 states (core and scale factors), a 5-sigma
     /// gate, covariance every 0.1 s, smoother epochs at least every 1 s, IGG-III weighting
-    /// (3σ, 6σ), the default recovery, the adaptive GNSS noise scale on.
+    /// (3σ, 6σ), the default recovery, the adaptive GNSS noise scale on, 2 s of history.
     fn default() -> Self {
         Self {
             imu: ImuErrorModel::default(),
@@ -234,6 +242,7 @@ impl Default for FilterConfig {
             robust: RobustWeighting::default(),
             recovery: RecoveryConfig::default(),
             adaptive_noise: true,
+            history_s: 2.0,
         }
     }
 }
@@ -269,6 +278,13 @@ impl FilterConfig {
                 })
             }
         };
+        if !(self.history_s > 0.0 && self.history_s <= super::history::MAX_HISTORY_S) {
+            return Err(Error::InvalidParameter {
+                what: "history",
+                value: self.history_s,
+                reason: "must be > 0 s and at most 60 s",
+            });
+        }
         non_negative("gyro angle random walk", self.imu.gyro_arw)?;
         non_negative("accelerometer velocity random walk", self.imu.accel_vrw)?;
         for (what, v, max) in [

@@ -5,10 +5,11 @@ use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 use sins_model::Mechanization;
 use sins_model::rotation::skew;
 
-use super::gnss_ins::{GnssIns, Outcome};
+use super::gnss_ins::GnssIns;
 use super::measurement::{
-    MAX_RATE_SIGMA_RAD_S, MAX_VELOCITY_SIGMA_MPS, MeasurementKind, MeasurementReport, kalman_update,
+    MAX_RATE_SIGMA_RAD_S, MAX_VELOCITY_SIGMA_MPS, MeasurementKind, MeasurementReport,
 };
+use super::observation::Observation;
 use super::states::{STATES, StateBlock};
 use crate::error::{Error, Result};
 
@@ -138,8 +139,8 @@ impl GnssIns {
         Ok(self.apply_constraint(MeasurementKind::NonHolonomic, &z, &h, &r))
     }
 
-    /// The gated, unweighted update of a pseudo-measurement at the filter's time, concluded
-    /// like every other update (feedback, statistics, health check).
+    /// The gated, unweighted update of a pseudo-measurement at the filter's time: an
+    /// [`Observation`] applied like every other ([`GnssIns::apply_observation`]).
     fn apply_constraint<const M: usize>(
         &mut self,
         kind: MeasurementKind,
@@ -147,22 +148,15 @@ impl GnssIns {
         h: &SMatrix<f64, M, STATES>,
         r: &SVector<f64, M>,
     ) -> MeasurementReport {
-        let p_prior = self.p;
-        let update = kalman_update(&mut self.p, z, h, r, self.gates[M]);
-        let mut innovation = [0.0; 6];
-        innovation[..M].copy_from_slice(z.as_slice());
-        let time_ns = self.nav.state().time_ns;
-        self.conclude(
-            Outcome {
-                kind,
-                time_ns,
-                innovation,
-                update,
-                weights: [1.0; 6],
-                nis_parts: [f64::NAN; 2],
-            },
-            &p_prior,
-        )
+        let observation = Observation {
+            kind,
+            time_ns: self.nav.state().time_ns,
+            innovation: *z,
+            h: *h,
+            noise_variance: *r,
+            robust: false,
+        };
+        self.apply_observation(&observation)
     }
 }
 

@@ -19,7 +19,7 @@
 //! navigation state instead ([`super::recovery`]).
 
 use nalgebra::{Matrix3, Vector3};
-use sins_model::frames::{BodyFrame, Rfu};
+use sins_model::frames::{BodyFrame, Rfu, Vector};
 use sins_model::{BodySample, ImuModel, Mechanization, NavFlags, NavStep, math};
 
 use super::adaptive::NoiseScale;
@@ -27,17 +27,19 @@ use super::chi_square::gate_threshold;
 use super::config::FilterConfig;
 use super::errors::{correct, phi_covariance_from_euler};
 use super::health::{CovarianceFailure, CovarianceStage, first_invalid_state};
+use super::held::HeldFixes;
 use super::history::History;
 use super::measurement::{MeasurementKind, MeasurementReport, Update};
 use super::model::{
     ModelInputs, continuous_f_enu, decay_rates, discretize, process_noise_diagonal,
 };
 use super::outputs::{NavSigmas, SensorErrors, sensor_sigmas};
+use super::pose::StateAt;
 use super::recovery::{HeadingStatus, Recovery, local_m};
 use super::smoother::{EpochRecord, SmootherLog};
 use super::states::{ActiveStates, STATES, StateBlock, StateMatrix, StateVector};
-use super::statistics::{FilterStatistics, StatisticKind};
-use crate::config::{Config, VerticalChannel};
+use super::statistics::{FilterStatistics, KindStatistics, StatisticKind};
+use crate::config::{Algorithm, Config, VerticalChannel};
 use crate::error::{Error, Result};
 use crate::mechanization::Strapdown;
 use crate::state::NavState;
@@ -52,6 +54,7 @@ pub const UNKNOWN_HEADING_SIGMA_RAD: f64 = core::f64::consts::PI / 1.732_050_807
 
 /// Running sums over the samples of one propagation interval (ENU/RFU).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub(super) struct Sums {
     t_s: f64,
     c: Matrix3<f64>,
@@ -93,13 +96,13 @@ pub struct GnssIns {
     pub(super) nav: Strapdown,
     pub(super) config: FilterConfig,
     pub(super) p: StateMatrix,
-    q_diag: StateVector,
-    decay: StateVector,
+    pub(super) q_diag: StateVector,
+    pub(super) decay: StateVector,
     pub(super) correction: SensorErrors,
     pub(super) lever_arm: Vector3<f64>,
     pub(super) sums: Sums,
     /// The means used by the last propagation (for intervals without a good sample).
-    last_inputs: ModelInputs,
+    pub(super) last_inputs: ModelInputs,
     pub(super) covariance_time_ns: i64,
     /// The last good corrected angular rate \[rad/s\], RFU.
     pub(super) rate: Vector3<f64>,
@@ -107,11 +110,13 @@ pub struct GnssIns {
     /// Gate thresholds by measurement dimension.
     pub(super) gates: [f64; 7],
     pub(super) statistics: FilterStatistics,
-    recording: Option<SmootherLog>,
+    pub(super) recording: Option<SmootherLog>,
     pub(super) recovery: Recovery,
     pub(super) failure: Option<CovarianceFailure>,
     /// The adaptive scales of the GNSS position and velocity noise.
     pub(super) noise_scale: [NoiseScale; 2],
+    /// Fixes later than the filter's time, and the reports of those applied.
+    pub(super) held: HeldFixes,
 }
 
 impl GnssIns {
@@ -133,17 +138,25 @@ impl GnssIns {
         let heading_known =
             config.initial.attitude_rad[2] <= config.recovery.max_linear_heading_sigma_rad;
         let p = initial_covariance(&config, &initial, heading_known);
-        let mut gates = [f64::INFINITY; 7];
-        if let Some(k) = config.gating_sigma {
-            for (m, g) in gates.iter_mut().enumerate().skip(1) {
-                *g = gate_threshold(m, k);
-            }
-        }
+        let gates = gates(&config);
         let c = initial.q_b_n.to_rotation_matrix().into_inner();
         let g = nav_config
             .earth
             .gravity_magnitude(initial.lat_rad, initial.height_m);
         let f_b = c.transpose() * Vector3::new(0.0, 0.0, g);
+        let update_ns = nav_config.nominal_interval_ns
+            * match nav_config.algorithm {
+                Algorithm::TwoSample => 2,
+                Algorithm::OneSample => 1,
+            };
+        let span_ns = config.history_s * 1e9;
+        let ceil = |x: f64| -math::floor(-x);
+        let states = ceil(span_ns / update_ns.max(1) as f64) as usize + 2;
+        let sigmas =
+            states + ceil(span_ns / config.covariance_interval_ns.max(1) as f64) as usize + 2;
+        let initial_sigmas =
+            NavSigmas::from_covariance(&p.fixed_view::<9, 9>(0, 0).into_owned(), &initial.q_b_n);
+        let history = History::new(initial, initial_sigmas, states, sigmas)?;
         let mut filter = Self {
             nav,
             p,
@@ -163,13 +176,14 @@ impl GnssIns {
             },
             covariance_time_ns: initial.time_ns,
             rate: Vector3::zeros(),
-            history: History::new(initial),
+            history,
             gates,
             statistics: FilterStatistics::default(),
             recording: None,
             recovery: Recovery::new(heading_known),
             failure: None,
             noise_scale: [NoiseScale::new(3), NoiseScale::new(3)],
+            held: HeldFixes::default(),
             config,
         };
         filter.check(CovarianceStage::Reset);
@@ -310,6 +324,36 @@ impl GnssIns {
         s
     }
 
+    /// The solution at `time_ns`, anywhere in the history ([`FilterConfig::history_s`] back
+    /// from the filter's time, which is the newest): interpolated between navigation updates
+    /// with the sigmas of the covariance at that time (see [`super::pose`]).
+    pub fn state_at(&self, time_ns: i64) -> Result<StateAt> {
+        let outside = || Error::TimeOutsideHistory {
+            time_ns,
+            oldest_ns: self.history.oldest_ns(),
+            newest_ns: self.history.newest_ns(),
+        };
+        let (a, b) = self.history.bracket(time_ns).ok_or_else(outside)?;
+        let earth = self.nav.config().earth;
+        Ok(StateAt::between(
+            a,
+            b,
+            time_ns,
+            self.history.sigmas_at(time_ns),
+            &earth,
+        ))
+    }
+
+    /// [`Self::state_at`] of a sensor `lever_arm_m` from the IMU, in body frame `B`'s axes.
+    pub fn state_at_sensor<B: BodyFrame>(
+        &self,
+        time_ns: i64,
+        lever_arm_m: &Vector<B>,
+    ) -> Result<StateAt> {
+        let earth = self.nav.config().earth;
+        Ok(self.state_at(time_ns)?.at_lever_arm(lever_arm_m, &earth))
+    }
+
     /// `R_M + h` and `(R_N + h) cos L` at the current state.
     pub(super) fn radii(&self) -> (f64, f64) {
         let s = self.nav.state();
@@ -344,10 +388,28 @@ impl GnssIns {
         &self.statistics
     }
 
-    /// The correction composed into a compensator's output by [`sins_model::Corrected`]: the
-    /// estimated biases and scale factors as a residual-error model in body frame `B`.
-    pub fn sensor_correction<B: BodyFrame>(&self) -> Result<ImuModel> {
-        self.correction.to_imu_model::<B>()
+    /// Moves the sensor correction out of the filter (docs/filter.md §8.18.3): returns the
+    /// estimated biases and scale factors as a residual-error model in body frame `B`, for
+    /// [`sins_model::Corrected::refine`] of the compensator that feeds this filter, and stops
+    /// applying them here. The error states keep their covariance: they are the residual errors
+    /// of the corrected samples, which the compensator now delivers. Moving is the only way to
+    /// hand the estimate on: a compensator refined while the filter still corrects would apply
+    /// it twice. With smoothing, an epoch is recorded at the move so that the output pass
+    /// replays each sample with the correction it had.
+    ///
+    /// [`crate::CompensatedNavigator::feed_back_sensor_correction`] does both halves at once.
+    pub fn take_sensor_correction<B: BodyFrame>(&mut self) -> Result<ImuModel> {
+        let model = self.correction.to_imu_model::<B>()?;
+        self.propagate();
+        self.correction = SensorErrors::default();
+        if self.recording.is_some() {
+            let p = self.p;
+            let record = self.record(None, &p, false);
+            if let Some(log) = &mut self.recording {
+                log.push(record);
+            }
+        }
+        Ok(model)
     }
 
     /// `Err` once the covariance has failed (see [`Self::failure`]).
@@ -409,6 +471,7 @@ impl GnssIns {
         }
         self.hold_heading();
         self.check(CovarianceStage::Update);
+        self.record_sigmas();
         let report = MeasurementReport {
             kind,
             time_ns,
@@ -423,6 +486,7 @@ impl GnssIns {
             weights,
             noise_scale: [1.0; 2],
             deferred: false,
+            held: false,
             reset: None,
         };
         self.count(&report);
@@ -461,12 +525,19 @@ impl GnssIns {
         }
         let downweighted = report.downweighted();
         for &(group, part) in groups {
-            let nis = if groups.len() == 1 && report.kind != MeasurementKind::GnssPosition {
+            let mut nis = if groups.len() == 1 && report.kind != MeasurementKind::GnssPosition {
                 report.nis
             } else {
                 report.nis_parts[part]
             };
             let k = self.statistics.kind_mut(group);
+            if group == StatisticKind::User && k.dimension() != report.dimension {
+                if k.applied + k.rejected == 0 {
+                    *k = KindStatistics::new(report.dimension);
+                } else {
+                    nis = f64::NAN;
+                }
+            }
             if report.accepted {
                 k.record_applied(nis);
                 k.downweighted += downweighted as u64;
@@ -541,8 +612,13 @@ impl GnssIns {
         }
         self.nav
             .correct_state(|s| correct(s, &dr, &dv, &phi, &earth));
-        self.history
-            .correct_all(|s| correct(s, &dr, &dv, &phi, &earth));
+        // A past state's position error is `δr − δv Δt` (the mapping of every delayed
+        // measurement's `H`), so the history stays the trajectory the corrected state implies.
+        let now = self.nav.state().time_ns;
+        self.history.correct_all(|s| {
+            let dt = (now - s.time_ns) as f64 * 1e-9;
+            correct(s, &(dr - dv * dt), &dv, &phi, &earth)
+        });
         let active = self.config.states;
         let block = |b: StateBlock| -> Vector3<f64> { dx.fixed_rows::<3>(b.offset()).into_owned() };
         let one = Vector3::repeat(1.0);
@@ -602,6 +678,15 @@ impl GnssIns {
         self.covariance_time_ns = now;
         self.statistics.covariance_epochs += 1;
         self.check(CovarianceStage::Propagation);
+        self.record_sigmas();
+    }
+
+    /// Keeps the current sigmas in the history (for [`Self::state_at`]).
+    pub(super) fn record_sigmas(&mut self) {
+        if self.failure.is_none() {
+            let sigmas = self.sigmas();
+            self.history.push_sigmas(self.nav.state().time_ns, sigmas);
+        }
     }
 }
 
@@ -650,6 +735,9 @@ impl Mechanization for GnssIns {
         }
         if step.advanced {
             self.history.push(*self.nav.state());
+            if self.held.len() > 0 {
+                self.apply_held();
+            }
         }
         let now = self.nav.state().time_ns;
         if now - self.covariance_time_ns >= self.config.covariance_interval_ns {
@@ -686,6 +774,17 @@ impl From<CovarianceFailure> for Error {
             state: f.state,
         }
     }
+}
+
+/// Gate thresholds by measurement dimension (infinite without a gate).
+pub(super) fn gates(config: &FilterConfig) -> [f64; 7] {
+    let mut gates = [f64::INFINITY; 7];
+    if let Some(k) = config.gating_sigma {
+        for (m, g) in gates.iter_mut().enumerate().skip(1) {
+            *g = gate_threshold(m, k);
+        }
+    }
+    gates
 }
 
 /// Holds the heading state (φ_U, index 8) decoupled at [`HELD_HEADING_VARIANCE`].

@@ -40,22 +40,87 @@ pub(super) struct Fix {
 }
 
 impl GnssIns {
-    /// Applies a GNSS epoch at its own time (see the module docs). The filter's time must have
-    /// reached the epoch (push the IMU samples up to it first), and the epoch must be within the
-    /// recent states ([`super::history::HISTORY_LEN`] updates). Invalid values are errors; a
-    /// gated-out epoch is `Ok` with `accepted == false` (and may reset the state, see
-    /// [`MeasurementReport::reset`]); with the heading unknown, an epoch in motion is deferred
-    /// for the heading alignment.
+    /// Applies a GNSS epoch at its own time (see the module docs). An epoch later than the
+    /// filter's time is validated and held ([`super::held`]): the report says
+    /// [`MeasurementReport::held`], and the `push` that reaches the epoch applies it (its report
+    /// then from [`Self::take_held_report`]); at most [`super::held::HELD_FIXES`] are held. An
+    /// earlier epoch must be within the history ([`super::FilterConfig::history_s`]). Invalid
+    /// values are errors; a gated-out epoch is `Ok` with `accepted == false` (and may reset the
+    /// state, see [`MeasurementReport::reset`]); with the heading unknown, an epoch in motion is
+    /// deferred for the heading alignment.
     pub fn push_gnss(&mut self, epoch: &GnssEpoch) -> Result<MeasurementReport> {
         validate_epoch(epoch)?;
         self.healthy()?;
         let now = self.nav.state().time_ns;
         if epoch.time_ns > now {
-            return Err(Error::MeasurementAhead {
-                time_ns: epoch.time_ns,
-                filter_time_ns: now,
-            });
+            if !self.held.hold(*epoch) {
+                return Err(Error::TooManyHeldFixes {
+                    time_ns: epoch.time_ns,
+                    filter_time_ns: now,
+                    held: super::held::HELD_FIXES,
+                });
+            }
+            return Ok(self.held_report(epoch));
         }
+        self.push_gnss_due(epoch)
+    }
+
+    /// The oldest report of a held fix applied since the last call, removed (`None` when none
+    /// is waiting; the last [`super::held::HELD_REPORTS`] are kept).
+    pub fn take_held_report(&mut self) -> Option<MeasurementReport> {
+        self.held.take_report()
+    }
+
+    /// Number of fixes held for a later time.
+    pub fn held_fixes(&self) -> usize {
+        self.held.len()
+    }
+
+    /// Applies the held fixes the filter's time has reached (from `push`, never fails: a fix
+    /// that cannot be applied any more is counted in [`super::FilterStatistics::held_dropped`]).
+    pub(super) fn apply_held(&mut self) {
+        let now = self.nav.state().time_ns;
+        while let Some(epoch) = self.held.pop_due(now) {
+            match self.push_gnss_due(&epoch) {
+                Ok(report) => {
+                    if self.held.keep_report(report) {
+                        self.statistics.held_dropped += 1;
+                    }
+                }
+                Err(_) => self.statistics.held_dropped += 1,
+            }
+        }
+    }
+
+    /// The report of a fix held for later.
+    fn held_report(&self, epoch: &GnssEpoch) -> MeasurementReport {
+        let kind = if epoch.velocity.is_some() {
+            MeasurementKind::GnssPositionVelocity
+        } else {
+            MeasurementKind::GnssPosition
+        };
+        MeasurementReport {
+            kind,
+            time_ns: epoch.time_ns,
+            applied_at_ns: self.nav.state().time_ns,
+            dimension: kind.dimension(),
+            innovation: [0.0; 6],
+            innovation_sigma: [0.0; 6],
+            nis: f64::NAN,
+            nis_parts: [f64::NAN; 2],
+            gate: f64::INFINITY,
+            accepted: false,
+            weights: [1.0; 6],
+            noise_scale: [1.0; 2],
+            deferred: false,
+            held: true,
+            reset: None,
+        }
+    }
+
+    /// [`Self::push_gnss`] for a validated epoch at or before the filter's time.
+    fn push_gnss_due(&mut self, epoch: &GnssEpoch) -> Result<MeasurementReport> {
+        self.healthy()?;
         self.ready()?;
         let fix = self.prepare_fix(epoch)?;
         let previous = self.recovery.last_fix.replace(fix.pair);

@@ -190,6 +190,7 @@ impl GnssIns {
             weights: [1.0; 6],
             noise_scale: [1.0; 2],
             deferred: true,
+            held: false,
             reset: None,
         }
     }

@@ -11,6 +11,7 @@ use super::states::{STATES, StateMatrix};
 
 /// Where a covariance failed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum CovarianceStage {
     /// After a time propagation.
     Propagation,
@@ -36,6 +37,7 @@ impl CovarianceStage {
 
 /// The first failure of a filter's covariance.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct CovarianceFailure {
     /// The filter's time \[ns\].
     pub time_ns: i64,

@@ -1,18 +1,31 @@
-//! The last navigation states, for measurements that refer to a time before the filter's
-//! (docs/filter.md §8.4.1).
+//! The recent navigation states and sigmas, for measurements that refer to a time before the
+//! filter's and for the state at any recent time (docs/filter.md §8.4.1, §8.18).
 //!
-//! A fixed ring of [`HISTORY_LEN`] states (no allocation). A measurement at `t` between two of
-//! them sees the navigation state interpolated there: position by the cubic Hermite polynomial
-//! through both positions and velocities (error `O(Δt⁴)`: micrometres at 100 Hz and 2 m/s²),
-//! velocity linearly, attitude by normalised linear interpolation of the quaternions.
+//! A ring of states sized once, when the filter is built, from
+//! [`super::FilterConfig::history_s`] (no allocation per sample). Between two of them the state
+//! at `t` is interpolated: position by the cubic Hermite polynomial through both
+//! positions and velocities, velocity linearly, attitude by normalised linear interpolation of
+//! the quaternions. With `h` the time between the two states, the interpolation errors are
+//! bounded by `h⁴/384 · max|r⁗|` (position), `h²/8 · max|a'|` (velocity) and
+//! `(ω h)³/240` (attitude at a constant rate `ω`): at 100 updates per second in a 20 °/s turn at
+//! 10 m/s that is 1.1e-11 m, 1.5e-5 m/s and 1.8e-10 rad (docs/filter.md §8.18, tested in
+//! tests/filter_api.rs).
+//!
+//! The sigmas are kept beside the states at every covariance propagation and update, and
+//! interpolated linearly in time.
+
+use alloc::vec::Vec;
 
 use nalgebra::{UnitQuaternion, Vector3};
 
-use super::recovery::local_m;
+use super::outputs::NavSigmas;
+use super::recovery::{local_m, offset_by_m};
+use crate::earth::Earth;
+use crate::error::{Error, Result};
 use crate::state::NavState;
 
-/// How many past navigation states are kept (0.64 s of two-sample updates at 200 Hz).
-pub const HISTORY_LEN: usize = 64;
+/// The longest history accepted \[s\] (at 1 kHz one-sample updates, 60 000 states, 5 MB).
+pub const MAX_HISTORY_S: f64 = 60.0;
 
 /// A navigation state at `time`, interpolated, with its position as metres east, north and up
 /// of a reference state.
@@ -23,56 +36,134 @@ pub(crate) struct Interpolated {
     pub q_b_n: UnitQuaternion<f64>,
 }
 
+/// A ring buffer of fixed capacity, newest last.
 #[derive(Clone, Debug, PartialEq)]
-pub(crate) struct History {
-    entries: [NavState; HISTORY_LEN],
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub(crate) struct Ring<T> {
+    entries: Vec<T>,
     /// Index of the newest entry.
     head: usize,
     len: usize,
 }
 
-impl History {
-    pub fn new(first: NavState) -> Self {
-        Self {
-            entries: [first; HISTORY_LEN],
+impl<T: Copy> Ring<T> {
+    /// A ring of `capacity` (at least 2) holding `first`; fails without the memory.
+    fn new(first: T, capacity: usize) -> Result<Self> {
+        let capacity = capacity.max(2);
+        let mut entries = Vec::new();
+        entries
+            .try_reserve_exact(capacity)
+            .map_err(|_| Error::InvalidParameter {
+                what: "filter history",
+                value: capacity as f64,
+                reason: "the memory for the recent states cannot be reserved",
+            })?;
+        entries.resize(capacity, first);
+        Ok(Self {
+            entries,
             head: 0,
             len: 1,
-        }
+        })
+    }
+
+    fn capacity(&self) -> usize {
+        self.entries.len()
+    }
+
+    fn push(&mut self, value: T) {
+        let n = self.capacity();
+        self.head = (self.head + 1) % n;
+        self.entries[self.head] = value;
+        self.len = (self.len + 1).min(n);
+    }
+
+    fn clear_to(&mut self, value: T) {
+        self.head = 0;
+        self.len = 1;
+        self.entries[0] = value;
+    }
+
+    /// The `k`-th newest entry (0 = newest, `k < len`).
+    fn get(&self, k: usize) -> &T {
+        let n = self.capacity();
+        &self.entries[(self.head + n - k) % n]
+    }
+
+    fn get_mut(&mut self, k: usize) -> &mut T {
+        let n = self.capacity();
+        &mut self.entries[(self.head + n - k) % n]
+    }
+}
+
+/// The recent navigation states and their sigmas (see the module docs).
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub(crate) struct History {
+    states: Ring<NavState>,
+    sigmas: Ring<(i64, NavSigmas)>,
+}
+
+impl History {
+    /// Room for `states` navigation states and `sigmas` sigma records.
+    pub fn new(first: NavState, sigma: NavSigmas, states: usize, sigmas: usize) -> Result<Self> {
+        Ok(Self {
+            states: Ring::new(first, states)?,
+            sigmas: Ring::new((first.time_ns, sigma), sigmas)?,
+        })
     }
 
     /// Adds the newest state.
     pub fn push(&mut self, state: NavState) {
-        self.head = (self.head + 1) % HISTORY_LEN;
-        self.entries[self.head] = state;
-        self.len = (self.len + 1).min(HISTORY_LEN);
+        self.states.push(state);
     }
 
-    /// Keeps only `state` (after a restart of the time base).
-    pub fn restart(&mut self, state: NavState) {
-        *self = Self::new(state);
+    /// Adds the sigmas at `time_ns` (one at the time of the newest replaces it).
+    pub fn push_sigmas(&mut self, time_ns: i64, sigmas: NavSigmas) {
+        let newest = self.sigmas.get_mut(0);
+        if newest.0 == time_ns {
+            newest.1 = sigmas;
+        } else if time_ns > newest.0 {
+            self.sigmas.push((time_ns, sigmas));
+        }
     }
 
-    /// The `k`-th newest entry (0 = newest).
-    fn get(&self, k: usize) -> &NavState {
-        &self.entries[(self.head + HISTORY_LEN - k) % HISTORY_LEN]
+    /// Keeps only `state` (after a restart of the time base or a reset).
+    pub fn restart(&mut self, state: NavState, sigmas: NavSigmas) {
+        self.states.clear_to(state);
+        self.sigmas.clear_to((state.time_ns, sigmas));
+    }
+
+    /// The newest time kept \[ns\].
+    pub fn newest_ns(&self) -> i64 {
+        self.states.get(0).time_ns
     }
 
     /// The oldest time kept \[ns\].
     pub fn oldest_ns(&self) -> i64 {
-        self.get(self.len - 1).time_ns
+        self.states.get(self.states.len - 1).time_ns
     }
 
     /// Applies a correction to every entry (after a filter feedback, so that interpolation
     /// across the feedback sees one consistent trajectory).
     pub fn correct_all(&mut self, mut f: impl FnMut(&mut NavState)) {
-        for k in 0..self.len {
-            let i = (self.head + HISTORY_LEN - k) % HISTORY_LEN;
-            f(&mut self.entries[i]);
+        for k in 0..self.states.len {
+            f(self.states.get_mut(k));
         }
     }
 
+    /// The two states around `time_ns`, earlier first.
+    pub fn bracket(&self, time_ns: i64) -> Option<(&NavState, &NavState)> {
+        let newest = self.states.get(0);
+        if time_ns == newest.time_ns {
+            return Some((newest, newest));
+        }
+        (1..self.states.len)
+            .map(|k| (self.states.get(k), self.states.get(k - 1)))
+            .find(|(a, b)| a.time_ns <= time_ns && time_ns <= b.time_ns)
+    }
+
     /// The state at `time_ns` (between the oldest and the newest entry), with its position in
-    /// metres from `reference` (`rm`, `rn`: the reference's `R_M + h`, `R_N + h`).
+    /// metres from `reference` (`rm`, `rn_cos`: the reference's `R_M + h`, `(R_N + h) cos L`).
     pub fn at(
         &self,
         time_ns: i64,
@@ -80,44 +171,106 @@ impl History {
         rm: f64,
         rn_cos: f64,
     ) -> Option<Interpolated> {
-        let origin = [reference.lat_rad, reference.lon_rad, reference.height_m];
-        let local =
-            |s: &NavState| local_m(&[s.lat_rad, s.lon_rad, s.height_m], &origin, rm, rn_cos);
-        let newest = self.get(0);
-        if time_ns == newest.time_ns {
-            return Some(Interpolated {
-                position_m: local(newest),
-                velocity: newest.vel_enu_mps,
-                q_b_n: newest.q_b_n,
-            });
+        let (a, b) = self.bracket(time_ns)?;
+        Some(interpolate(a, b, time_ns, reference, rm, rn_cos))
+    }
+
+    /// The state at `time_ns` as a [`NavState`] (see the module docs).
+    pub fn state_at(&self, time_ns: i64, earth: &Earth) -> Option<NavState> {
+        let (a, b) = self.bracket(time_ns)?;
+        Some(interpolate_state(a, b, time_ns, earth))
+    }
+
+    /// The sigmas at `time_ns`, linear between the records around it (the oldest before them,
+    /// the newest after).
+    pub fn sigmas_at(&self, time_ns: i64) -> NavSigmas {
+        let r = &self.sigmas;
+        let newest = r.get(0);
+        if time_ns >= newest.0 {
+            return newest.1;
         }
-        for k in 1..self.len {
-            let (a, b) = (self.get(k), self.get(k - 1));
-            if a.time_ns <= time_ns && time_ns <= b.time_ns {
-                let tau = (b.time_ns - a.time_ns) as f64 * 1e-9;
-                let s = (time_ns - a.time_ns) as f64 / (b.time_ns - a.time_ns) as f64;
-                let (s2, s3) = (s * s, s * s * s);
-                let h00 = 2.0 * s3 - 3.0 * s2 + 1.0;
-                let h10 = s3 - 2.0 * s2 + s;
-                let h01 = -2.0 * s3 + 3.0 * s2;
-                let h11 = s3 - s2;
-                let position_m = local(a) * h00
-                    + a.vel_enu_mps * (h10 * tau)
-                    + local(b) * h01
-                    + b.vel_enu_mps * (h11 * tau);
-                let velocity = a.vel_enu_mps * (1.0 - s) + b.vel_enu_mps * s;
-                let (qa, mut qb) = (a.q_b_n.into_inner(), b.q_b_n.into_inner());
-                if qa.dot(&qb) < 0.0 {
-                    qb = -qb;
-                }
-                let q_b_n = UnitQuaternion::new_normalize(qa * (1.0 - s) + qb * s);
-                return Some(Interpolated {
-                    position_m,
-                    velocity,
-                    q_b_n,
-                });
+        for k in 1..r.len {
+            let (a, b) = (r.get(k), r.get(k - 1));
+            if a.0 <= time_ns {
+                let s = (time_ns - a.0) as f64 / (b.0 - a.0) as f64;
+                return NavSigmas::lerp(&a.1, &b.1, s);
             }
         }
-        None
+        r.get(r.len - 1).1
     }
+}
+
+/// The state at `time_ns` between `a` and `b` (see the module docs), position in metres from
+/// `reference`.
+pub(crate) fn interpolate(
+    a: &NavState,
+    b: &NavState,
+    time_ns: i64,
+    reference: &NavState,
+    rm: f64,
+    rn_cos: f64,
+) -> Interpolated {
+    let origin = [reference.lat_rad, reference.lon_rad, reference.height_m];
+    let local = |s: &NavState| local_m(&[s.lat_rad, s.lon_rad, s.height_m], &origin, rm, rn_cos);
+    if b.time_ns <= a.time_ns {
+        return Interpolated {
+            position_m: local(b),
+            velocity: b.vel_enu_mps,
+            q_b_n: b.q_b_n,
+        };
+    }
+    let tau = (b.time_ns - a.time_ns) as f64 * 1e-9;
+    let s = (time_ns - a.time_ns) as f64 / (b.time_ns - a.time_ns) as f64;
+    let (s2, s3) = (s * s, s * s * s);
+    let h00 = 2.0 * s3 - 3.0 * s2 + 1.0;
+    let h10 = s3 - 2.0 * s2 + s;
+    let h01 = -2.0 * s3 + 3.0 * s2;
+    let h11 = s3 - s2;
+    let position_m =
+        local(a) * h00 + a.vel_enu_mps * (h10 * tau) + local(b) * h01 + b.vel_enu_mps * (h11 * tau);
+    let velocity = a.vel_enu_mps * (1.0 - s) + b.vel_enu_mps * s;
+    let (qa, mut qb) = (a.q_b_n.into_inner(), b.q_b_n.into_inner());
+    if qa.dot(&qb) < 0.0 {
+        qb = -qb;
+    }
+    let q_b_n = UnitQuaternion::new_normalize(qa * (1.0 - s) + qb * s);
+    Interpolated {
+        position_m,
+        velocity,
+        q_b_n,
+    }
+}
+
+/// [`interpolate`] as a [`NavState`]: the local metres are taken about `b`.
+pub(crate) fn interpolate_state(
+    a: &NavState,
+    b: &NavState,
+    time_ns: i64,
+    earth: &Earth,
+) -> NavState {
+    let (rm, rn_cos) = radii(b, earth);
+    let i = interpolate(a, b, time_ns, b, rm, rn_cos);
+    let [lat_rad, lon_rad, height_m] = offset_by_m(
+        &[b.lat_rad, b.lon_rad, b.height_m],
+        &i.position_m,
+        rm,
+        rn_cos,
+    );
+    NavState {
+        time_ns,
+        lat_rad,
+        lon_rad,
+        height_m,
+        vel_enu_mps: i.velocity,
+        q_b_n: i.q_b_n,
+    }
+}
+
+/// `R_M + h` and `(R_N + h) cos L` at `s`.
+pub(crate) fn radii(s: &NavState, earth: &Earth) -> (f64, f64) {
+    let eq = earth.quantities(s.lat_rad, s.height_m, &s.vel_enu_mps);
+    (
+        eq.r_m + s.height_m,
+        (eq.r_n + s.height_m) * sins_model::math::cos(s.lat_rad),
+    )
 }

@@ -28,6 +28,7 @@ pub const FACTORED_RATIO: f64 = 1.0e6;
 
 /// One GNSS fix: a geodetic position with its north/east/down sigmas, optionally a velocity.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct GnssEpoch {
     /// Time of validity \[ns\] (the IMU's time base).
     pub time_ns: i64,
@@ -45,6 +46,7 @@ pub struct GnssEpoch {
 
 /// A GNSS velocity: north, east, down, with sigmas.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct GnssVelocity {
     /// Velocity \[m/s\], north, east, down.
     pub ned_mps: [f64; 3],
@@ -54,6 +56,7 @@ pub struct GnssVelocity {
 
 /// What a measurement observed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum MeasurementKind {
     /// GNSS position (3 components).
     GnssPosition,
@@ -66,6 +69,14 @@ pub enum MeasurementKind {
     /// Non-holonomic constraint: no lateral and no vertical velocity in the vehicle's axes (2
     /// components).
     NonHolonomic,
+    /// A measurement defined by the user ([`super::Measurement`]): an identifier of the user's
+    /// choosing and the number of components (1 to 6).
+    User {
+        /// The user's identifier (reports carry it back).
+        id: u16,
+        /// The number of components `m`.
+        dimension: u8,
+    },
 }
 
 impl MeasurementKind {
@@ -74,6 +85,7 @@ impl MeasurementKind {
         match self {
             MeasurementKind::GnssPositionVelocity => 6,
             MeasurementKind::NonHolonomic => 2,
+            MeasurementKind::User { dimension, .. } => dimension as usize,
             _ => 3,
         }
     }
@@ -81,6 +93,7 @@ impl MeasurementKind {
 
 /// The outcome of one measurement.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct MeasurementReport {
     /// What was measured.
     pub kind: MeasurementKind,
@@ -115,6 +128,10 @@ pub struct MeasurementReport {
     /// True when the fix came while the heading was unknown and in motion: kept for the heading
     /// alignment, not applied.
     pub deferred: bool,
+    /// True when the fix was later than the filter's time: validated and held, applied by the
+    /// `push` that reaches it (its own report then comes from
+    /// [`super::GnssIns::take_held_report`]).
+    pub held: bool,
     /// The reset this measurement caused, if any (the state was replaced from it).
     pub reset: Option<ResetReport>,
 }
@@ -135,7 +152,9 @@ pub(crate) struct Update {
 }
 
 /// Joseph-form update of `p` with innovation `z`, measurement matrix `h` and measurement noise
-/// variances `r`, gated at `gate` (see the module docs). `p` is unchanged when rejected.
+/// variances `r`, gated at `gate` (see the module docs). `p` is unchanged when rejected. (The
+/// filter goes through [`weighted_update`]; this is its unweighted face, for the tests.)
+#[cfg(test)]
 pub(crate) fn kalman_update<const M: usize>(
     p: &mut StateMatrix,
     z: &SVector<f64, M>,

@@ -9,6 +9,15 @@
 //!   their own calls, each returning a [`MeasurementReport`] (innovation, NIS, gate, accepted).
 //! * [`SmootherLog`] / [`SmoothedRun`]: the smoother, over epochs recorded by the forward pass;
 //!   memory grows with epochs (about one per second), not with IMU samples.
+//!   [`SmoothedTrajectory`]: its rows with the state at any time, from
+//!   [`crate::CompensatedNavigator::smooth`].
+//! * [`Observation`] / [`Measurement`]: one update type for every measurement, and the trait a
+//!   user implements for one of their own (odometer, barometer, dual-antenna heading;
+//!   [`GnssIns::apply`], docs/filter.md §8.19).
+//! * [`StateAt`]: the solution at any recent time, at the IMU or at a sensor on a lever arm
+//!   ([`GnssIns::state_at`], §8.18.2); [`held`]: fixes ahead of the filter's time.
+//! * [`FilterSnapshot`]: the whole filter, versioned, for warm restarts (feature `serde`, §8.20);
+//!   [`GnssIns::take_sensor_correction`] moves the estimate into a compensator (§8.18.3).
 //! * [`model`]: `F`, `G`, `Q` in either convention ([`continuous_model`]), shared with the
 //!   error budget.
 //! * [`chi_square`]: the distribution behind the gate and the consistency tests.
@@ -60,15 +69,22 @@ mod gnss_ins;
 mod gnss_update;
 mod heading;
 pub mod health;
+pub mod held;
 pub mod history;
 mod measurement;
 pub mod model;
 pub mod mounting;
+mod observation;
 mod outputs;
+pub mod pose;
 pub mod recovery;
 mod reset;
 pub mod robust;
+#[cfg(feature = "serde")]
+mod serde_support;
+mod smoothed;
 mod smoother;
+mod snapshot;
 pub mod states;
 pub mod statistics;
 
@@ -87,10 +103,14 @@ pub use measurement::{
 };
 pub use model::{ContinuousModel, LinearizationPoint, continuous_model};
 pub use mounting::{MountingEstimate, MountingEstimator, VehicleMounting};
+pub use observation::{MAX_OBSERVATION_SIGMA, Measurement, MeasurementContext, Observation};
 pub use outputs::{NavSigmas, SensorErrors};
+pub use pose::StateAt;
 pub use recovery::{RecoveryConfig, ResetReason, ResetReport};
 pub use robust::RobustWeighting;
+pub use smoothed::SmoothedTrajectory;
 pub use smoother::{SmoothedEpoch, SmoothedRow, SmoothedRun, SmootherLog};
+pub use snapshot::{FilterSnapshot, SNAPSHOT_VERSION};
 pub use states::{ActiveStates, STATES, StateBlock, StateMatrix, StateVector};
 pub use statistics::{
     Consistency, FilterStatistics, KindStatistics, OutageStatistics, StatisticKind,

@@ -42,6 +42,7 @@ pub const NOISES: usize = 18;
 /// What `F` is evaluated with over one propagation interval: the navigation state and the
 /// means, over the interval's samples, of the attitude-dependent terms (ENU/RFU).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub(crate) struct ModelInputs {
     pub lat_rad: f64,
     pub height_m: f64,

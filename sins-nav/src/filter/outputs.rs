@@ -13,6 +13,7 @@ use crate::error::Result;
 /// Four body-axis vectors of sensor errors (RFU): biases and scale-factor errors of both
 /// triads. Used for the filter's estimates (the correction it applies) and for their sigmas.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct SensorErrors {
     /// Gyro bias \[rad/s\].
     pub gyro_bias: Vector3<f64>,
@@ -81,6 +82,7 @@ impl SensorErrors {
 
 /// One-sigma uncertainties of the navigation solution.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct NavSigmas {
     /// Position \[m\], ENU.
     pub position_enu_m: Vector3<f64>,
@@ -102,6 +104,19 @@ impl NavSigmas {
             position_enu_m: Vector3::new(d(0), d(1), d(2)),
             velocity_enu_mps: Vector3::new(d(3), d(4), d(5)),
             attitude_rad: euler_sigmas(q_b_n, &nav.fixed_view::<3, 3>(6, 6).into_owned()),
+        }
+    }
+
+    /// `a (1 − s) + b s`, entry by entry.
+    pub(crate) fn lerp(a: &Self, b: &Self, s: f64) -> Self {
+        let mut attitude_rad = [0.0; 3];
+        for (k, v) in attitude_rad.iter_mut().enumerate() {
+            *v = a.attitude_rad[k] * (1.0 - s) + b.attitude_rad[k] * s;
+        }
+        Self {
+            position_enu_m: a.position_enu_m * (1.0 - s) + b.position_enu_m * s,
+            velocity_enu_mps: a.velocity_enu_mps * (1.0 - s) + b.velocity_enu_mps * s,
+            attitude_rad,
         }
     }
 

@@ -119,6 +119,7 @@ impl RecoveryConfig {
 
 /// Why the navigation state was reset.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum ResetReason {
     /// GNSS fixes that agree with each other were rejected for a sustained time.
     SustainedRejection {
@@ -140,6 +141,7 @@ pub enum ResetReason {
 
 /// What a reset did (returned with the fix that caused it).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct ResetReport {
     /// The filter's time \[ns\].
     pub time_ns: i64,
@@ -157,6 +159,7 @@ pub struct ResetReport {
 
 /// A GNSS fix and the INS's antenna at its time, both geodetic (for differences later).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub(crate) struct FixPair {
     pub time_ns: i64,
     /// The fix: latitude, longitude \[rad\], height \[m\].
@@ -197,6 +200,7 @@ const TRACKED: usize = 8;
 
 /// The run of rejected fixes since the last applied one (see the module docs).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub(crate) struct RejectionTracker {
     ring: [Option<FixPair>; TRACKED],
     /// Fixes in the current agreeing run.
@@ -318,6 +322,7 @@ pub(crate) fn track_rotation(
 /// heading is unknown (see the module docs): sums over pairs of horizontal changes
 /// `(Δv_ins, Δv_gnss)` of `Δv_ins × Δv_gnss`, `Δv_ins · Δv_gnss`, `|Δv_ins|²`, `|Δv_gnss|²`.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub(crate) struct VelocityChangeFit {
     cross: f64,
     dot: f64,
@@ -330,6 +335,7 @@ pub(crate) struct VelocityChangeFit {
 
 /// What a [`VelocityChangeFit`] says.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub(crate) struct FitResult {
     pub angle: f64,
     pub sigma: f64,
@@ -372,6 +378,7 @@ impl VelocityChangeFit {
 
 /// The heading's status.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub(crate) enum HeadingStatus {
     /// Known within the linear filter's reach.
     Known,
@@ -384,6 +391,7 @@ pub(crate) enum HeadingStatus {
 /// The unknown heading's evidence from GNSS velocities: the fit, and the last fix's GNSS
 /// velocity (ENU) to which the INS was set.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub(crate) struct VelocityEvidence {
     pub fit: VelocityChangeFit,
     /// The time \[ns\] and GNSS velocity of the last hold (or fix at rest).
@@ -394,6 +402,7 @@ pub(crate) struct VelocityEvidence {
 
 /// The recovery's state inside the filter.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub(crate) struct Recovery {
     pub rejections: RejectionTracker,
     pub heading: HeadingStatus,

@@ -9,6 +9,7 @@ use super::gnss_ins::UNKNOWN_HEADING_SIGMA_RAD;
 use super::gnss_ins::{GnssIns, Sums, initial_covariance};
 use super::gnss_update::Fix;
 use super::health::CovarianceStage;
+use super::outputs::NavSigmas;
 use super::recovery::{
     HeadingStatus, ResetReason, ResetReport, local_m, offset_by_m, rotate_about_vertical,
     track_rotation,
@@ -209,11 +210,12 @@ impl GnssIns {
         }
         self.covariance_time_ns = s.time_ns;
         self.sums = Sums::zero();
-        self.history.restart(s);
+        self.history.restart(s, NavSigmas::default());
         self.statistics.restarts += 1;
         self.recovery.after_gap = true;
         self.recovery.rejections.clear();
         self.check(CovarianceStage::Reset);
+        self.record_sigmas();
         self.record_restart(false);
     }
 
@@ -239,7 +241,7 @@ impl GnssIns {
             return None;
         }
         let after = *self.nav.state();
-        self.history.restart(after);
+        self.history.restart(after, NavSigmas::default());
         clear_navigation_block(&mut self.p);
         self.p.fixed_view_mut::<9, 9>(0, 0).copy_from(nav_p);
         if matches!(
@@ -285,6 +287,7 @@ impl GnssIns {
         self.recovery.after_gap = false;
         self.recovery.after_outage = false;
         self.check(CovarianceStage::Reset);
+        self.record_sigmas();
         self.record_restart(true);
         let reason = reason?;
         for n in &mut self.noise_scale {

@@ -39,6 +39,7 @@ use crate::state::NavState;
 
 /// One recorded epoch of the forward pass.
 #[derive(Clone, Debug)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub(crate) struct EpochRecord {
     pub time_ns: i64,
     pub nav: Strapdown,
@@ -53,6 +54,7 @@ pub(crate) struct EpochRecord {
 
 /// The record of a forward pass, for [`SmootherLog::smooth`] (see the module docs).
 #[derive(Clone, Debug)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct SmootherLog {
     records: Vec<EpochRecord>,
     /// The estimated blocks (frozen ones report no sigma).

@@ -27,6 +27,7 @@ pub type StateMatrix = SMatrix<f64, STATES, STATES>;
 
 /// The blocks of three states, in order (see the module docs).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum StateBlock {
     /// Position error δr \[m\], navigation axes.
     Position,
@@ -83,6 +84,7 @@ impl StateBlock {
 
 /// Which blocks a filter estimates (the others are frozen; see the module docs).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct ActiveStates {
     mask: [bool; 8],
 }

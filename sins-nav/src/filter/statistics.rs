@@ -25,10 +25,11 @@ pub const OUTAGE_S: f64 = 5.0;
 
 /// The statistic groups: GNSS position, GNSS velocity, zero velocity, zero angular rate, the
 /// non-holonomic constraint.
-pub const KINDS: usize = 5;
+pub const KINDS: usize = 6;
 
 /// One statistic group (see the module docs).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum StatisticKind {
     /// The position part of a GNSS fix (3 components).
     GnssPosition,
@@ -40,6 +41,10 @@ pub enum StatisticKind {
     ZeroAngularRate,
     /// The non-holonomic constraint (2).
     NonHolonomic,
+    /// Measurements defined by the user ([`super::Measurement`]); the NIS window is judged
+    /// against the dimension of the first one, and user measurements of another dimension are
+    /// counted without their NIS.
+    User,
 }
 
 impl StatisticKind {
@@ -50,6 +55,7 @@ impl StatisticKind {
         StatisticKind::ZeroVelocity,
         StatisticKind::ZeroAngularRate,
         StatisticKind::NonHolonomic,
+        StatisticKind::User,
     ];
 
     /// The measurement dimension `m`.
@@ -68,6 +74,7 @@ impl StatisticKind {
             StatisticKind::ZeroVelocity => "zero_velocity",
             StatisticKind::ZeroAngularRate => "zero_angular_rate",
             StatisticKind::NonHolonomic => "non_holonomic",
+            StatisticKind::User => "user",
         }
     }
 
@@ -85,12 +92,14 @@ impl StatisticKind {
             MeasurementKind::ZeroVelocity => StatisticKind::ZeroVelocity,
             MeasurementKind::ZeroAngularRate => StatisticKind::ZeroAngularRate,
             MeasurementKind::NonHolonomic => StatisticKind::NonHolonomic,
+            MeasurementKind::User { .. } => StatisticKind::User,
         }
     }
 }
 
 /// The counts and NIS of one statistic group.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct KindStatistics {
     /// Measurements applied.
     pub applied: u64,
@@ -109,9 +118,12 @@ pub struct KindStatistics {
     /// Of those, windows below the band (noise settings too large).
     pub windows_low: u64,
     /// The largest and smallest window mean NIS divided by `m` (NaN before the first window).
+    #[cfg_attr(feature = "serde", serde(with = "super::serde_support::float"))]
     pub window_ratio_max: f64,
     /// See [`Self::window_ratio_max`].
+    #[cfg_attr(feature = "serde", serde(with = "super::serde_support::float"))]
     pub window_ratio_min: f64,
+    #[cfg_attr(feature = "serde", serde(with = "super::serde_support::float_array"))]
     ring: [f64; NIS_WINDOW],
     filled: usize,
     head: usize,
@@ -122,7 +134,7 @@ pub struct KindStatistics {
 }
 
 impl KindStatistics {
-    fn new(dimension: usize) -> Self {
+    pub(crate) fn new(dimension: usize) -> Self {
         let dof = (NIS_WINDOW * dimension) as f64;
         let w = NIS_WINDOW as f64;
         Self {
@@ -155,6 +167,11 @@ impl KindStatistics {
         } else {
             self.nis_sum / self.nis_count as f64
         }
+    }
+
+    /// The measurement dimension the window is judged with.
+    pub fn dimension(&self) -> usize {
+        self.dimension
     }
 
     /// The 99% band of the window's mean NIS for a consistent filter.
@@ -240,6 +257,7 @@ pub enum Consistency {
 
 /// The NIS of the GNSS fixes that end outages (see the module docs).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct OutageStatistics {
     /// Fixes that ended an outage (applied or rejected).
     pub fixes: u64,
@@ -278,6 +296,7 @@ impl OutageStatistics {
 
 /// Counts of what the filter did.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct FilterStatistics {
     /// IMU samples pushed.
     pub imu_samples: u64,
@@ -294,6 +313,10 @@ pub struct FilterStatistics {
     pub resets: u64,
     /// Bridged IMU gaps whose unseen motion was added to the covariance.
     pub bridged_gaps: u64,
+    /// Fixes held for a later time ([`super::GnssIns::push_gnss`]) that could not be applied
+    /// when the filter reached them (older than the history after a restart, or the covariance
+    /// failed), and reports of held fixes dropped before they were taken.
+    pub held_dropped: u64,
     /// Per statistic group, in [`StatisticKind::ALL`] order.
     pub kinds: [KindStatistics; KINDS],
     /// The fixes that ended outages.
@@ -310,6 +333,7 @@ impl Default for FilterStatistics {
             restarts: 0,
             resets: 0,
             bridged_gaps: 0,
+            held_dropped: 0,
             kinds: StatisticKind::ALL.map(|k| KindStatistics::new(k.dimension())),
             outages: OutageStatistics::default(),
         }

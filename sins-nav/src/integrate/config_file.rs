@@ -281,6 +281,8 @@ pub struct ConfigFile {
     pub recovery: RecoverySection,
     /// Scale the GNSS variances when their NIS shows them optimistic. Default true.
     pub adaptive_gnss_noise: bool,
+    /// How far back a fix may refer (its latency) \[s\]. Default 2.
+    pub history_s: f64,
 }
 
 impl Default for ConfigFile {
@@ -299,6 +301,7 @@ impl Default for ConfigFile {
             robust: RobustWeighting::default(),
             recovery: RecoverySection::default(),
             adaptive_gnss_noise: FilterConfig::default().adaptive_noise,
+            history_s: FilterConfig::default().history_s,
         }
     }
 }
@@ -320,6 +323,13 @@ impl ConfigFile {
         let s = &self.initial_sigma;
         // (key, value, smallest, largest, smallest allowed itself)
         let mut checks: Vec<(&'static str, f64, f64, f64, bool)> = vec![
+            (
+                "history_s",
+                self.history_s,
+                0.0,
+                crate::filter::history::MAX_HISTORY_S,
+                false,
+            ),
             (
                 "imu.arw_deg_per_sqrt_h",
                 i.arw_deg_per_sqrt_h,
@@ -667,6 +677,7 @@ impl ConfigFile {
             robust: self.robust,
             recovery: self.recovery.config(),
             adaptive_noise: self.adaptive_gnss_noise,
+            history_s: self.history_s,
         };
         config.validate()?;
         Ok(config)
