@@ -319,7 +319,7 @@ impl<Comp: Compensator, C: LocalLevel, S: BodyFrame> CompensatedNavigator<Comp, 
 
     /// Post-processing: records smoother epochs in the filter ([`GnssIns::enable_smoothing`])
     /// and every compensated sample the chain feeds it (room for `expected_samples` reserved;
-    /// about 64 bytes per sample). Recording allocates as it grows: a real-time chain leaves it
+    /// 120 bytes per sample). Recording allocates as it grows: a real-time chain leaves it
     /// off.
     pub fn enable_smoothing(
         &mut self,
@@ -329,8 +329,9 @@ impl<Comp: Compensator, C: LocalLevel, S: BodyFrame> CompensatedNavigator<Comp, 
         let mut recorded = Vec::new();
         recorded
             .try_reserve_exact(expected_samples)
-            .map_err(|_| Error::SmootherMemory {
-                epochs: expected_samples,
+            .map_err(|_| Error::RecordingMemory {
+                what: "samples",
+                items: expected_samples,
                 bytes: expected_samples.saturating_mul(core::mem::size_of::<IncrementSample>()),
             })?;
         self.navigator
@@ -344,13 +345,15 @@ impl<Comp: Compensator, C: LocalLevel, S: BodyFrame> CompensatedNavigator<Comp, 
     /// the samples the filter saw, whatever the compensator did in between. Fails when smoothing
     /// was not enabled or the smoother fails.
     pub fn smooth(&mut self) -> Result<SmoothedTrajectory> {
-        let (Some(samples), Some(log)) = (
-            self.recorded.take(),
-            self.navigator.inner_mut().take_smoother_log(),
-        ) else {
-            return Err(Error::Smoother {
-                reason: "smoothing was not enabled on this chain",
-            });
+        let not_enabled = Error::Smoother {
+            reason: "smoothing was not enabled on this chain",
+        };
+        // The samples first: a log the filter recorded alone stays in the filter.
+        let Some(samples) = self.recorded.take() else {
+            return Err(not_enabled);
+        };
+        let Some(log) = self.navigator.inner_mut().take_smoother_log() else {
+            return Err(not_enabled);
         };
         let earth = self.navigator.inner().strapdown().config().earth;
         SmoothedTrajectory::new(log.smooth()?, samples, earth)

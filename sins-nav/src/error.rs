@@ -93,6 +93,12 @@ pub enum Error {
         /// The version this crate reads.
         expected: u32,
     },
+    /// A filter snapshot whose inner state is inconsistent (damaged or edited).
+    #[error("filter snapshot refused: its {what} are inconsistent")]
+    SnapshotInvalid {
+        /// Which part.
+        what: &'static str,
+    },
     /// A time outside the span of the filter's recent states.
     #[error("time {time_ns} ns is outside the recent states ({oldest_ns} ns to {newest_ns} ns)")]
     TimeOutsideHistory {
@@ -154,6 +160,19 @@ pub enum Error {
     SmootherMemory {
         /// Epochs asked for.
         epochs: usize,
+        /// Their size \[bytes\].
+        bytes: usize,
+    },
+    /// Post-processing could not reserve the memory for what it records (the samples the chain
+    /// fed the filter, the smoothed rows).
+    #[error(
+        "cannot reserve {bytes} bytes for {items} {what}: process the run in parts or run without smoothing"
+    )]
+    RecordingMemory {
+        /// What was to be recorded.
+        what: &'static str,
+        /// How many.
+        items: usize,
         /// Their size \[bytes\].
         bytes: usize,
     },

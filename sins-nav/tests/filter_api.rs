@@ -81,13 +81,12 @@ fn drive(
 fn total_gyro_bias(chain: &Chain) -> Vector3<f64> {
     // The compensator's correction is in the sensor's (RFU) axes; the filter's estimate is
     // relative to the already corrected samples.
-    let k = chain.compensator().correction().gyro.scale().x;
-    chain.compensator().correction().gyro.bias()
-        + chain
-            .filter()
-            .sensor_errors()
-            .gyro_bias
-            .component_mul(&Vector3::repeat(k))
+    // b = b₁ + K₁ b₂ (`TriadModel::compose`), K₁ = diag(scale) without misalignment here.
+    let compensator = &chain.compensator().correction().gyro;
+    compensator.bias()
+        + compensator
+            .scale()
+            .component_mul(&chain.filter().sensor_errors().gyro_bias)
 }
 
 #[test]
@@ -123,10 +122,10 @@ fn moving_the_correction_into_the_compensator_changes_nothing_and_refining_a_cop
         gap(&doubled),
         bias_gap(&doubled)
     );
-    assert!(gap(&moved) < 1e-6, "the move is invisible to the solution");
-    // (The sum of the two halves composes scale factors of 1e-4 with biases of 1e-6 rad/s.)
+    // Both bounds are rounding: the two runs differ only in the order of the operations.
+    assert!(gap(&moved) < 1e-9, "the move is invisible to the solution");
     assert!(
-        bias_gap(&moved) < 1e-10,
+        bias_gap(&moved) < 1e-15,
         "the estimate moved, neither lost nor doubled"
     );
     assert!(
@@ -166,7 +165,7 @@ fn a_warm_restart_with_the_correction_moved_continues_the_run() {
     drive(&mut second, &samples[split..], &rest, f64::INFINITY, |_| {});
     let gap = navigation_error(second.state(), whole.state()).0.norm();
     println!("warm restart with the correction moved: {gap:.2e} m from the uninterrupted run");
-    assert!(gap < 1e-6);
+    assert!(gap < 1e-9);
 }
 
 /// The filter's time after the samples (the two-sample algorithm's last full update).
@@ -209,6 +208,48 @@ fn a_snapshot_continues_bit_identically_and_a_bad_one_is_refused() {
     broken["filter"]["p"][0] = serde_json::json!(-1.0);
     let e = GnssIns::from_snapshot(serde_json::from_value(broken).unwrap()).unwrap_err();
     assert!(matches!(e, Error::CovarianceInvalid { .. }), "{e}");
+    // Damaged ring indices are refused, never a panic later.
+    type Damage = fn(&mut serde_json::Value);
+    let damage: [(&str, Damage); 3] = [
+        ("recent states", |f| {
+            f["history"]["states"]["head"] = serde_json::json!(1_000_000)
+        }),
+        ("held fixes", |f| f["held"]["len"] = serde_json::json!(3)),
+        ("statistics", |f| {
+            f["statistics"]["kinds"][0]["head"] = serde_json::json!(50)
+        }),
+    ];
+    for (what, edit) in damage {
+        let mut damaged = serde_json::to_value(&snapshot).unwrap();
+        edit(&mut damaged["filter"]);
+        let e = GnssIns::from_snapshot(serde_json::from_value(damaged).unwrap()).unwrap_err();
+        assert!(
+            matches!(e, Error::SnapshotInvalid { what: w } if w == what),
+            "{what}: {e}"
+        );
+    }
+}
+
+#[test]
+fn the_history_must_be_positive_and_at_most_60_s() {
+    let scenario = Scenario::route(1.0, 1.0, 100.0);
+    for history_s in [0.0, -1.0, 61.0, f64::NAN] {
+        let config = FilterConfig {
+            history_s,
+            ..matched_config()
+        };
+        let e = GnssIns::new(Config::at_rate(100.0), scenario.start, config).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                Error::InvalidParameter {
+                    what: "history",
+                    ..
+                }
+            ),
+            "{history_s}: {e}"
+        );
+    }
 }
 
 #[test]
@@ -238,6 +279,25 @@ fn a_fix_ahead_of_the_filter_is_held_and_applied_as_if_pushed_on_time() {
     assert!(held_reports > 50, "{held_reports}");
     assert_eq!(early.state(), on_time.state(), "bit for bit");
     assert_eq!(early.filter().statistics().held_dropped, 0);
+    assert_eq!(early.filter().statistics().held_reports_dropped, 0);
+    // Reports nobody takes: the last 16 are kept, the others counted; the solution is the same.
+    let mut lazy = chain(&scenario, config);
+    let mut next = 0;
+    for s in &samples {
+        lazy.push(&BodySample::<Rfu>::new(*s));
+        let now = lazy.state().time_ns();
+        while next < fixes.len() && fixes[next].time_ns <= now + 500_000_000 {
+            lazy.push_gnss(&fixes[next]).unwrap();
+            next += 1;
+        }
+    }
+    assert_eq!(lazy.state(), on_time.state());
+    let kept = std::iter::from_fn(|| lazy.take_held_report()).count();
+    assert_eq!(kept, sins_nav::filter::held::HELD_REPORTS);
+    assert_eq!(
+        lazy.filter().statistics().held_reports_dropped as usize,
+        held_reports - kept
+    );
     // The queue has a bound.
     let mut full = chain(&scenario, config);
     let now = full.state().time_ns();
@@ -287,9 +347,9 @@ fn the_latency_a_fix_may_have_is_the_configured_history() {
             "history {history_s} s, latency {latency_s} s: {next} pushed, {applied} applied, {rejected} rejected, {too_old} too old, end error {error:.3} m"
         );
         if accepted {
-            assert_eq!(too_old, 0);
-            assert!(applied as usize >= next - 2);
-            assert!(error < 0.3, "{error}");
+            assert_eq!((too_old, rejected), (0, 0));
+            assert_eq!(applied as usize, next);
+            assert!(error < 0.1, "{error}");
         } else {
             assert_eq!(applied, 0);
             assert_eq!(too_old, next);
@@ -451,6 +511,28 @@ impl Measurement<1> for Barometer {
     }
 }
 
+/// A barometer that says it has two components.
+struct MislabelledBarometer(i64);
+
+impl Measurement<1> for MislabelledBarometer {
+    fn time_ns(&self) -> i64 {
+        self.0
+    }
+    fn observe(&self, at: &MeasurementContext<'_>) -> Result<Observation<1>> {
+        let mut o = Barometer {
+            time_ns: self.0,
+            height_m: at.state.height_m(),
+            sigma_m: 1.0,
+        }
+        .observe(at)?;
+        o.kind = MeasurementKind::User {
+            id: 2,
+            dimension: 2,
+        };
+        Ok(o)
+    }
+}
+
 /// A dual-antenna heading (baseline along the IMU's forward axis). With `C_b^{n̂} = (I − [φ×])
 /// C_b^n` the computed attitude is the true one turned by `−φ_U` about up, clockwise seen from
 /// above: the heading error is `δψ = ψ̂ − ψ = +φ_U` for a level IMU.
@@ -484,8 +566,8 @@ impl Measurement<1> for DualAntennaHeading {
 }
 
 /// A drive with a 60 s GNSS outage from 150 s; `aid` is called at every 0.1 s. Returns the
-/// worst along-track position error in the outage.
-fn outage_run(mut aid: impl FnMut(&mut Chain, i64, &Scenario)) -> (f64, Chain) {
+/// worst along-track position error in the outage, the chain and the truth at its end.
+fn outage_run(mut aid: impl FnMut(&mut Chain, i64, &Scenario)) -> (f64, Chain, sins_nav::NavState) {
     let scenario = Scenario::route(30.0, 210.0, 100.0);
     let (samples, fixes) = data(&scenario, 21, Some((150.0, 210.0)));
     let mut c = chain(&scenario, matched_config());
@@ -509,14 +591,15 @@ fn outage_run(mut aid: impl FnMut(&mut Chain, i64, &Scenario)) -> (f64, Chain) {
             }
         }
     }
-    (worst, c)
+    let end = *scenario.truth_at(c.state().time_ns());
+    (worst, c, end)
 }
 
 #[test]
 fn user_measurements_are_gated_counted_and_aid_the_solution() {
-    let (free, _) = outage_run(|_, _, _| {});
+    let (free, _, _) = outage_run(|_, _, _| {});
     let mut rng = Rng::new(99);
-    let (odometer, c) = outage_run(|c, now, sc| {
+    let (odometer, c, _) = outage_run(|c, now, sc| {
         let truth = sc.truth_at(now);
         let speed = truth.attitude_enu().dcm().transpose() * truth.velocity::<EnuRfu>().into_raw();
         let r = c
@@ -546,7 +629,7 @@ fn user_measurements_are_gated_counted_and_aid_the_solution() {
     assert!(odometer < free / 3.0, "{odometer} vs {free}");
     // The barometer holds the height.
     let mut rng = Rng::new(98);
-    let (_, c) = outage_run(|c, now, sc| {
+    let (_, c, end) = outage_run(|c, now, sc| {
         let h = sc.truth_at(now).height_m();
         c.apply(&Barometer {
             time_ns: now,
@@ -555,12 +638,14 @@ fn user_measurements_are_gated_counted_and_aid_the_solution() {
         })
         .unwrap();
     });
-    let end = c.state().time_ns();
-    let dz = navigation_error(c.state(), &sim_truth(end)).0.z.abs();
-    println!("barometer: height error at the end of the outage {dz:.3} m");
-    assert!(dz < 0.5, "{dz}");
+    let dz = navigation_error(c.state(), &end).0.z.abs();
+    let sigma_up = c.filter().sigmas().position_enu_m.z;
+    println!("barometer: height error at the end of the outage {dz:.3} m (σ {sigma_up:.3} m)");
+    // 600 barometer updates of 0.3 m hold the height to centimetres, and the sigma says so.
+    assert!(sigma_up < 0.05 && dz < 3.0 * sigma_up, "{dz} vs {sigma_up}");
     // A wrong measurement is gated like a built-in one, and a bad one refused with its error.
     let mut rejected = 0;
+    let mut checked = false;
     outage_run(|c, now, _| {
         if now == 200_000_000_000 {
             let r = c
@@ -587,14 +672,31 @@ fn user_measurements_are_gated_counted_and_aid_the_solution() {
                 })
                 .unwrap_err();
             assert!(matches!(e, Error::MeasurementAhead { .. }), "{e}");
+            // A negative sigma, and a kind whose dimension is not the observation's.
+            let e = c
+                .apply(&Barometer {
+                    time_ns: now,
+                    height_m: 0.0,
+                    sigma_m: -0.3,
+                })
+                .unwrap_err();
+            assert!(matches!(e, Error::InvalidMeasurement { .. }), "{e}");
+            let e = c.apply(&MislabelledBarometer(now)).unwrap_err();
+            assert!(
+                matches!(
+                    e,
+                    Error::InvalidMeasurement {
+                        what: "observation dimension",
+                        ..
+                    }
+                ),
+                "{e}"
+            );
+            checked = true;
         }
     });
     assert_eq!(rejected, 1);
-}
-
-/// The route's truth at a time (the harness builds the same scenario every time).
-fn sim_truth(time_ns: i64) -> sins_nav::NavState {
-    *Scenario::route(30.0, 210.0, 100.0).truth_at(time_ns)
+    assert!(checked);
 }
 
 #[test]
@@ -665,6 +767,12 @@ fn post_processing_through_the_chain_smooths_what_the_chain_fed() {
         );
         c.smooth().unwrap()
     };
+    // The memory the docs quote (docs/filter.md §8.18.1).
+    println!(
+        "bytes: a recorded sample {}, a kept state {}",
+        std::mem::size_of::<sins_model::IncrementSample>(),
+        std::mem::size_of::<sins_nav::NavState>()
+    );
     let plain = smooth(false);
     let moved = smooth(true);
     assert_eq!(plain.rows().len(), moved.rows().len());
@@ -682,10 +790,25 @@ fn post_processing_through_the_chain_smooths_what_the_chain_fed() {
         "smoothed through the chain: worst {worst:.3} m, with a feedback at 100 s {gap:.2e} m apart; in the outage at 140.005 s {mid_error:.3} m (σ {:.3} m)",
         s.sigmas.position_enu_m.norm()
     );
-    assert!(worst < 0.5, "{worst}");
-    assert!(gap < 1e-6, "{gap}");
+    assert!(worst < 0.15, "{worst}");
+    assert!(gap < 1e-9, "{gap}");
     assert!(mid_error < 3.0 * s.sigmas.position_enu_m.norm());
     let mut not_enabled = chain(&scenario, config);
     let e = not_enabled.smooth().unwrap_err();
     assert!(matches!(e, Error::Smoother { .. }), "{e}");
+    // Room the allocator refuses is an error naming its size, and nothing is enabled.
+    let e = not_enabled
+        .enable_smoothing(10, usize::MAX / 4)
+        .unwrap_err();
+    assert!(
+        matches!(
+            e,
+            Error::RecordingMemory {
+                what: "samples",
+                ..
+            }
+        ),
+        "{e}"
+    );
+    assert!(matches!(not_enabled.smooth(), Err(Error::Smoother { .. })));
 }

@@ -69,6 +69,16 @@ impl NoiseScale {
         }
     }
 
+    /// True when the window's indices are within it and the scale is usable (a deserialized
+    /// scale may not be).
+    pub(crate) fn is_consistent(&self) -> bool {
+        self.head < WINDOW
+            && self.len <= WINDOW
+            && self.hold <= WINDOW
+            && self.scale.is_finite()
+            && (1.0..=MAX_SCALE).contains(&self.scale)
+    }
+
     /// The current scale `λ` of the variances.
     pub fn scale(&self) -> f64 {
         self.scale

@@ -402,13 +402,7 @@ impl GnssIns {
         let model = self.correction.to_imu_model::<B>()?;
         self.propagate();
         self.correction = SensorErrors::default();
-        if self.recording.is_some() {
-            let p = self.p;
-            let record = self.record(None, &p, false);
-            if let Some(log) = &mut self.recording {
-                log.push(record);
-            }
-        }
+        self.record_epoch();
         Ok(model)
     }
 
@@ -569,6 +563,17 @@ impl GnssIns {
             p_post: self.p,
             phi_from_previous: phi,
             gnss,
+        }
+    }
+
+    /// With smoothing, records the current epoch (no measurement in it).
+    fn record_epoch(&mut self) {
+        if self.recording.is_some() {
+            let p = self.p;
+            let record = self.record(None, &p, false);
+            if let Some(log) = &mut self.recording {
+                log.push(record);
+            }
         }
     }
 
@@ -747,11 +752,7 @@ impl Mechanization for GnssIns {
                 None => false,
             };
             if due {
-                let p = self.p;
-                let record = self.record(None, &p, false);
-                if let Some(log) = &mut self.recording {
-                    log.push(record);
-                }
+                self.record_epoch();
             }
         }
         if self.failure.is_some() {

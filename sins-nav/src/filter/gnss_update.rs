@@ -60,7 +60,10 @@ impl GnssIns {
                     held: super::held::HELD_FIXES,
                 });
             }
-            return Ok(self.held_report(epoch));
+            return Ok(MeasurementReport {
+                held: true,
+                ..MeasurementReport::not_applied(epoch, now)
+            });
         }
         self.push_gnss_due(epoch)
     }
@@ -77,14 +80,15 @@ impl GnssIns {
     }
 
     /// Applies the held fixes the filter's time has reached (from `push`, never fails: a fix
-    /// that cannot be applied any more is counted in [`super::FilterStatistics::held_dropped`]).
+    /// that cannot be applied any more is counted in [`super::FilterStatistics::held_dropped`],
+    /// a report not taken in time in `held_reports_dropped`).
     pub(super) fn apply_held(&mut self) {
         let now = self.nav.state().time_ns;
         while let Some(epoch) = self.held.pop_due(now) {
             match self.push_gnss_due(&epoch) {
                 Ok(report) => {
                     if self.held.keep_report(report) {
-                        self.statistics.held_dropped += 1;
+                        self.statistics.held_reports_dropped += 1;
                     }
                 }
                 Err(_) => self.statistics.held_dropped += 1,
@@ -92,35 +96,8 @@ impl GnssIns {
         }
     }
 
-    /// The report of a fix held for later.
-    fn held_report(&self, epoch: &GnssEpoch) -> MeasurementReport {
-        let kind = if epoch.velocity.is_some() {
-            MeasurementKind::GnssPositionVelocity
-        } else {
-            MeasurementKind::GnssPosition
-        };
-        MeasurementReport {
-            kind,
-            time_ns: epoch.time_ns,
-            applied_at_ns: self.nav.state().time_ns,
-            dimension: kind.dimension(),
-            innovation: [0.0; 6],
-            innovation_sigma: [0.0; 6],
-            nis: f64::NAN,
-            nis_parts: [f64::NAN; 2],
-            gate: f64::INFINITY,
-            accepted: false,
-            weights: [1.0; 6],
-            noise_scale: [1.0; 2],
-            deferred: false,
-            held: true,
-            reset: None,
-        }
-    }
-
     /// [`Self::push_gnss`] for a validated epoch at or before the filter's time.
     fn push_gnss_due(&mut self, epoch: &GnssEpoch) -> Result<MeasurementReport> {
-        self.healthy()?;
         self.ready()?;
         let fix = self.prepare_fix(epoch)?;
         let previous = self.recovery.last_fix.replace(fix.pair);

@@ -6,7 +6,7 @@ use sins_model::{Mechanization, math};
 
 use super::gnss_ins::{GnssIns, HELD_HEADING_VARIANCE};
 use super::gnss_update::Fix;
-use super::measurement::{GnssEpoch, MeasurementKind, MeasurementReport};
+use super::measurement::{GnssEpoch, MeasurementReport};
 use super::recovery::{FixPair, HeadingStatus, ResetReason, local_m, offset_by_m, track_rotation};
 use super::reset::MIN_RESET_HEADING_SIGMA_RAD;
 use super::states::StateMatrix;
@@ -171,27 +171,9 @@ impl GnssIns {
     }
 
     fn deferred_report(&self, epoch: &GnssEpoch) -> MeasurementReport {
-        let kind = if epoch.velocity.is_some() {
-            MeasurementKind::GnssPositionVelocity
-        } else {
-            MeasurementKind::GnssPosition
-        };
         MeasurementReport {
-            kind,
-            time_ns: epoch.time_ns,
-            applied_at_ns: self.nav.state().time_ns,
-            dimension: kind.dimension(),
-            innovation: [0.0; 6],
-            innovation_sigma: [0.0; 6],
-            nis: f64::NAN,
-            nis_parts: [f64::NAN; 2],
-            gate: f64::INFINITY,
-            accepted: false,
-            weights: [1.0; 6],
-            noise_scale: [1.0; 2],
             deferred: true,
-            held: false,
-            reset: None,
+            ..MeasurementReport::not_applied(epoch, self.nav.state().time_ns)
         }
     }
 

@@ -58,6 +58,16 @@ impl HeldFixes {
         true
     }
 
+    /// True when the count matches the fixes, in time order (a deserialized queue may not).
+    pub fn is_consistent(&self) -> bool {
+        self.len <= HELD_FIXES
+            && self.fixes[..self.len].iter().all(Option::is_some)
+            && self.fixes[self.len..].iter().all(Option::is_none)
+            && self.fixes[..self.len]
+                .windows(2)
+                .all(|w| w[0].map(|f| f.time_ns) <= w[1].map(|f| f.time_ns))
+    }
+
     /// Number of fixes held.
     pub fn len(&self) -> usize {
         self.len

@@ -24,7 +24,8 @@ use crate::earth::Earth;
 use crate::error::{Error, Result};
 use crate::state::NavState;
 
-/// The longest history accepted \[s\] (at 1 kHz one-sample updates, 60 000 states, 5 MB).
+/// The longest history accepted \[s\] (at 1 kHz one-sample updates, 60 000 states and their
+/// sigma records, 10 MB).
 pub const MAX_HISTORY_S: f64 = 60.0;
 
 /// A navigation state at `time`, interpolated, with its position as metres east, north and up
@@ -70,6 +71,13 @@ impl<T: Copy> Ring<T> {
         self.entries.len()
     }
 
+    /// The indices within the entries (a deserialized ring may not be).
+    fn is_consistent(&self) -> bool {
+        self.capacity() >= 2
+            && self.head < self.capacity()
+            && (1..=self.capacity()).contains(&self.len)
+    }
+
     fn push(&mut self, value: T) {
         let n = self.capacity();
         self.head = (self.head + 1) % n;
@@ -112,6 +120,17 @@ impl History {
         })
     }
 
+    /// True when both rings' indices are within their entries and the states are valid, in
+    /// time order.
+    pub fn is_consistent(&self) -> bool {
+        if !(self.states.is_consistent() && self.sigmas.is_consistent()) {
+            return false;
+        }
+        (0..self.states.len).all(|k| self.states.get(k).validate().is_ok())
+            && (1..self.states.len)
+                .all(|k| self.states.get(k).time_ns <= self.states.get(k - 1).time_ns)
+    }
+
     /// Adds the newest state.
     pub fn push(&mut self, state: NavState) {
         self.states.push(state);
@@ -151,11 +170,12 @@ impl History {
         }
     }
 
-    /// The two states around `time_ns`, earlier first.
+    /// The two states around `time_ns`, earlier first: two different states whenever more
+    /// than one is kept (so that the rate between them is defined at the newest time too).
     pub fn bracket(&self, time_ns: i64) -> Option<(&NavState, &NavState)> {
-        let newest = self.states.get(0);
-        if time_ns == newest.time_ns {
-            return Some((newest, newest));
+        if self.states.len == 1 {
+            let only = self.states.get(0);
+            return (only.time_ns == time_ns).then_some((only, only));
         }
         (1..self.states.len)
             .map(|k| (self.states.get(k), self.states.get(k - 1)))
@@ -171,7 +191,13 @@ impl History {
         rm: f64,
         rn_cos: f64,
     ) -> Option<Interpolated> {
-        let (a, b) = self.bracket(time_ns)?;
+        let newest = self.states.get(0);
+        let (a, b) = if time_ns == newest.time_ns {
+            // The newest state itself, not interpolated.
+            (newest, newest)
+        } else {
+            self.bracket(time_ns)?
+        };
         Some(interpolate(a, b, time_ns, reference, rm, rn_cos))
     }
 

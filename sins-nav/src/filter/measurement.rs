@@ -136,7 +136,40 @@ pub struct MeasurementReport {
     pub reset: Option<ResetReport>,
 }
 
+impl GnssEpoch {
+    /// What the epoch measures: position, or position and velocity.
+    pub fn kind(&self) -> MeasurementKind {
+        if self.velocity.is_some() {
+            MeasurementKind::GnssPositionVelocity
+        } else {
+            MeasurementKind::GnssPosition
+        }
+    }
+}
+
 impl MeasurementReport {
+    /// The report of a GNSS epoch that was not applied (yet): held or deferred, no innovation.
+    pub(crate) fn not_applied(epoch: &GnssEpoch, applied_at_ns: i64) -> Self {
+        let kind = epoch.kind();
+        Self {
+            kind,
+            time_ns: epoch.time_ns,
+            applied_at_ns,
+            dimension: kind.dimension(),
+            innovation: [0.0; 6],
+            innovation_sigma: [0.0; 6],
+            nis: f64::NAN,
+            nis_parts: [f64::NAN; 2],
+            noise_scale: [1.0; 2],
+            gate: f64::INFINITY,
+            accepted: false,
+            weights: [1.0; 6],
+            deferred: false,
+            held: false,
+            reset: None,
+        }
+    }
+
     /// True when at least one component was down-weighted.
     pub fn downweighted(&self) -> bool {
         self.accepted && self.weights[..self.dimension].iter().any(|&w| w < 1.0)

@@ -94,7 +94,8 @@ impl<const M: usize> Observation<M> {
             time_ns,
             innovation,
             h: SMatrix::zeros(),
-            noise_variance: SVector::from_fn(|i, _| sigma[i] * sigma[i]),
+            // `σ |σ|`: a negative sigma stays negative and is refused when applied.
+            noise_variance: SVector::from_fn(|i, _| sigma[i] * sigma[i].abs()),
             robust: false,
         }
     }

@@ -29,8 +29,9 @@ impl SmoothedTrajectory {
         let mut rows = Vec::new();
         let expected = samples.len() / 2 + 2;
         rows.try_reserve_exact(expected)
-            .map_err(|_| Error::SmootherMemory {
-                epochs: expected,
+            .map_err(|_| Error::RecordingMemory {
+                what: "smoothed rows",
+                items: expected,
                 bytes: expected.saturating_mul(core::mem::size_of::<SmoothedRow>()),
             })?;
         run.replay(samples.into_iter().map(BodySample::<Rfu>::new), |row| {
@@ -66,27 +67,27 @@ impl SmoothedTrajectory {
                 newest_ns: last.state.time_ns,
             });
         }
-        let k = self.rows.partition_point(|r| r.state.time_ns < time_ns);
-        let b = &self.rows[k];
-        let a = if k > 0 { &self.rows[k - 1] } else { b };
+        // The pair around the time: two different rows whenever there are two (the rate
+        // between them is defined at the first row too).
+        let k = self
+            .rows
+            .partition_point(|r| r.state.time_ns < time_ns)
+            .clamp(1, self.rows.len().max(2) - 1);
+        let b = &self.rows[k.min(self.rows.len() - 1)];
+        let a = &self.rows[k - 1];
         let s = if b.state.time_ns > a.state.time_ns {
             (time_ns - a.state.time_ns) as f64 / (b.state.time_ns - a.state.time_ns) as f64
         } else {
             1.0
         };
         let sigmas = NavSigmas::lerp(&a.sigmas, &b.sigmas, s);
-        // The rate from the neighbours when the time falls on a row.
-        let (ra, rb) = if k > 0 {
-            (a, b)
-        } else {
-            (b, self.rows.get(1).unwrap_or(b))
-        };
-        let rate = StateAt::between(&ra.state, &rb.state, rb.state.time_ns, sigmas, &self.earth)
-            .rate_nb_rfu_rad_s;
-        Ok(StateAt {
-            rate_nb_rfu_rad_s: rate,
-            ..StateAt::between(&a.state, &b.state, time_ns, sigmas, &self.earth)
-        })
+        Ok(StateAt::between(
+            &a.state,
+            &b.state,
+            time_ns,
+            sigmas,
+            &self.earth,
+        ))
     }
 
     /// [`Self::state_at`] of a sensor `lever_arm_m` from the IMU, in body frame `B`'s axes.

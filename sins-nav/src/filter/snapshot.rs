@@ -112,6 +112,19 @@ impl GnssIns {
         let b = snapshot.filter;
         b.config.validate()?;
         b.nav.state().validate()?;
+        let invalid = |what: &'static str| Error::SnapshotInvalid { what };
+        if !b.history.is_consistent() {
+            return Err(invalid("recent states"));
+        }
+        if !b.held.is_consistent() {
+            return Err(invalid("held fixes"));
+        }
+        if !b.noise_scale.iter().all(NoiseScale::is_consistent) {
+            return Err(invalid("adaptive noise scales"));
+        }
+        if !b.statistics.kinds.iter().all(|k| k.is_consistent()) {
+            return Err(invalid("statistics"));
+        }
         let mut held = b.p;
         if !b.recovery.heading_known() {
             hold_heading(&mut held);

@@ -169,6 +169,11 @@ impl KindStatistics {
         }
     }
 
+    /// True when the window's indices are within it (a deserialized one may not be).
+    pub(crate) fn is_consistent(&self) -> bool {
+        self.head < NIS_WINDOW && self.filled <= NIS_WINDOW && (1..=6).contains(&self.dimension)
+    }
+
     /// The measurement dimension the window is judged with.
     pub fn dimension(&self) -> usize {
         self.dimension
@@ -315,8 +320,11 @@ pub struct FilterStatistics {
     pub bridged_gaps: u64,
     /// Fixes held for a later time ([`super::GnssIns::push_gnss`]) that could not be applied
     /// when the filter reached them (older than the history after a restart, or the covariance
-    /// failed), and reports of held fixes dropped before they were taken.
+    /// failed).
     pub held_dropped: u64,
+    /// Reports of applied held fixes dropped before they were taken
+    /// ([`super::GnssIns::take_held_report`] keeps the last [`super::held::HELD_REPORTS`]).
+    pub held_reports_dropped: u64,
     /// Per statistic group, in [`StatisticKind::ALL`] order.
     pub kinds: [KindStatistics; KINDS],
     /// The fixes that ended outages.
@@ -334,6 +342,7 @@ impl Default for FilterStatistics {
             resets: 0,
             bridged_gaps: 0,
             held_dropped: 0,
+            held_reports_dropped: 0,
             kinds: StatisticKind::ALL.map(|k| KindStatistics::new(k.dimension())),
             outages: OutageStatistics::default(),
         }
