@@ -60,7 +60,7 @@ fn drive() -> Drive {
                 lat_rad: g.truth.lat_rad(),
                 lon_rad: g.truth.lon_rad(),
                 height_m: g.truth.height_m(),
-                sigma_ned_m: [0.05, 0.05, 0.1],
+                sigma_enu_m: [0.05, 0.05, 0.1],
                 velocity: None,
             });
         }

@@ -11,9 +11,9 @@ use sins_model::{
     SensorModel, SensorTemperature, TemperatureNode,
 };
 use sins_nav::{
-    Algorithm, CompensatedNavigator, Config, Earth, GeneratedSample, MotionProfile, NavErrors,
-    Navigator, Position, StaticAligner, StaticAlignerConfig, Strapdown, TemperatureFallback,
-    TemperatureUse, TrajectoryGenerator, VerticalChannel,
+    Algorithm, AlignmentTiming, CompensatedNavigator, Config, Earth, GeneratedSample,
+    MotionProfile, NavErrors, Navigator, Position, StaticAligner, StaticAlignerConfig, Strapdown,
+    TemperatureFallback, TemperatureUse, TrajectoryGenerator, VerticalChannel,
 };
 use sins_tempcomp::{CloseNodes, ModelSpec, NodeTable, OutOfRange, ParameterSet};
 
@@ -68,7 +68,15 @@ fn align_by_pushing_then_navigate_raw_samples() {
         .unwrap();
     let n_align = (PARKED_S * RATE_HZ) as usize;
     let here = position(&generated[0]);
-    let config = StaticAlignerConfig::new(here, RATE_HZ, 120.0, 180.0).unwrap();
+    let config = StaticAlignerConfig::new(
+        here,
+        AlignmentTiming {
+            rate_hz: RATE_HZ,
+            coarse_s: 120.0,
+            fine_s: 180.0,
+        },
+    )
+    .unwrap();
     let mut aligner = StaticAligner::new(&config).unwrap();
     let mut k = 0;
     while !aligner.is_complete() {

@@ -13,8 +13,8 @@ use sins_model::{
     BodySample, Celsius, EnuRfu, IncrementSample, SensorModel, SensorTemperature, TemperatureNode,
 };
 use sins_nav::{
-    Algorithm, CompensatedNavigator, Config, Earth, MotionProfile, Navigator, Position,
-    StaticAligner, StaticAlignerConfig, Strapdown, TrajectoryGenerator, VerticalChannel,
+    Algorithm, AlignmentTiming, CompensatedNavigator, Config, Earth, MotionProfile, Navigator,
+    Position, StaticAligner, StaticAlignerConfig, Strapdown, TrajectoryGenerator, VerticalChannel,
 };
 use sins_tempcomp::{CloseNodes, ModelSpec, NodeTable, OutOfRange, ParameterSet};
 use stats_alloc::{INSTRUMENTED_SYSTEM, Region, StatsAlloc};
@@ -66,8 +66,18 @@ fn main() {
         })
         .collect();
     let here = Position::new(start.lat_rad(), start.lon_rad(), 0.0).unwrap();
-    let mut aligner =
-        StaticAligner::new(&StaticAlignerConfig::new(here, 100.0, 30.0, 30.0).unwrap()).unwrap();
+    let mut aligner = StaticAligner::new(
+        &StaticAlignerConfig::new(
+            here,
+            AlignmentTiming {
+                rate_hz: 100.0,
+                coarse_s: 30.0,
+                fine_s: 30.0,
+            },
+        )
+        .unwrap(),
+    )
+    .unwrap();
     let mut advanced = 0usize;
     let mut flagged = 0usize;
 

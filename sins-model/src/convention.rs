@@ -35,6 +35,13 @@ pub fn permute(v: &Vector3<f64>) -> Vector3<f64> {
     Vector3::new(v.y, v.x, -v.z)
 }
 
+/// The same permutation for per-axis magnitudes (standard deviations, scale factors), which
+/// change axes without a sign: `[a₁, a₂, a₃] -> [a₂, a₁, a₃]`, exact.
+#[inline]
+pub fn permute_sigmas(s: &[f64; 3]) -> [f64; 3] {
+    [s[1], s[0], s[2]]
+}
+
 /// `P C P` for a DCM, exact (a permutation of entries with sign changes).
 #[inline]
 pub fn permute_dcm(c: &Matrix3<f64>) -> Matrix3<f64> {

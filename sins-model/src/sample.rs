@@ -137,6 +137,24 @@ impl SensorTemperature {
 ///
 /// `time_ns` is the end of the interval; the interval is `(time_ns - interval_ns, time_ns]`.
 /// Vectors are in the IMU body axes.
+///
+/// # Streaming contract
+///
+/// What a navigator ([`crate::Mechanization::push`]) expects of a stream of samples:
+///
+/// * **`interval_ns`** is the time the increments integrate over, `> 0`, normally the time since
+///   the previous sample. A source that does not give it sets it to that difference (the
+///   nominal interval for the very first sample). A value `≤ 0`, or longer than the time since
+///   the previous sample accepted, is not trusted: the sample is taken to cover that time and
+///   the step is flagged [`crate::NavFlags::BAD_INTERVAL`]; a shorter one leaves a gap before
+///   the sample, bridged and flagged [`crate::NavFlags::GAP_BRIDGED`].
+/// * **The first sample** to push is the first that ends *after* the navigator's start time. A
+///   navigator started at a log row's time (an alignment's end, or `NavState` at the first row)
+///   has already consumed that row: its increments describe motion before the start. Pushing it
+///   anyway is harmless (it is rejected, nothing changes, the step says
+///   [`crate::NavFlags::TIME_NOT_INCREASING`]); that is why the examples push `samples[1..]`.
+/// * **Time stamps** strictly increase; a repeated or earlier one is rejected the same way, and
+///   the stream goes on with the next sample.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ImuSample<K: SampleKind> {
     /// End of the interval, integer nanoseconds on the log's time scale.

@@ -7,6 +7,11 @@
 //! flagged, whether a held temperature was used, and the mechanization's [`NavStep`] (advanced,
 //! bridged, replaced, rejected).
 //!
+//! **Streaming contract**: the raw samples follow [`sins_model::ImuSample`]'s: `interval_ns` the
+//! time the increments cover, time stamps increasing, and the first sample pushed the first that
+//! ends after the navigator's start (a start at a log row's time has consumed that row; pushed
+//! anyway it is rejected with `TIME_NOT_INCREASING` and changes nothing).
+//!
 //! **Temperature policy** ([`TemperatureFallback`]): a sample whose temperature is missing or not
 //! finite is compensated with the last good reading when it is recent enough (60 s by default);
 //! temperature changes slowly, so this costs far less than losing the sample. Without a recent

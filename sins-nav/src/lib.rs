@@ -93,9 +93,9 @@ pub mod stationary;
 pub mod trajectory;
 
 pub use alignment::{
-    Alignment, AlignmentMethod, AnalyticAligner, FineAligner, FineAlignmentConfig, InertialAligner,
-    MotionLimits, MotionStatistics, Position, StaticAligner, StaticAlignerConfig, coarse_analytic,
-    coarse_inertial, double_vector, fine_alignment,
+    Alignment, AlignmentMethod, AlignmentTiming, AnalyticAligner, FineAligner, FineAlignmentConfig,
+    InertialAligner, MotionLimits, MotionStatistics, Position, StaticAligner, StaticAlignerConfig,
+    coarse_analytic, coarse_inertial, double_vector, fine_alignment,
 };
 pub use chain::{ChainStep, CompensatedNavigator, TemperatureFallback, TemperatureUse};
 pub use config::{Algorithm, Config, GapPolicy, SampleLimits, VerticalChannel};

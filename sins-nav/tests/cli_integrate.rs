@@ -542,15 +542,15 @@ fn the_real_walk_from_the_command_line() {
             e.lat_rad.to_degrees(),
             e.lon_rad.to_degrees(),
             e.height_m,
-            e.sigma_ned_m[0],
-            e.sigma_ned_m[1],
-            e.sigma_ned_m[2],
-            v.ned_mps[0],
-            v.ned_mps[1],
-            v.ned_mps[2],
-            v.sigma_ned_mps[0],
-            v.sigma_ned_mps[1],
-            v.sigma_ned_mps[2]
+            e.sigma_enu_m[1],
+            e.sigma_enu_m[0],
+            e.sigma_enu_m[2],
+            v.enu_mps[1],
+            v.enu_mps[0],
+            -v.enu_mps[2],
+            v.sigma_enu_mps[1],
+            v.sigma_enu_mps[0],
+            v.sigma_enu_mps[2]
         ));
     }
     std::fs::write(&gnss, text).unwrap();

@@ -69,7 +69,7 @@ fn forward_allocations(smooth: bool) -> usize {
             next += 1;
         }
         // The non-holonomic constraint at 10 Hz (1 Hz when smoothing: every measurement is a
-        // smoother epoch of about 14 KB, reserved above).
+        // smoother epoch of about 16 KB, reserved above).
         let nhc_interval = if smooth { 1_000_000_000 } else { 100_000_000 };
         if filter.state().time_ns() % nhc_interval == 500_000_000 % nhc_interval {
             let _ = filter.push_non_holonomic(0.1, 0.1);

@@ -86,7 +86,7 @@ fn total_gyro_bias(chain: &Chain) -> Vector3<f64> {
     compensator.bias()
         + compensator
             .scale()
-            .component_mul(&chain.filter().sensor_errors().gyro_bias)
+            .component_mul(&chain.filter().sensor_errors().gyro_bias_rfu_rad_s)
 }
 
 #[test]
@@ -99,7 +99,10 @@ fn moving_the_correction_into_the_compensator_changes_nothing_and_refining_a_cop
     let mut moved = chain(&scenario, config);
     drive(&mut moved, &samples, &fixes, 150.0, |c| {
         c.feed_back_sensor_correction().unwrap();
-        assert_eq!(c.filter().sensor_errors().gyro_bias, Vector3::zeros());
+        assert_eq!(
+            c.filter().sensor_errors().gyro_bias_rfu_rad_s,
+            Vector3::zeros()
+        );
     });
     // The hazard the move removes: refine the compensator with what the filter still applies.
     let mut doubled = chain(&scenario, config);

@@ -170,24 +170,24 @@ fn monte_carlo_consistency_outages_and_observability() {
     for r in &runs {
         for (truth, est, sigma) in [
             (
-                r.truth_end.gyro_bias,
-                r.estimate_end.gyro_bias,
-                r.sigma_end.gyro_bias,
+                r.truth_end.gyro_bias_rfu_rad_s,
+                r.estimate_end.gyro_bias_rfu_rad_s,
+                r.sigma_end.gyro_bias_rfu_rad_s,
             ),
             (
-                r.truth_end.accel_bias,
-                r.estimate_end.accel_bias,
-                r.sigma_end.accel_bias,
+                r.truth_end.accel_bias_rfu_mps2,
+                r.estimate_end.accel_bias_rfu_mps2,
+                r.sigma_end.accel_bias_rfu_mps2,
             ),
             (
-                r.truth_end.gyro_scale,
-                r.estimate_end.gyro_scale,
-                r.sigma_end.gyro_scale,
+                r.truth_end.gyro_scale_rfu,
+                r.estimate_end.gyro_scale_rfu,
+                r.sigma_end.gyro_scale_rfu,
             ),
             (
-                r.truth_end.accel_scale,
-                r.estimate_end.accel_scale,
-                r.sigma_end.accel_scale,
+                r.truth_end.accel_scale_rfu,
+                r.estimate_end.accel_scale_rfu,
+                r.sigma_end.accel_scale_rfu,
             ),
         ] {
             for i in 0..3 {

@@ -62,20 +62,20 @@ fn unusable_fixes_are_typed_errors() {
     for edit in [
         |e: &mut sins_nav::filter::GnssEpoch| e.lat_rad = f64::NAN,
         |e: &mut sins_nav::filter::GnssEpoch| e.height_m = f64::INFINITY,
-        |e: &mut sins_nav::filter::GnssEpoch| e.sigma_ned_m[1] = 0.0,
-        |e: &mut sins_nav::filter::GnssEpoch| e.sigma_ned_m[2] = -1.0,
-        |e: &mut sins_nav::filter::GnssEpoch| e.sigma_ned_m[0] = f64::NAN,
+        |e: &mut sins_nav::filter::GnssEpoch| e.sigma_enu_m[1] = 0.0,
+        |e: &mut sins_nav::filter::GnssEpoch| e.sigma_enu_m[2] = -1.0,
+        |e: &mut sins_nav::filter::GnssEpoch| e.sigma_enu_m[0] = f64::NAN,
         |e: &mut sins_nav::filter::GnssEpoch| e.lat_rad = 89.9f64.to_radians(),
         |e: &mut sins_nav::filter::GnssEpoch| {
             e.velocity = Some(GnssVelocity {
-                ned_mps: [0.0, f64::NAN, 0.0],
-                sigma_ned_mps: [0.1; 3],
+                enu_mps: [0.0, f64::NAN, 0.0],
+                sigma_enu_mps: [0.1; 3],
             })
         },
         |e: &mut sins_nav::filter::GnssEpoch| {
             e.velocity = Some(GnssVelocity {
-                ned_mps: [0.0; 3],
-                sigma_ned_mps: [0.1, 0.1, 0.0],
+                enu_mps: [0.0; 3],
+                sigma_enu_mps: [0.1, 0.1, 0.0],
             })
         },
     ] {
@@ -160,7 +160,7 @@ fn invalid_settings_are_refused() {
             }
         }),
         ("initial position sigma", |c| {
-            c.initial.position_ned_m[0] = 0.0
+            c.initial.position_enu_m[0] = 0.0
         }),
         ("gating sigma", |c| c.gating_sigma = Some(f64::NAN)),
         ("covariance interval", |c| c.covariance_interval_ns = 0),
@@ -251,7 +251,7 @@ fn numerical_safety() {
             max_sigma = max_sigma.max(filter.sigmas().position_enu_m.norm());
         }
     }
-    let bias_sigma = filter.sensor_sigmas().gyro_bias;
+    let bias_sigma = filter.sensor_sigmas().gyro_bias_rfu_rad_s;
     eprintln!(
         "tau = 0.01 s: largest position sigma {max_sigma:.3} m, gyro bias sigma {:.3} °/h (its stationary sigma 0.5)",
         bias_sigma.x / sins_model::units::DEG_PER_H
@@ -261,7 +261,7 @@ fn numerical_safety() {
     assert!((bias_sigma.x / (0.5 * sins_model::units::DEG_PER_H) - 1.0).abs() < 0.05);
     // Sigmas beyond the largest accepted are refused, named.
     let mut huge = matched_config();
-    huge.initial.position_ned_m[0] = 1e200;
+    huge.initial.position_enu_m[0] = 1e200;
     let e = GnssIns::new(Config::at_rate(100.0), scenario.start, huge).unwrap_err();
     assert!(e.to_string().contains("initial position sigma"), "{e}");
     let mut gm = matched_config();
@@ -276,11 +276,11 @@ fn numerical_safety() {
         &Default::default(),
         &mut rng,
     );
-    fix.sigma_ned_m[0] = 1e200;
+    fix.sigma_enu_m[0] = 1e200;
     assert!(matches!(
         filter.push_gnss(&fix),
         Err(Error::InvalidMeasurement {
-            what: "GNSS sigma north",
+            what: "GNSS sigma east",
             ..
         })
     ));

@@ -471,7 +471,10 @@ fn zero_angular_rate_updates_estimate_a_large_gyro_bias_at_rest() {
         },
     );
     let stats = r.statistics.kind(StatisticKind::ZeroAngularRate);
-    let (est, sigma) = (r.estimate_end.gyro_bias, r.sigma_end.gyro_bias);
+    let (est, sigma) = (
+        r.estimate_end.gyro_bias_rfu_rad_s,
+        r.sigma_end.gyro_bias_rfu_rad_s,
+    );
     eprintln!(
         "ZARU over 300 s at rest: gyro bias {:?} °/h estimated {:?} ± {:?} °/h ({} updates, mean NIS {:.2})",
         (bias / DEG_PER_H).as_slice(),

@@ -22,6 +22,7 @@ fn all_states() -> ActiveStates {
         .with(StateBlock::GyroScale, true)
         .with(StateBlock::AccelScale, true)
         .with(StateBlock::LeverArm, true)
+        .with(StateBlock::TimeOffset, true)
 }
 
 fn imu() -> ImuErrorModel {
@@ -310,13 +311,10 @@ fn ned_model_equals_the_ned_formulas_and_the_enu_model() {
     let mut worst = 0.0f64;
     for i in 0..STATES {
         for j in 0..STATES {
-            // Relative to the entry's own block.
-            let (bi, bj) = (i / 3, j / 3);
-            let scale = f_ref
-                .fixed_view::<3, 3>(3 * bi, 3 * bj)
-                .abs()
-                .max()
-                .max(1e-300);
+            // Relative to the entry's own block (three states each, the time offset one).
+            let block = |k: usize| if k >= 24 { (24, 1) } else { (k / 3 * 3, 3) };
+            let ((ri, ni), (rj, nj)) = (block(i), block(j));
+            let scale = f_ref.view((ri, rj), (ni, nj)).abs().max().max(1e-300);
             let d = rel(ned.f[(i, j)], f_ref[(i, j)], scale);
             worst = worst.max(if f_ref[(i, j)] == 0.0 && ned.f[(i, j)] == 0.0 {
                 0.0
@@ -352,6 +350,7 @@ fn ned_model_equals_the_ned_formulas_and_the_enu_model() {
         let m = if b == 5 || b == 6 { p.abs() } else { p };
         t.fixed_view_mut::<3, 3>(3 * b, 3 * b).copy_from(&m);
     }
+    t[(24, 24)] = 1.0;
     assert!((t * enu.f * t.transpose() - ned.f).abs().max() < 1e-15);
     assert_eq!(enu.noise_psd, ned.noise_psd);
     let _ = <NedFrd as LocalLevel>::NAME;

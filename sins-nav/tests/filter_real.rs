@@ -181,3 +181,61 @@ fn the_walk_with_faults() {
         "{warnings:?}"
     );
 }
+
+/// The walk's fixes with their tags moved by `dt_s` (time stamps then lag their validity by
+/// `-dt_s`).
+fn moved(gnss: &sins_nav::integrate::GnssFile, dt_s: f64) -> sins_nav::integrate::GnssFile {
+    let mut out = gnss.clone();
+    for f in &mut out.epochs {
+        f.time_ns += (dt_s * 1e9).round() as i64;
+    }
+    out
+}
+
+#[test]
+fn the_walk_with_the_time_offset_estimated() {
+    let w = Walk::load();
+    let (t0, t1) = span_s(&w.gnss);
+    let mut estimating = Walk::config();
+    estimating.estimate_time_offset = true;
+    let start = StartConditions::default();
+    let own = run(&w, &w.gnss, &start, &estimating, false).unwrap();
+    let (own_offset, own_sigma) = own.summary.gnss_time_offset_s;
+    // A fault injected into the real log: every tag 0.1 s early, as a receiver whose time tags
+    // lag the IMU's by 0.1 s. The fixes stay the reference, compared at their true times.
+    let late = moved(&w.gnss, -0.1);
+    let ignored = run(&w, &late, &start, &Walk::config(), false).unwrap();
+    let estimated = run(&w, &late, &start, &estimating, false).unwrap();
+    let (offset, sigma) = estimated.summary.gnss_time_offset_s;
+    let e_own = rms(&errors(&own, &moved(&w.gnss, own_offset), t0, t1));
+    let e_ignored = rms(&errors(&ignored, &w.gnss, t0, t1));
+    let e_estimated = rms(&errors(&estimated, &w.gnss, t0, t1));
+    eprintln!(
+        "walk, own tags: offset estimated {own_offset:.4} ± {own_sigma:.4} s, RMS horizontal {e_own:.4} m\n\
+         walk, tags 0.1 s late: ignored RMS {e_ignored:.4} m ({} resets); estimated {offset:.4} ± {sigma:.4} s, RMS {e_estimated:.4} m ({} resets)",
+        ignored.summary.resets.len(),
+        estimated.summary.resets.len()
+    );
+    for m in estimated
+        .summary
+        .messages()
+        .iter()
+        .chain(estimated.summary.warnings().iter())
+    {
+        eprintln!("  {m}");
+    }
+    // The walk's own tags need no offset worth a walking step's travel.
+    assert!(own_offset.abs() < 0.05 && own_sigma > 0.0 && own_sigma < 0.01);
+    // The injected 0.1 s is found, to the walk's own offset within 3σ of both.
+    assert!(
+        (offset - 0.1 - own_offset).abs() < 3.0 * sigma.hypot(own_sigma),
+        "{offset} vs {own_offset}"
+    );
+    assert!(
+        estimated.summary.resets.len() == 1,
+        "{:?}",
+        estimated.summary.resets
+    );
+    assert!(e_estimated < e_ignored);
+    assert!(e_estimated < 0.3);
+}

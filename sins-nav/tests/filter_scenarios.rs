@@ -260,22 +260,22 @@ fn injected_sensor_errors_are_recovered_within_three_sigma() {
     let names = ["gyro bias", "accel bias", "gyro scale", "accel scale"];
     let units = [DEG_PER_H, MICRO_G, PPM, PPM];
     let t = [
-        out.truth_end.gyro_bias,
-        out.truth_end.accel_bias,
-        out.truth_end.gyro_scale,
-        out.truth_end.accel_scale,
+        out.truth_end.gyro_bias_rfu_rad_s,
+        out.truth_end.accel_bias_rfu_mps2,
+        out.truth_end.gyro_scale_rfu,
+        out.truth_end.accel_scale_rfu,
     ];
     let e = [
-        out.estimate_end.gyro_bias,
-        out.estimate_end.accel_bias,
-        out.estimate_end.gyro_scale,
-        out.estimate_end.accel_scale,
+        out.estimate_end.gyro_bias_rfu_rad_s,
+        out.estimate_end.accel_bias_rfu_mps2,
+        out.estimate_end.gyro_scale_rfu,
+        out.estimate_end.accel_scale_rfu,
     ];
     let s = [
-        out.sigma_end.gyro_bias,
-        out.sigma_end.accel_bias,
-        out.sigma_end.gyro_scale,
-        out.sigma_end.accel_scale,
+        out.sigma_end.gyro_bias_rfu_rad_s,
+        out.sigma_end.accel_bias_rfu_mps2,
+        out.sigma_end.gyro_scale_rfu,
+        out.sigma_end.accel_scale_rfu,
     ];
     for k in 0..4 {
         eprintln!(
@@ -296,10 +296,10 @@ fn injected_sensor_errors_are_recovered_within_three_sigma() {
     // The horizontal biases are observable: their sigmas fall to half the prior or below (the
     // vertical accelerometer bias trades with height, the vertical gyro bias with heading).
     for i in 0..2 {
-        assert!(out.sigma_end.accel_bias[i] < 0.51 * ACCEL_BIAS_SIGMA);
+        assert!(out.sigma_end.accel_bias_rfu_mps2[i] < 0.51 * ACCEL_BIAS_SIGMA);
     }
-    assert!(out.sigma_end.gyro_bias[0] < 0.5 * GYRO_BIAS_SIGMA);
-    assert!(out.sigma_end.gyro_bias[1] < 0.5 * GYRO_BIAS_SIGMA);
+    assert!(out.sigma_end.gyro_bias_rfu_rad_s[0] < 0.5 * GYRO_BIAS_SIGMA);
+    assert!(out.sigma_end.gyro_bias_rfu_rad_s[1] < 0.5 * GYRO_BIAS_SIGMA);
 }
 
 #[test]

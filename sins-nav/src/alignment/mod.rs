@@ -37,7 +37,7 @@ pub use analytic::{AnalyticAligner, coarse_analytic, double_vector};
 pub use fine::{FineAligner, FineAlignmentConfig, fine_alignment};
 pub use inertial::{InertialAligner, coarse_inertial};
 pub use motion::{MotionLimits, MotionStatistics};
-pub use staged::{StaticAligner, StaticAlignerConfig};
+pub use staged::{AlignmentTiming, StaticAligner, StaticAlignerConfig};
 
 use crate::error::{Error, Result};
 use crate::state::NavState;

@@ -9,6 +9,18 @@ use super::{Alignment, Position};
 use crate::earth::Earth;
 use crate::error::{Error, Result};
 
+/// The sample rate and the two stages' lengths of a static alignment, named so that the three
+/// numbers cannot be swapped.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AlignmentTiming {
+    /// The IMU's sample rate \[Hz\].
+    pub rate_hz: f64,
+    /// Length of the inertial-frame coarse stage \[s\].
+    pub coarse_s: f64,
+    /// Length of the fine stage that follows it \[s\].
+    pub fine_s: f64,
+}
+
 /// Settings of a [`StaticAligner`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StaticAlignerConfig {
@@ -27,9 +39,14 @@ pub struct StaticAlignerConfig {
 }
 
 impl StaticAlignerConfig {
-    /// `coarse_s` of inertial-frame coarse alignment followed by `fine_s` of fine alignment, for
-    /// an IMU at `rate_hz`, WGS-84, default fine filter.
-    pub fn new(position: Position, rate_hz: f64, coarse_s: f64, fine_s: f64) -> Result<Self> {
+    /// `timing.coarse_s` of inertial-frame coarse alignment followed by `timing.fine_s` of fine
+    /// alignment, for an IMU at `timing.rate_hz`, WGS-84, default fine filter.
+    pub fn new(position: Position, timing: AlignmentTiming) -> Result<Self> {
+        let AlignmentTiming {
+            rate_hz,
+            coarse_s,
+            fine_s,
+        } = timing;
         let interval = 1e9 / rate_hz;
         if !(interval.is_finite() && interval >= 1.0) {
             return Err(Error::InvalidParameter {
@@ -71,9 +88,10 @@ enum Stage {
 /// ```
 /// use sins_model::frames::Rfu;
 /// use sins_model::{BodySample, IncrementSample};
-/// use sins_nav::{Earth, Position, StaticAligner, StaticAlignerConfig};
+/// use sins_nav::{AlignmentTiming, Earth, Position, StaticAligner, StaticAlignerConfig};
 /// let position = Position::from_degrees(40.0, 116.0, 0.0)?;
-/// let config = StaticAlignerConfig::new(position, 100.0, 60.0, 60.0)?;
+/// let timing = AlignmentTiming { rate_hz: 100.0, coarse_s: 60.0, fine_s: 60.0 };
+/// let config = StaticAlignerConfig::new(position, timing)?;
 /// let mut aligner = StaticAligner::new(&config)?;
 /// let earth = Earth::wgs84();
 /// // A perfect IMU at rest, level, heading North (RFU).

@@ -18,7 +18,7 @@ use crate::error::{Error, Result};
 
 /// The largest initial sigma or Gauss-Markov sigma accepted per quantity (SI units): a larger
 /// one says nothing more and its square would approach overflow in the covariance products.
-pub const MAX_SIGMA: [(StateBlock, f64); 8] = [
+pub const MAX_SIGMA: [(StateBlock, f64); 9] = [
     (StateBlock::Position, MAX_POSITION_SIGMA_M),
     (StateBlock::Velocity, MAX_VELOCITY_SIGMA_MPS),
     (StateBlock::Attitude, core::f64::consts::PI),
@@ -27,7 +27,52 @@ pub const MAX_SIGMA: [(StateBlock, f64); 8] = [
     (StateBlock::GyroScale, 1.0),
     (StateBlock::AccelScale, 1.0),
     (StateBlock::LeverArm, 1000.0),
+    (StateBlock::TimeOffset, MAX_TIME_OFFSET_S),
 ];
+
+/// The longest history accepted \[s\] ([`FilterConfig::history_s`]; at 1 kHz one-sample
+/// updates, 60 000 states and their sigma records, 10 MB).
+pub const MAX_HISTORY_S: f64 = 60.0;
+
+/// The largest GNSS time offset accepted, and the largest sigma of its estimate \[s\].
+pub const MAX_TIME_OFFSET_S: f64 = 10.0;
+/// The largest random walk of the time offset accepted \[s/√s\].
+pub const MAX_TIME_OFFSET_RANDOM_WALK: f64 = 1.0;
+
+/// The GNSS time tags against the IMU's time base (docs/filter.md §8.21).
+///
+/// A fix tagged `t` is valid at IMU time `t + offset_s`: the filter applies it there. With
+/// [`StateBlock::TimeOffset`] estimated, `offset_s` is the initial estimate (its sigma
+/// [`InitialUncertainty::time_offset_s`]) and the filter refines it from the fixes in motion;
+/// otherwise it is a fixed correction of every fix's time. A negative offset moves fixes back
+/// (more latency: [`FilterConfig::history_s`] must cover it), a positive one forward (the fix is
+/// held until the filter reaches it).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct GnssTimeOffset {
+    /// The offset \[s\], within ±[`MAX_TIME_OFFSET_S`].
+    pub offset_s: f64,
+    /// The random walk of the true offset \[s/√s\] (0: a constant), when estimated.
+    pub random_walk_s_per_sqrt_s: f64,
+}
+
+impl GnssTimeOffset {
+    /// The offset in whole nanoseconds (rounded to nearest).
+    pub fn offset_ns(&self) -> i64 {
+        offset_ns(self.offset_s)
+    }
+
+    /// The spectral density of the offset's random walk \[s²/s\].
+    pub fn psd(&self) -> f64 {
+        self.random_walk_s_per_sqrt_s * self.random_walk_s_per_sqrt_s
+    }
+}
+
+/// An offset in seconds (validated: finite, within ±[`MAX_TIME_OFFSET_S`]) in whole
+/// nanoseconds, rounded to nearest.
+pub(crate) fn offset_ns(offset_s: f64) -> i64 {
+    sins_model::math::round(offset_s * 1e9) as i64
+}
 
 /// The largest gyro angle random walk accepted \[rad/√s\].
 pub const MAX_GYRO_ARW: f64 = 1.0;
@@ -150,10 +195,10 @@ impl Default for ImuErrorModel {
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct InitialUncertainty {
-    /// Position \[m\], north, east, down.
-    pub position_ned_m: [f64; 3],
-    /// Velocity \[m/s\], north, east, down.
-    pub velocity_ned_mps: [f64; 3],
+    /// Position \[m\], east, north, up (the navigation axes of the filter's outputs).
+    pub position_enu_m: [f64; 3],
+    /// Velocity \[m/s\], east, north, up.
+    pub velocity_enu_mps: [f64; 3],
     /// Attitude \[rad\]: roll, pitch, heading (mapped onto φ at the initial attitude).
     pub attitude_rad: [f64; 3],
     /// Gyro bias \[rad/s\], RFU body axes.
@@ -166,21 +211,24 @@ pub struct InitialUncertainty {
     pub accel_scale_rfu: [f64; 3],
     /// Lever arm \[m\], RFU (used when the lever arm is estimated).
     pub lever_arm_rfu_m: [f64; 3],
+    /// GNSS time offset \[s\] (used when it is estimated, docs/filter.md §8.21).
+    pub time_offset_s: f64,
 }
 
 impl Default for InitialUncertainty {
     /// Position 1, 1, 2 m; velocity 0.1 m/s; roll and pitch 0.1°, heading 1°; gyro bias 1 °/h;
-    /// accelerometer bias 300 µg; scale factors 300 ppm; lever arm 0.1 m.
+    /// accelerometer bias 300 µg; scale factors 300 ppm; lever arm 0.1 m; time offset 0.1 s.
     fn default() -> Self {
         Self {
-            position_ned_m: [1.0, 1.0, 2.0],
-            velocity_ned_mps: [0.1; 3],
+            position_enu_m: [1.0, 1.0, 2.0],
+            velocity_enu_mps: [0.1; 3],
             attitude_rad: [0.1 * DEG, 0.1 * DEG, 1.0 * DEG],
             gyro_bias_rfu: [1.0 * DEG_PER_H; 3],
             accel_bias_rfu: [300.0 * MICRO_G; 3],
             gyro_scale_rfu: [300.0 * PPM; 3],
             accel_scale_rfu: [300.0 * PPM; 3],
             lever_arm_rfu_m: [0.1; 3],
+            time_offset_s: 0.1,
         }
     }
 }
@@ -216,11 +264,13 @@ pub struct FilterConfig {
     pub adaptive_noise: bool,
     /// How far back measurements may refer and [`super::GnssIns::state_at`] may look \[s\]: the
     /// filter keeps the navigation states of this span (the latency a measurement may have
-    /// when it reaches the filter). At most [`super::history::MAX_HISTORY_S`].
+    /// when it reaches the filter). At most [`MAX_HISTORY_S`].
     pub history_s: f64,
+    /// The GNSS time tags' offset from the IMU time base, fixed or estimated.
+    pub gnss_time: GnssTimeOffset,
 }
 
-/// The shortest smoother interval accepted \[ns\] (1 ms: an epoch is about 14 KB, so shorter
+/// The shortest smoother interval accepted \[ns\] (1 ms: an epoch is about 16 KB, so shorter
 /// intervals ask for gigabytes per hour without improving the smoothed solution).
 pub const MIN_SMOOTHER_INTERVAL_NS: i64 = 1_000_000;
 
@@ -243,6 +293,7 @@ impl Default for FilterConfig {
             recovery: RecoveryConfig::default(),
             adaptive_noise: true,
             history_s: 2.0,
+            gnss_time: GnssTimeOffset::default(),
         }
     }
 }
@@ -278,7 +329,7 @@ impl FilterConfig {
                 })
             }
         };
-        if !(self.history_s > 0.0 && self.history_s <= super::history::MAX_HISTORY_S) {
+        if !(self.history_s > 0.0 && self.history_s <= MAX_HISTORY_S) {
             return Err(Error::InvalidParameter {
                 what: "history",
                 value: self.history_s,
@@ -319,15 +370,15 @@ impl FilterConfig {
             max_sigma(StateBlock::AccelScale),
         )?;
         let i = &self.initial;
-        let groups: [(&'static str, &[f64; 3], StateBlock); 8] = [
+        let groups: [(&'static str, &[f64], StateBlock); 9] = [
             (
                 "initial position sigma",
-                &i.position_ned_m,
+                &i.position_enu_m,
                 StateBlock::Position,
             ),
             (
                 "initial velocity sigma",
-                &i.velocity_ned_mps,
+                &i.velocity_enu_mps,
                 StateBlock::Velocity,
             ),
             (
@@ -360,6 +411,11 @@ impl FilterConfig {
                 &i.lever_arm_rfu_m,
                 StateBlock::LeverArm,
             ),
+            (
+                "initial time-offset sigma",
+                core::slice::from_ref(&i.time_offset_s),
+                StateBlock::TimeOffset,
+            ),
         ];
         for (what, values, block) in groups {
             if self.states.contains(block) {
@@ -374,6 +430,22 @@ impl FilterConfig {
                     }
                 }
             }
+        }
+        let t = &self.gnss_time;
+        if !(t.offset_s.is_finite() && t.offset_s.abs() <= MAX_TIME_OFFSET_S) {
+            return Err(Error::InvalidParameter {
+                what: "GNSS time offset",
+                value: t.offset_s,
+                reason: "must be finite and within 10 s",
+            });
+        }
+        non_negative("GNSS time-offset random walk", t.random_walk_s_per_sqrt_s)?;
+        if t.random_walk_s_per_sqrt_s > MAX_TIME_OFFSET_RANDOM_WALK {
+            return Err(Error::InvalidParameter {
+                what: "GNSS time-offset random walk",
+                value: t.random_walk_s_per_sqrt_s,
+                reason: "must be at most 1 s/√s",
+            });
         }
         for (k, &v) in self.lever_arm_rfu_m.iter().enumerate() {
             if !(v.is_finite() && v.abs() <= 1000.0) {
@@ -393,7 +465,7 @@ impl FilterConfig {
             return Err(Error::InvalidParameter {
                 what: "smoother interval",
                 value: self.smoother_interval_ns as f64 * 1e-9,
-                reason: "must be at least 0.001 s (each smoother epoch holds about 14 KB)",
+                reason: "must be at least 0.001 s (each smoother epoch holds about 16 KB)",
             });
         }
         if let Err((what, value, reason)) = self.robust.validate() {

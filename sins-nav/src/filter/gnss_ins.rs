@@ -24,7 +24,7 @@ use sins_model::{BodySample, ImuModel, Mechanization, NavFlags, NavStep, math};
 
 use super::adaptive::NoiseScale;
 use super::chi_square::gate_threshold;
-use super::config::FilterConfig;
+use super::config::{FilterConfig, MAX_TIME_OFFSET_S};
 use super::errors::{correct, phi_covariance_from_euler};
 use super::health::{CovarianceFailure, CovarianceStage, first_invalid_state};
 use super::held::HeldFixes;
@@ -33,7 +33,7 @@ use super::measurement::{MeasurementKind, MeasurementReport, Update};
 use super::model::{
     ModelInputs, continuous_f_enu, decay_rates, discretize, process_noise_diagonal,
 };
-use super::outputs::{NavSigmas, SensorErrors, sensor_sigmas};
+use super::outputs::{NavSigmas, SensorErrors, sensor_sigmas, time_offset_sigma};
 use super::pose::StateAt;
 use super::recovery::{HeadingStatus, Recovery, local_m};
 use super::smoother::{EpochRecord, SmootherLog};
@@ -100,6 +100,8 @@ pub struct GnssIns {
     pub(super) decay: StateVector,
     pub(super) correction: SensorErrors,
     pub(super) lever_arm: Vector3<f64>,
+    /// The GNSS time offset in use \[s\] (estimated when its state is on).
+    pub(super) time_offset_s: f64,
     pub(super) sums: Sums,
     /// The means used by the last propagation (for intervals without a good sample).
     pub(super) last_inputs: ModelInputs,
@@ -160,10 +162,11 @@ impl GnssIns {
         let mut filter = Self {
             nav,
             p,
-            q_diag: process_noise_diagonal(&config.imu, &config.states),
+            q_diag: process_noise_diagonal(&config.imu, &config.states, config.gnss_time.psd()),
             decay: decay_rates(&config.imu, &config.states),
             correction: SensorErrors::default(),
             lever_arm: config.lever_arm_rfu_m,
+            time_offset_s: config.gnss_time.offset_s,
             sums: Sums::zero(),
             last_inputs: ModelInputs {
                 lat_rad: initial.lat_rad,
@@ -383,6 +386,17 @@ impl GnssIns {
         self.lever_arm
     }
 
+    /// The GNSS time offset in use \[s\]: a fix tagged `t` is applied at IMU time `t +` this
+    /// (estimated when [`StateBlock::TimeOffset`] is on, docs/filter.md §8.21).
+    pub fn gnss_time_offset_s(&self) -> f64 {
+        self.time_offset_s
+    }
+
+    /// The standard deviation of [`Self::gnss_time_offset_s`] \[s\] (zero when not estimated).
+    pub fn gnss_time_offset_sigma_s(&self) -> f64 {
+        time_offset_sigma(&self.p, &self.config.states)
+    }
+
     /// What the filter has done so far.
     pub fn statistics(&self) -> &FilterStatistics {
         &self.statistics
@@ -558,6 +572,7 @@ impl GnssIns {
             nav: self.nav,
             correction: self.correction,
             lever_arm: self.lever_arm,
+            time_offset_s: self.time_offset_s,
             dx: dx.unwrap_or_else(StateVector::zeros),
             p_prior: *p_prior,
             p_post: self.p,
@@ -588,6 +603,7 @@ impl GnssIns {
                 nav: self.nav,
                 correction: self.correction,
                 lever_arm: self.lever_arm,
+                time_offset_s: self.time_offset_s,
                 dx: StateVector::zeros(),
                 p_prior: p,
                 p_post: p,
@@ -612,7 +628,11 @@ impl GnssIns {
         let earth = self.nav.config().earth;
         let mut candidate = *self.nav.state();
         correct(&mut candidate, &dr, &dv, &phi, &earth);
-        if !(candidate.is_valid() && dx.iter().all(|v| v.is_finite())) {
+        let time_offset = self.time_offset_s - dx[StateBlock::TimeOffset.offset()];
+        if !(candidate.is_valid()
+            && dx.iter().all(|v| v.is_finite())
+            && time_offset.abs() <= MAX_TIME_OFFSET_S)
+        {
             return false;
         }
         self.nav
@@ -629,19 +649,26 @@ impl GnssIns {
         let one = Vector3::repeat(1.0);
         let c = &mut self.correction;
         if active.contains(StateBlock::GyroBias) {
-            c.gyro_bias += (one + c.gyro_scale).component_mul(&block(StateBlock::GyroBias));
+            c.gyro_bias_rfu_rad_s +=
+                (one + c.gyro_scale_rfu).component_mul(&block(StateBlock::GyroBias));
         }
         if active.contains(StateBlock::AccelBias) {
-            c.accel_bias += (one + c.accel_scale).component_mul(&block(StateBlock::AccelBias));
+            c.accel_bias_rfu_mps2 +=
+                (one + c.accel_scale_rfu).component_mul(&block(StateBlock::AccelBias));
         }
         if active.contains(StateBlock::GyroScale) {
-            c.gyro_scale += (one + c.gyro_scale).component_mul(&block(StateBlock::GyroScale));
+            c.gyro_scale_rfu +=
+                (one + c.gyro_scale_rfu).component_mul(&block(StateBlock::GyroScale));
         }
         if active.contains(StateBlock::AccelScale) {
-            c.accel_scale += (one + c.accel_scale).component_mul(&block(StateBlock::AccelScale));
+            c.accel_scale_rfu +=
+                (one + c.accel_scale_rfu).component_mul(&block(StateBlock::AccelScale));
         }
         if active.contains(StateBlock::LeverArm) {
             self.lever_arm -= block(StateBlock::LeverArm);
+        }
+        if active.contains(StateBlock::TimeOffset) {
+            self.time_offset_s = time_offset;
         }
         true
     }
@@ -807,19 +834,20 @@ pub(super) fn initial_covariance(
 ) -> StateMatrix {
     let mut p = StateMatrix::zeros();
     let i = &config.initial;
-    let ned_to_enu = |s: &[f64; 3]| [s[1], s[0], s[2]];
     let mut set_diag = |block: StateBlock, sigmas: [f64; 3]| {
         for k in 0..3 {
             p[(block.offset() + k, block.offset() + k)] = sigmas[k] * sigmas[k];
         }
     };
-    set_diag(StateBlock::Position, ned_to_enu(&i.position_ned_m));
-    set_diag(StateBlock::Velocity, ned_to_enu(&i.velocity_ned_mps));
+    set_diag(StateBlock::Position, i.position_enu_m);
+    set_diag(StateBlock::Velocity, i.velocity_enu_mps);
     set_diag(StateBlock::GyroBias, i.gyro_bias_rfu);
     set_diag(StateBlock::AccelBias, i.accel_bias_rfu);
     set_diag(StateBlock::GyroScale, i.gyro_scale_rfu);
     set_diag(StateBlock::AccelScale, i.accel_scale_rfu);
     set_diag(StateBlock::LeverArm, i.lever_arm_rfu_m);
+    let t = StateBlock::TimeOffset.offset();
+    p[(t, t)] = i.time_offset_s * i.time_offset_s;
     let mut attitude = i.attitude_rad;
     if !heading_known {
         attitude[2] = 0.0;

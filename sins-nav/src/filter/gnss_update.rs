@@ -6,6 +6,7 @@ use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 use sins_model::Mechanization;
 use sins_model::rotation::skew;
 
+use super::config::offset_ns;
 use super::constraints::check_sigma;
 use super::gnss_ins::{GnssIns, Outcome};
 use super::history::Interpolated;
@@ -48,9 +49,17 @@ impl GnssIns {
     /// values are errors; a gated-out epoch is `Ok` with `accepted == false` (and may reset the
     /// state, see [`MeasurementReport::reset`]); with the heading unknown, an epoch in motion is
     /// deferred for the heading alignment.
+    ///
+    /// The epoch's time is moved onto the IMU time base first, by the time offset in use
+    /// ([`super::FilterConfig::gnss_time`], [`Self::gnss_time_offset_s`]): the reports carry the
+    /// moved time.
     pub fn push_gnss(&mut self, epoch: &GnssEpoch) -> Result<MeasurementReport> {
         validate_epoch(epoch)?;
         self.healthy()?;
+        let epoch = &GnssEpoch {
+            time_ns: epoch.time_ns.saturating_add(offset_ns(self.time_offset_s)),
+            ..*epoch
+        };
         let now = self.nav.state().time_ns;
         if epoch.time_ns > now {
             if !self.held.hold(*epoch) {
@@ -139,6 +148,14 @@ impl GnssIns {
         let predicted = at.position_m + cl;
         let z_pos = predicted - measured;
         let active = self.config.states;
+        let eq = self.nav.config().earth.quantities(
+            reference.lat_rad,
+            reference.height_m,
+            &reference.vel_enu_mps,
+        );
+        let w = self.rate;
+        let w_in = eq.w_in();
+        let lever_velocity = c * w.cross(&l) - w_in.cross(&cl);
         let mut h_pos = SMatrix::<f64, 3, STATES>::zeros();
         h_pos
             .fixed_view_mut::<3, 3>(0, StateBlock::Position.offset())
@@ -154,27 +171,32 @@ impl GnssIns {
                 .fixed_view_mut::<3, 3>(0, StateBlock::LeverArm.offset())
                 .copy_from(&c);
         }
-        let [sn, se, sd] = epoch.sigma_ned_m;
-        let mut r_pos = SVector::<f64, 3>::new(se * se, sn * sn, sd * sd);
+        // §8.21: the fix is predicted δτ late, so the antenna has moved on by its velocity;
+        // a velocity not known to differ from zero (within 3σ), or not known in direction (the
+        // heading unknown), is no evidence of the offset.
+        let time_offset = StateBlock::TimeOffset.offset();
+        let antenna_velocity = at.velocity + lever_velocity;
+        let v = StateBlock::Velocity.offset();
+        let sigma_v2 = self.p[(v, v)] + self.p[(v + 1, v + 1)] + self.p[(v + 2, v + 2)];
+        let offset_observed = active.contains(StateBlock::TimeOffset)
+            && self.recovery.heading_known()
+            && antenna_velocity.norm_squared() > 9.0 * sigma_v2;
+        if offset_observed {
+            h_pos.column_mut(time_offset).copy_from(&antenna_velocity);
+        }
+        let sigma_pos = Vector3::from(epoch.sigma_enu_m);
+        let mut r_pos = sigma_pos.component_mul(&sigma_pos);
         if !self.recovery.heading_known() {
             // The lever arm's horizontal direction is unknown with the heading.
             let lh2 = cl.x * cl.x + cl.y * cl.y;
             r_pos[0] += lh2;
             r_pos[1] += lh2;
         }
-        let eq = self.nav.config().earth.quantities(
-            reference.lat_rad,
-            reference.height_m,
-            &reference.vel_enu_mps,
-        );
-        let w = self.rate;
-        let w_in = eq.w_in();
-        let lever_velocity = c * w.cross(&l) - w_in.cross(&cl);
         let mut z_vel = Vector3::zeros();
         let mut h_vel = SMatrix::<f64, 3, STATES>::zeros();
         let mut r_vel = SVector::<f64, 3>::zeros();
         let velocity = epoch.velocity.map(|vel| {
-            let measured_v = Vector3::new(vel.ned_mps[1], vel.ned_mps[0], -vel.ned_mps[2]);
+            let measured_v = Vector3::from(vel.enu_mps);
             z_vel = at.velocity + lever_velocity - measured_v;
             h_vel
                 .fixed_view_mut::<3, 3>(0, StateBlock::Velocity.offset())
@@ -198,9 +220,12 @@ impl GnssIns {
                     .fixed_view_mut::<3, 3>(0, StateBlock::LeverArm.offset())
                     .copy_from(&(c * skew(&w) - skew(&w_in) * c));
             }
-            let [svn, sve, svd] = vel.sigma_ned_mps;
-            r_vel = SVector::<f64, 3>::new(sve * sve, svn * svn, svd * svd);
-            (measured_v - lever_velocity, Vector3::new(sve, svn, svd))
+            if offset_observed {
+                h_vel.column_mut(time_offset).copy_from(&at.acceleration);
+            }
+            let sigma_vel = Vector3::from(vel.sigma_enu_mps);
+            r_vel = sigma_vel.component_mul(&sigma_vel);
+            (measured_v - lever_velocity, sigma_vel)
         });
         let ins = offset_by_m(&here, &predicted, rm, rn_cos);
         Ok(Fix {
@@ -218,8 +243,8 @@ impl GnssIns {
                 gnss,
                 ins,
                 ins_velocity: at.velocity,
-                sigma_h_m: sn.max(se),
-                sigma_v_m: sd,
+                sigma_h_m: sigma_pos.x.max(sigma_pos.y),
+                sigma_v_m: sigma_pos.z,
             },
         })
     }
@@ -382,24 +407,24 @@ fn validate_epoch(e: &GnssEpoch) -> Result<()> {
         });
     }
     for (what, s) in [
-        ("GNSS sigma north", e.sigma_ned_m[0]),
-        ("GNSS sigma east", e.sigma_ned_m[1]),
-        ("GNSS sigma down", e.sigma_ned_m[2]),
+        ("GNSS sigma east", e.sigma_enu_m[0]),
+        ("GNSS sigma north", e.sigma_enu_m[1]),
+        ("GNSS sigma up", e.sigma_enu_m[2]),
     ] {
         check_sigma(what, s, MAX_POSITION_SIGMA_M)?;
     }
     if let Some(v) = &e.velocity {
         for (what, x) in [
-            ("GNSS velocity north", v.ned_mps[0]),
-            ("GNSS velocity east", v.ned_mps[1]),
-            ("GNSS velocity down", v.ned_mps[2]),
+            ("GNSS velocity east", v.enu_mps[0]),
+            ("GNSS velocity north", v.enu_mps[1]),
+            ("GNSS velocity up", v.enu_mps[2]),
         ] {
             finite(what, x)?;
         }
         for (what, s) in [
-            ("GNSS velocity sigma north", v.sigma_ned_mps[0]),
-            ("GNSS velocity sigma east", v.sigma_ned_mps[1]),
-            ("GNSS velocity sigma down", v.sigma_ned_mps[2]),
+            ("GNSS velocity sigma east", v.sigma_enu_mps[0]),
+            ("GNSS velocity sigma north", v.sigma_enu_mps[1]),
+            ("GNSS velocity sigma up", v.sigma_enu_mps[2]),
         ] {
             check_sigma(what, s, MAX_VELOCITY_SIGMA_MPS)?;
         }

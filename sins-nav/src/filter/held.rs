@@ -120,7 +120,7 @@ mod tests {
             lat_rad: 0.5,
             lon_rad: 0.1,
             height_m: 0.0,
-            sigma_ned_m: [1.0; 3],
+            sigma_enu_m: [1.0; 3],
             velocity: None,
         }
     }

@@ -24,10 +24,6 @@ use crate::earth::Earth;
 use crate::error::{Error, Result};
 use crate::state::NavState;
 
-/// The longest history accepted \[s\] (at 1 kHz one-sample updates, 60 000 states and their
-/// sigma records, 10 MB).
-pub const MAX_HISTORY_S: f64 = 60.0;
-
 /// A navigation state at `time`, interpolated, with its position as metres east, north and up
 /// of a reference state.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -35,6 +31,9 @@ pub(crate) struct Interpolated {
     pub position_m: Vector3<f64>,
     pub velocity: Vector3<f64>,
     pub q_b_n: UnitQuaternion<f64>,
+    /// The mean acceleration between the two states around the time \[m/s²\], ENU (zero when
+    /// only one state is kept).
+    pub acceleration: Vector3<f64>,
 }
 
 /// A ring buffer of fixed capacity, newest last.
@@ -192,13 +191,21 @@ impl History {
         rn_cos: f64,
     ) -> Option<Interpolated> {
         let newest = self.states.get(0);
+        let bracket = self.bracket(time_ns);
         let (a, b) = if time_ns == newest.time_ns {
             // The newest state itself, not interpolated.
             (newest, newest)
         } else {
-            self.bracket(time_ns)?
+            bracket?
         };
-        Some(interpolate(a, b, time_ns, reference, rm, rn_cos))
+        let mut at = interpolate(a, b, time_ns, reference, rm, rn_cos);
+        if let Some((a, b)) = bracket
+            && b.time_ns > a.time_ns
+        {
+            at.acceleration =
+                (b.vel_enu_mps - a.vel_enu_mps) / ((b.time_ns - a.time_ns) as f64 * 1e-9);
+        }
+        Some(at)
     }
 
     /// The state at `time_ns` as a [`NavState`] (see the module docs).
@@ -243,6 +250,7 @@ pub(crate) fn interpolate(
             position_m: local(b),
             velocity: b.vel_enu_mps,
             q_b_n: b.q_b_n,
+            acceleration: Vector3::zeros(),
         };
     }
     let tau = (b.time_ns - a.time_ns) as f64 * 1e-9;
@@ -264,6 +272,7 @@ pub(crate) fn interpolate(
         position_m,
         velocity,
         q_b_n,
+        acceleration: (b.vel_enu_mps - a.vel_enu_mps) / tau,
     }
 }
 

@@ -26,7 +26,12 @@ pub const MAX_RATE_SIGMA_RAD_S: f64 = 10.0;
 /// factored Joseph form (see the module docs).
 pub const FACTORED_RATIO: f64 = 1.0e6;
 
-/// One GNSS fix: a geodetic position with its north/east/down sigmas, optionally a velocity.
+/// One GNSS fix: a geodetic position with its east/north/up sigmas, optionally a velocity.
+///
+/// Every vector and sigma of the filter's API is in its navigation axes, east, north, up (the
+/// axes of the filter's state and of the output sigmas); a receiver's north/east/
+/// down values convert with [`sins_model::convention::permute`] (vectors) and
+/// [`sins_model::convention::permute_sigmas`] (per-axis sigmas), or [`GnssVelocity::from_ned`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct GnssEpoch {
@@ -38,20 +43,32 @@ pub struct GnssEpoch {
     pub lon_rad: f64,
     /// Ellipsoidal height \[m\].
     pub height_m: f64,
-    /// One-sigma position error \[m\], north, east, down.
-    pub sigma_ned_m: [f64; 3],
+    /// One-sigma position error \[m\] along east, north, up.
+    pub sigma_enu_m: [f64; 3],
     /// The antenna's velocity, when the receiver gives it.
     pub velocity: Option<GnssVelocity>,
 }
 
-/// A GNSS velocity: north, east, down, with sigmas.
+/// A GNSS velocity: east, north, up, with sigmas in the same axes.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct GnssVelocity {
-    /// Velocity \[m/s\], north, east, down.
-    pub ned_mps: [f64; 3],
-    /// One-sigma error \[m/s\], north, east, down.
-    pub sigma_ned_mps: [f64; 3],
+    /// Velocity \[m/s\], east, north, up.
+    pub enu_mps: [f64; 3],
+    /// One-sigma error \[m/s\], east, north, up.
+    pub sigma_enu_mps: [f64; 3],
+}
+
+impl GnssVelocity {
+    /// A velocity given north, east, down with its sigmas in the same axes, converted through
+    /// [`sins_model::convention`] (exact).
+    pub fn from_ned(velocity_ned_mps: [f64; 3], sigma_ned_mps: [f64; 3]) -> Self {
+        let v = sins_model::convention::permute(&nalgebra::Vector3::from(velocity_ned_mps));
+        Self {
+            enu_mps: v.into(),
+            sigma_enu_mps: sins_model::convention::permute_sigmas(&sigma_ned_mps),
+        }
+    }
 }
 
 /// What a measurement observed.

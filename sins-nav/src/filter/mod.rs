@@ -24,14 +24,18 @@
 //!
 //! ## Conventions
 //!
-//! * States (24, [`states`]): position error δr \[m\], velocity error δv \[m/s\], attitude error φ
+//! * States (25, [`states`]): position error δr \[m\], velocity error δv \[m/s\], attitude error φ
 //!   \[rad\] in ENU navigation axes; residual gyro and accelerometer biases \[rad/s, m/s²\],
-//!   scale-factor errors \[1\] and the lever-arm error \[m\] in RFU body axes. Errors are
-//!   computed − true; `C_b^{n̂} = (I − [φ×]) C_b^n`. Blocks not estimated are frozen.
+//!   scale-factor errors \[1\] and the lever-arm error \[m\] in RFU body axes; the GNSS
+//!   time-offset error \[s\]. Errors are computed − true; `C_b^{n̂} = (I − [φ×]) C_b^n`. Blocks not
+//!   estimated are frozen.
 //! * The filter's inputs are *compensated* samples (a calibration and temperature model
 //!   already applied); its estimates are the errors those samples still have, and it corrects
 //!   them itself: `Δθ' = (Δθ − b̂_g Δt) ⊘ (1 + ŝ_g)`.
-//! * GNSS sigmas are north, east, down, as receivers report them; the lever arm goes from the
+//! * One axis convention in and out: every navigation-axis vector and sigma of the API (GNSS
+//!   epochs, initial sigmas, innovations, output sigmas) is east, north, up, named `_enu_`;
+//!   body-axis ones are RFU, named `_rfu_` (a receiver's north/east/down converts through
+//!   [`sins_model::convention`], e.g. [`GnssVelocity::from_ned`]). The lever arm goes from the
 //!   IMU to the antenna in body axes ([`FilterConfig::with_lever_arm`] for either body frame).
 //!
 //! ```
@@ -51,7 +55,7 @@
 //!         let fix = GnssEpoch {
 //!             time_ns: g.imu.time_ns,
 //!             lat_rad: g.truth.lat_rad(), lon_rad: g.truth.lon_rad(), height_m: g.truth.height_m(),
-//!             sigma_ned_m: [0.05, 0.05, 0.1], velocity: None,
+//!             sigma_enu_m: [0.05, 0.05, 0.1], velocity: None,
 //!         };
 //!         assert!(filter.push_gnss(&fix)?.accepted);
 //!     }
@@ -89,9 +93,9 @@ pub mod states;
 pub mod statistics;
 
 pub use config::{
-    ErrorProcess, FilterConfig, ImuErrorModel, InitialUncertainty, MAX_ACCEL_VRW, MAX_GYRO_ARW,
-    MAX_SIGMA, MIN_SMOOTHER_INTERVAL_NS, body_sigmas_to_rfu, body_to_rfu, max_sigma,
-    rfu_sigmas_to_body,
+    ErrorProcess, FilterConfig, GnssTimeOffset, ImuErrorModel, InitialUncertainty, MAX_ACCEL_VRW,
+    MAX_GYRO_ARW, MAX_HISTORY_S, MAX_SIGMA, MAX_TIME_OFFSET_RANDOM_WALK, MAX_TIME_OFFSET_S,
+    MIN_SMOOTHER_INTERVAL_NS, body_sigmas_to_rfu, body_to_rfu, max_sigma, rfu_sigmas_to_body,
 };
 pub use errors::{euler_error_map, euler_sigmas, navigation_error};
 pub use gnss_ins::{GnssIns, UNKNOWN_HEADING_SIGMA_RAD};
@@ -102,7 +106,7 @@ pub use measurement::{
     MeasurementKind, MeasurementReport,
 };
 pub use model::{ContinuousModel, LinearizationPoint, continuous_model};
-pub use mounting::{MountingEstimate, MountingEstimator, VehicleMounting};
+pub use mounting::{MountingEstimate, MountingEstimator, StraightDriving, VehicleMounting};
 pub use observation::{MAX_OBSERVATION_SIGMA, Measurement, MeasurementContext, Observation};
 pub use outputs::{NavSigmas, SensorErrors};
 pub use pose::StateAt;

@@ -171,10 +171,19 @@ pub(crate) fn continuous_f_enu(
 }
 
 /// The diagonal of `G Q Gᵀ` (see the module docs): ARW², VRW² on attitude and velocity, the
-/// Gauss-Markov drivers on the sensor states, zero elsewhere and on frozen states.
-pub(crate) fn process_noise_diagonal(imu: &ImuErrorModel, active: &ActiveStates) -> StateVector {
+/// Gauss-Markov drivers on the sensor states, the time offset's random walk squared
+/// (`time_offset_psd`, a GNSS property outside the inertial model of [`continuous_model`]), zero
+/// elsewhere and on frozen states.
+pub(crate) fn process_noise_diagonal(
+    imu: &ImuErrorModel,
+    active: &ActiveStates,
+    time_offset_psd: f64,
+) -> StateVector {
     use StateBlock::*;
     let mut q = StateVector::zeros();
+    if active.contains(TimeOffset) {
+        q[TimeOffset.offset()] = time_offset_psd;
+    }
     for (block, psd) in [
         (Velocity, imu.accel_vrw * imu.accel_vrw),
         (Attitude, imu.gyro_arw * imu.gyro_arw),
@@ -331,12 +340,14 @@ pub struct LinearizationPoint<C: LocalLevel> {
 /// The continuous error model `ẋ = F x + G w`, `E[w wᵀ] = diag(noise_psd) δ(t − τ)`, in the axes
 /// of convention `C`: navigation blocks in `C`'s navigation axes, sensor blocks in its body axes
 /// (the state order of [`super::states`]; noise order gyro, accelerometer, gyro bias,
-/// accelerometer bias, gyro scale, accelerometer scale).
+/// accelerometer bias, gyro scale, accelerometer scale). The GNSS time offset has no dynamics
+/// and no inertial noise here (its random walk, when configured, is a GNSS property the filter
+/// adds to its own `Q`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ContinuousModel<C: LocalLevel> {
-    /// `F` (24 × 24).
+    /// `F` (25 × 25).
     pub f: StateMatrix,
-    /// `G` (24 × 18).
+    /// `G` (25 × 18).
     pub g: SMatrix<f64, STATES, NOISES>,
     /// The spectral densities of the noise inputs.
     pub noise_psd: SVector<f64, NOISES>,
@@ -349,6 +360,10 @@ pub(crate) fn state_transform<C: LocalLevel>() -> StateMatrix {
     let p = permutation::<C>();
     let mut t = StateMatrix::zeros();
     for block in StateBlock::ALL {
+        if block.dimension() == 1 {
+            t[(block.offset(), block.offset())] = 1.0;
+            continue;
+        }
         let m = if block.is_scale() { p.abs() } else { p };
         set(&mut t, block, block, &m);
     }

@@ -92,6 +92,18 @@ pub struct MountingEstimate {
     pub spread_rad: [f64; 2],
 }
 
+/// When [`MountingEstimator`] collects, and how much (named, so that the three numbers of
+/// different units cannot be swapped).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StraightDriving {
+    /// Collect only above this speed \[m/s\].
+    pub min_speed_mps: f64,
+    /// ... and below this yaw rate \[rad/s\].
+    pub max_yaw_rate_rad_s: f64,
+    /// Straight driving needed for the estimate \[s\].
+    pub needed_s: f64,
+}
+
 /// Collects the filter's body-axis velocity while the vehicle drives straight and estimates
 /// the mounting once enough is collected (see the module docs).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -110,7 +122,12 @@ pub struct MountingEstimator {
 impl MountingEstimator {
     /// Collects samples above `min_speed_mps` turning slower than `max_yaw_rate_rad_s` until
     /// `needed_s` of them are in.
-    pub fn new(min_speed_mps: f64, max_yaw_rate_rad_s: f64, needed_s: f64) -> Self {
+    pub fn new(when: StraightDriving) -> Self {
+        let StraightDriving {
+            min_speed_mps,
+            max_yaw_rate_rad_s,
+            needed_s,
+        } = when;
         Self {
             min_speed_mps,
             max_yaw_rate_rad_s,

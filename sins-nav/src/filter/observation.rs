@@ -2,7 +2,7 @@
 //! (docs/filter.md §8.19).
 //!
 //! An [`Observation`] is a linearised measurement at its own time: the innovation
-//! `z = predicted − measured` (`M` components), its Jacobian `H = ∂z/∂δx` over the 24 error
+//! `z = predicted − measured` (`M` components), its Jacobian `H = ∂z/∂δx` over the 25 error
 //! states ([`super::states`] order, errors computed − true) and the noise variances (a diagonal
 //! `R`). The zero-velocity, zero-angular-rate and non-holonomic updates are built as observations
 //! and applied by the same code as a user's; GNSS fixes add the lever arm, the lock-out watch and

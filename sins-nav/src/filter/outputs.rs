@@ -15,14 +15,14 @@ use crate::error::Result;
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct SensorErrors {
-    /// Gyro bias \[rad/s\].
-    pub gyro_bias: Vector3<f64>,
-    /// Accelerometer bias \[m/s²\].
-    pub accel_bias: Vector3<f64>,
-    /// Gyro scale-factor error \[1\].
-    pub gyro_scale: Vector3<f64>,
-    /// Accelerometer scale-factor error \[1\].
-    pub accel_scale: Vector3<f64>,
+    /// Gyro bias \[rad/s\], RFU body axes.
+    pub gyro_bias_rfu_rad_s: Vector3<f64>,
+    /// Accelerometer bias \[m/s²\], RFU.
+    pub accel_bias_rfu_mps2: Vector3<f64>,
+    /// Gyro scale-factor error \[1\], RFU.
+    pub gyro_scale_rfu: Vector3<f64>,
+    /// Accelerometer scale-factor error \[1\], RFU.
+    pub accel_scale_rfu: Vector3<f64>,
 }
 
 impl SensorErrors {
@@ -32,15 +32,16 @@ impl SensorErrors {
         let dt = s.interval_s().max(0.0);
         let one = Vector3::repeat(1.0);
         s.with_values(
-            (s.gyro - self.gyro_bias * dt).component_div(&(one + self.gyro_scale)),
-            (s.accel - self.accel_bias * dt).component_div(&(one + self.accel_scale)),
+            (s.gyro - self.gyro_bias_rfu_rad_s * dt).component_div(&(one + self.gyro_scale_rfu)),
+            (s.accel - self.accel_bias_rfu_mps2 * dt).component_div(&(one + self.accel_scale_rfu)),
         )
     }
 
     /// A mean angular rate corrected like the increments: `ω' = (ω − b_g) ⊘ (1 + s_g)`.
     #[inline]
     pub fn apply_to_rate(&self, rate: &Vector3<f64>) -> Vector3<f64> {
-        (rate - self.gyro_bias).component_div(&(Vector3::repeat(1.0) + self.gyro_scale))
+        (rate - self.gyro_bias_rfu_rad_s)
+            .component_div(&(Vector3::repeat(1.0) + self.gyro_scale_rfu))
     }
 
     /// The estimate as a residual-error model (`y = (I + diag(s)) x + b`) for
@@ -54,8 +55,8 @@ impl SensorErrors {
                 .with_bias(B::from_rfu(bias))?)
         };
         Ok(ImuModel::new(
-            triad(&self.gyro_bias, &self.gyro_scale)?,
-            triad(&self.accel_bias, &self.accel_scale)?,
+            triad(&self.gyro_bias_rfu_rad_s, &self.gyro_scale_rfu)?,
+            triad(&self.accel_bias_rfu_mps2, &self.accel_scale_rfu)?,
         ))
     }
 
@@ -72,10 +73,10 @@ impl SensorErrors {
         };
         let unsigned = |v: &Vector3<f64>| rfu_sigmas_to_body::<B>([v.x, v.y, v.z]);
         [
-            signed(&self.gyro_bias),
-            signed(&self.accel_bias),
-            unsigned(&self.gyro_scale),
-            unsigned(&self.accel_scale),
+            signed(&self.gyro_bias_rfu_rad_s),
+            signed(&self.accel_bias_rfu_mps2),
+            unsigned(&self.gyro_scale_rfu),
+            unsigned(&self.accel_scale_rfu),
         ]
     }
 }
@@ -133,6 +134,15 @@ impl NavSigmas {
     }
 }
 
+/// The standard deviation of the GNSS time-offset estimate \[s\] (zero when frozen).
+pub(crate) fn time_offset_sigma(p: &StateMatrix, states: &ActiveStates) -> f64 {
+    if !states.contains(StateBlock::TimeOffset) {
+        return 0.0;
+    }
+    let t = StateBlock::TimeOffset.offset();
+    math::sqrt(p[(t, t)].max(0.0))
+}
+
 /// Standard deviations of the sensor-error estimates (`√P_ii (1 + ŝ)`, zero when frozen).
 pub(crate) fn sensor_sigmas(
     p: &StateMatrix,
@@ -153,9 +163,9 @@ pub(crate) fn sensor_sigmas(
         .component_mul(&(one + scale))
     };
     SensorErrors {
-        gyro_bias: sd(StateBlock::GyroBias, &correction.gyro_scale),
-        accel_bias: sd(StateBlock::AccelBias, &correction.accel_scale),
-        gyro_scale: sd(StateBlock::GyroScale, &correction.gyro_scale),
-        accel_scale: sd(StateBlock::AccelScale, &correction.accel_scale),
+        gyro_bias_rfu_rad_s: sd(StateBlock::GyroBias, &correction.gyro_scale_rfu),
+        accel_bias_rfu_mps2: sd(StateBlock::AccelBias, &correction.accel_scale_rfu),
+        gyro_scale_rfu: sd(StateBlock::GyroScale, &correction.gyro_scale_rfu),
+        accel_scale_rfu: sd(StateBlock::AccelScale, &correction.accel_scale_rfu),
     }
 }

@@ -5,8 +5,8 @@
 //! mechanization's full state after the feedback (so that the inertial solution can be re-run
 //! from it), the correction in force, the applied error estimate `δx̂_k`, the prior and
 //! posterior covariances `P⁻_k`, `P⁺_k`, and the transition `Φ_k` from the previous epoch (the
-//! product of the covariance propagations in between). About 14 KB per epoch: one hour with
-//! 1 Hz GNSS is about 50 MB, whatever the IMU rate.
+//! product of the covariance propagations in between). About 16 KB per epoch: one hour with
+//! 1 Hz GNSS is about 58 MB, whatever the IMU rate.
 //!
 //! **Backward pass.** After each feedback the forward error estimate is zero, so the smoothed
 //! error of epoch `k`'s corrected state satisfies
@@ -31,7 +31,7 @@ use sins_model::{BodySample, Mechanization, math};
 
 use super::errors::correct;
 use super::health::{CovarianceStage, first_invalid_state};
-use super::outputs::{NavSigmas, SensorErrors, sensor_sigmas};
+use super::outputs::{NavSigmas, SensorErrors, sensor_sigmas, time_offset_sigma};
 use super::states::{ActiveStates, STATES, StateBlock, StateMatrix, StateVector};
 use crate::error::{Error, Result};
 use crate::mechanization::Strapdown;
@@ -45,6 +45,8 @@ pub(crate) struct EpochRecord {
     pub nav: Strapdown,
     pub correction: SensorErrors,
     pub lever_arm: Vector3<f64>,
+    /// The GNSS time offset in use \[s\].
+    pub time_offset_s: f64,
     pub dx: StateVector,
     pub p_prior: StateMatrix,
     pub p_post: StateMatrix,
@@ -122,6 +124,7 @@ impl SmootherLog {
             last.nav = record.nav;
             last.correction = record.correction;
             last.lever_arm = record.lever_arm;
+            last.time_offset_s = record.time_offset_s;
             last.phi_from_previous = record.phi_from_previous * last.phi_from_previous;
             last.gnss |= record.gnss;
             return;
@@ -230,6 +233,10 @@ pub struct SmoothedEpoch {
     pub sensor: SensorErrors,
     /// Their sigmas.
     pub sensor_sigma: SensorErrors,
+    /// The smoothed GNSS time offset \[s\] (the offset in use when it is not estimated).
+    pub gnss_time_offset_s: f64,
+    /// Its sigma \[s\] (zero when not estimated).
+    pub gnss_time_offset_sigma_s: f64,
     /// True at a GNSS epoch (applied or rejected).
     pub gnss: bool,
     /// The smoothed error of the forward state after the epoch's feedback.
@@ -257,14 +264,14 @@ impl SmoothedEpoch {
             |b: StateBlock| -> Vector3<f64> { error_post.fixed_rows::<3>(b.offset()).into_owned() };
         let c = &r.correction;
         let sensor = SensorErrors {
-            gyro_bias: c.gyro_bias
-                + (one + c.gyro_scale).component_mul(&block(StateBlock::GyroBias)),
-            accel_bias: c.accel_bias
-                + (one + c.accel_scale).component_mul(&block(StateBlock::AccelBias)),
-            gyro_scale: c.gyro_scale
-                + (one + c.gyro_scale).component_mul(&block(StateBlock::GyroScale)),
-            accel_scale: c.accel_scale
-                + (one + c.accel_scale).component_mul(&block(StateBlock::AccelScale)),
+            gyro_bias_rfu_rad_s: c.gyro_bias_rfu_rad_s
+                + (one + c.gyro_scale_rfu).component_mul(&block(StateBlock::GyroBias)),
+            accel_bias_rfu_mps2: c.accel_bias_rfu_mps2
+                + (one + c.accel_scale_rfu).component_mul(&block(StateBlock::AccelBias)),
+            gyro_scale_rfu: c.gyro_scale_rfu
+                + (one + c.gyro_scale_rfu).component_mul(&block(StateBlock::GyroScale)),
+            accel_scale_rfu: c.accel_scale_rfu
+                + (one + c.accel_scale_rfu).component_mul(&block(StateBlock::AccelScale)),
         };
         Self {
             time_ns: r.time_ns,
@@ -272,6 +279,8 @@ impl SmoothedEpoch {
             sigmas: NavSigmas::from_covariance(&nav_covariance, &state.q_b_n),
             sensor,
             sensor_sigma: sensor_sigmas(ps, c, states),
+            gnss_time_offset_s: r.time_offset_s - error_post[StateBlock::TimeOffset.offset()],
+            gnss_time_offset_sigma_s: time_offset_sigma(ps, states),
             gnss: r.gnss,
             error_post,
             error_prior,

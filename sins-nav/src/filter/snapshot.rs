@@ -11,7 +11,7 @@
 //! that may be NaN or infinite are written as strings in text formats.
 
 use super::adaptive::NoiseScale;
-use super::config::FilterConfig;
+use super::config::{FilterConfig, MAX_TIME_OFFSET_S};
 use super::gnss_ins::{GnssIns, Sums, gates, hold_heading};
 use super::health::{CovarianceFailure, CovarianceStage, first_invalid_state};
 use super::held::HeldFixes;
@@ -28,7 +28,10 @@ use nalgebra::Vector3;
 use sins_model::Mechanization;
 
 /// The snapshot format written by this version.
-pub const SNAPSHOT_VERSION: u32 = 1;
+///
+/// Version 2 added the GNSS time-offset state (25 states, the offset in use); a version-1
+/// snapshot is refused with [`Error::SnapshotVersion`].
+pub const SNAPSHOT_VERSION: u32 = 2;
 
 /// A saved filter (see the module docs). Made by [`GnssIns::snapshot`], turned back into a
 /// filter by [`GnssIns::from_snapshot`].
@@ -48,6 +51,7 @@ struct Body {
     p: StateMatrix,
     correction: SensorErrors,
     lever_arm: Vector3<f64>,
+    time_offset_s: f64,
     sums: Sums,
     last_inputs: ModelInputs,
     covariance_time_ns: i64,
@@ -84,6 +88,7 @@ impl GnssIns {
                 p: self.p,
                 correction: self.correction,
                 lever_arm: self.lever_arm,
+                time_offset_s: self.time_offset_s,
                 sums: self.sums,
                 last_inputs: self.last_inputs,
                 covariance_time_ns: self.covariance_time_ns,
@@ -132,7 +137,11 @@ impl GnssIns {
         let invalid = first_invalid_state(&b.p)
             .or_else(|| (b.p != b.p.transpose()).then_some(0))
             .or_else(|| (held != b.p).then_some(8))
-            .or_else(|| (!b.lever_arm.iter().all(|x| x.is_finite())).then_some(21));
+            .or_else(|| (!b.lever_arm.iter().all(|x| x.is_finite())).then_some(21))
+            .or_else(|| {
+                (!(b.time_offset_s.is_finite() && b.time_offset_s.abs() <= MAX_TIME_OFFSET_S))
+                    .then_some(24)
+            });
         // A filter saved after its covariance failed is restored as failed.
         if let (None, Some(state)) = (b.failure, invalid) {
             return Err(Error::CovarianceInvalid {
@@ -143,13 +152,18 @@ impl GnssIns {
         }
         Ok(Self {
             nav: b.nav,
-            q_diag: process_noise_diagonal(&b.config.imu, &b.config.states),
+            q_diag: process_noise_diagonal(
+                &b.config.imu,
+                &b.config.states,
+                b.config.gnss_time.psd(),
+            ),
             decay: decay_rates(&b.config.imu, &b.config.states),
             gates: gates(&b.config),
             config: b.config,
             p: b.p,
             correction: b.correction,
             lever_arm: b.lever_arm,
+            time_offset_s: b.time_offset_s,
             sums: b.sums,
             last_inputs: b.last_inputs,
             covariance_time_ns: b.covariance_time_ns,

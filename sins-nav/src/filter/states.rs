@@ -1,6 +1,6 @@
 //! The error state of the integration filter (docs/filter.md §8.1).
 //!
-//! Twenty-four states, always in this order; the ones a configuration does not estimate are
+//! Twenty-five states, always in this order; the ones a configuration does not estimate are
 //! *frozen*: decoupled, with unit variance, no dynamics, no process noise, and no column in any
 //! measurement matrix, so that they never move and never influence the others.
 //!
@@ -14,18 +14,20 @@
 //! | 15..18 | `s_g` | gyro scale-factor error left | 1 | body |
 //! | 18..21 | `s_a` | accelerometer scale-factor error left | 1 | body |
 //! | 21..24 | `δl` | GNSS lever-arm error (estimated − true) | m | body |
+//! | 24 | `δτ` | GNSS time-offset error (estimated − true, docs/filter.md §8.21) | s | — |
 
 use nalgebra::{SMatrix, SVector};
 
 /// The number of error states.
-pub const STATES: usize = 24;
+pub const STATES: usize = 25;
 
 /// An error-state vector.
 pub type StateVector = SVector<f64, STATES>;
 /// An error-state covariance or transition matrix.
 pub type StateMatrix = SMatrix<f64, STATES, STATES>;
 
-/// The blocks of three states, in order (see the module docs).
+/// The blocks of states, in order (see the module docs): three states each, but the last, the
+/// GNSS time offset, is one.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum StateBlock {
@@ -45,11 +47,13 @@ pub enum StateBlock {
     AccelScale,
     /// Lever-arm error \[m\], body axes.
     LeverArm,
+    /// GNSS time-offset error \[s\] (one state).
+    TimeOffset,
 }
 
 impl StateBlock {
     /// Every block, in state order.
-    pub const ALL: [StateBlock; 8] = [
+    pub const ALL: [StateBlock; 9] = [
         StateBlock::Position,
         StateBlock::Velocity,
         StateBlock::Attitude,
@@ -58,12 +62,22 @@ impl StateBlock {
         StateBlock::GyroScale,
         StateBlock::AccelScale,
         StateBlock::LeverArm,
+        StateBlock::TimeOffset,
     ];
 
     /// Index of the block's first state.
     #[inline]
     pub const fn offset(self) -> usize {
         3 * self as usize
+    }
+
+    /// The number of states in the block (3, or 1 for the time offset).
+    #[inline]
+    pub const fn dimension(self) -> usize {
+        match self {
+            StateBlock::TimeOffset => 1,
+            _ => 3,
+        }
     }
 
     /// True for the blocks resolved in navigation axes (the others are in body axes).
@@ -86,14 +100,14 @@ impl StateBlock {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct ActiveStates {
-    mask: [bool; 8],
+    mask: [bool; 9],
 }
 
 impl ActiveStates {
     /// The 15 core states: position, velocity, attitude, both biases.
     pub const fn core() -> Self {
         Self {
-            mask: [true, true, true, true, true, false, false, false],
+            mask: [true, true, true, true, true, false, false, false, false],
         }
     }
 
@@ -117,9 +131,13 @@ impl ActiveStates {
         self.mask[index / 3]
     }
 
-    /// The number of estimated states (15, 18, 21 or 24).
+    /// The number of estimated states (15 to 25).
     pub fn count(&self) -> usize {
-        3 * self.mask.iter().filter(|&&m| m).count()
+        StateBlock::ALL
+            .iter()
+            .filter(|b| self.contains(**b))
+            .map(|b| b.dimension())
+            .sum()
     }
 }
 

@@ -7,14 +7,16 @@ use std::vec;
 use std::vec::Vec;
 
 use serde::Deserialize;
+use sins_model::convention::permute_sigmas;
 use sins_model::frames::BodyFrame;
 use sins_model::units::{DEG, DEG_PER_H, DEG_PER_SQRT_H, MICRO_G, PPM, s_to_ns};
 
 use crate::error::{Error, Result};
 use crate::filter::{
-    ErrorProcess, FilterConfig, ImuErrorModel, InitialUncertainty, MAX_ACCEL_VRW, MAX_GYRO_ARW,
-    MAX_RATE_SIGMA_RAD_S, MAX_VELOCITY_SIGMA_MPS, RecoveryConfig, RobustWeighting, StateBlock,
-    body_sigmas_to_rfu, max_sigma,
+    ErrorProcess, FilterConfig, GnssTimeOffset, ImuErrorModel, InitialUncertainty, MAX_ACCEL_VRW,
+    MAX_GYRO_ARW, MAX_RATE_SIGMA_RAD_S, MAX_TIME_OFFSET_RANDOM_WALK, MAX_TIME_OFFSET_S,
+    MAX_VELOCITY_SIGMA_MPS, RecoveryConfig, RobustWeighting, StateBlock, body_sigmas_to_rfu,
+    max_sigma,
 };
 use crate::stationary::StationaryConfig;
 
@@ -83,6 +85,8 @@ pub struct InitialSigmaSection {
     pub accel_scale_ppm: Option<[f64; 3]>,
     /// Lever arm \[m\] (when estimated). Default [0.1, 0.1, 0.1].
     pub lever_arm_m: [f64; 3],
+    /// GNSS time offset \[s\] (when estimated). Default: the library's (0.1).
+    pub time_offset_s: f64,
 }
 
 impl Default for InitialSigmaSection {
@@ -96,6 +100,7 @@ impl Default for InitialSigmaSection {
             gyro_scale_ppm: None,
             accel_scale_ppm: None,
             lever_arm_m: [0.1; 3],
+            time_offset_s: InitialUncertainty::default().time_offset_s,
         }
     }
 }
@@ -283,6 +288,13 @@ pub struct ConfigFile {
     pub adaptive_gnss_noise: bool,
     /// How far back a fix may refer (its latency) \[s\]. Default 2.
     pub history_s: f64,
+    /// The GNSS time tags' offset: a fix tagged `t` is valid at IMU time `t +` this \[s\].
+    /// Default 0.
+    pub gnss_time_offset_s: f64,
+    /// Estimate the time offset as a state (docs/filter.md §8.21). Default false.
+    pub estimate_time_offset: bool,
+    /// The random walk of the time offset when estimated \[s/√s\]. Default 0 (a constant).
+    pub time_offset_random_walk_s_per_sqrt_s: f64,
 }
 
 impl Default for ConfigFile {
@@ -302,6 +314,11 @@ impl Default for ConfigFile {
             recovery: RecoverySection::default(),
             adaptive_gnss_noise: FilterConfig::default().adaptive_noise,
             history_s: FilterConfig::default().history_s,
+            gnss_time_offset_s: FilterConfig::default().gnss_time.offset_s,
+            estimate_time_offset: false,
+            time_offset_random_walk_s_per_sqrt_s: FilterConfig::default()
+                .gnss_time
+                .random_walk_s_per_sqrt_s,
         }
     }
 }
@@ -327,7 +344,7 @@ impl ConfigFile {
                 "history_s",
                 self.history_s,
                 0.0,
-                crate::filter::history::MAX_HISTORY_S,
+                crate::filter::MAX_HISTORY_S,
                 false,
             ),
             (
@@ -454,6 +471,29 @@ impl ConfigFile {
             s.lever_arm_m,
             max_sigma(StateBlock::LeverArm),
         );
+        checks.push((
+            "gnss_time_offset_s",
+            self.gnss_time_offset_s.abs(),
+            0.0,
+            MAX_TIME_OFFSET_S,
+            true,
+        ));
+        checks.push((
+            "time_offset_random_walk_s_per_sqrt_s",
+            self.time_offset_random_walk_s_per_sqrt_s,
+            0.0,
+            MAX_TIME_OFFSET_RANDOM_WALK,
+            true,
+        ));
+        if self.estimate_time_offset {
+            checks.push((
+                "initial_sigma.time_offset_s",
+                s.time_offset_s,
+                0.0,
+                max_sigma(StateBlock::TimeOffset),
+                false,
+            ));
+        }
         for x in self.lever_arm_m {
             checks.push((
                 "lever_arm_m",
@@ -637,7 +677,8 @@ impl ConfigFile {
         let states = crate::filter::ActiveStates::core()
             .with(StateBlock::GyroScale, self.estimate_scale_factors)
             .with(StateBlock::AccelScale, self.estimate_scale_factors)
-            .with(StateBlock::LeverArm, self.estimate_lever_arm);
+            .with(StateBlock::LeverArm, self.estimate_lever_arm)
+            .with(StateBlock::TimeOffset, self.estimate_time_offset);
         let interval = |what: &'static str, seconds: f64| -> Result<i64> {
             s_to_ns(seconds)
                 .filter(|&ns| ns > 0)
@@ -657,8 +698,8 @@ impl ConfigFile {
                 accel_scale: process(i.accel_scale_sigma_ppm * PPM, i.accel_scale_tau_s),
             },
             initial: InitialUncertainty {
-                position_ned_m: s.position_m,
-                velocity_ned_mps: s.velocity_mps,
+                position_enu_m: permute_sigmas(&s.position_m),
+                velocity_enu_mps: permute_sigmas(&s.velocity_mps),
                 attitude_rad: scaled(s.attitude_deg, DEG),
                 gyro_bias_rfu: body(s.gyro_bias_deg_per_h, DEG_PER_H),
                 accel_bias_rfu: body(s.accel_bias_ug, MICRO_G),
@@ -668,6 +709,7 @@ impl ConfigFile {
                     PPM,
                 ),
                 lever_arm_rfu_m: body(s.lever_arm_m, 1.0),
+                time_offset_s: s.time_offset_s,
             },
             lever_arm_rfu_m: B::to_rfu(&self.lever_arm_m.into()),
             states,
@@ -678,6 +720,10 @@ impl ConfigFile {
             recovery: self.recovery.config(),
             adaptive_noise: self.adaptive_gnss_noise,
             history_s: self.history_s,
+            gnss_time: GnssTimeOffset {
+                offset_s: self.gnss_time_offset_s,
+                random_walk_s_per_sqrt_s: self.time_offset_random_walk_s_per_sqrt_s,
+            },
         };
         config.validate()?;
         Ok(config)

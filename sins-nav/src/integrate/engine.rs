@@ -25,7 +25,7 @@ use crate::error::{Error, Result};
 use crate::filter::recovery::offset_by_m;
 use crate::filter::{
     GnssIns, MeasurementReport, MountingEstimator, NavSigmas, SensorErrors, SmootherLog,
-    StatisticKind, VehicleMounting,
+    StatisticKind, StraightDriving, VehicleMounting,
 };
 use crate::navigator::Navigator;
 use crate::replay::{Frame, push_trajectory_row};
@@ -200,11 +200,11 @@ fn integrate_in<C: LocalLevel, S: ImuSource + ?Sized>(
     });
     let mut next_nhc_ns = i64::MIN;
     let mut estimator = nhc.map(|n| {
-        MountingEstimator::new(
-            n.min_speed_mps,
-            n.max_yaw_rate_deg_s * DEG,
-            n.mounting_estimate_s,
-        )
+        MountingEstimator::new(StraightDriving {
+            min_speed_mps: n.min_speed_mps,
+            max_yaw_rate_rad_s: n.max_yaw_rate_deg_s * DEG,
+            needed_s: n.mounting_estimate_s,
+        })
     });
     if let Some(m) = nhc.and_then(|n| n.mounting_rpy_deg) {
         summary.mounting = Some(MountingSource::Given(VehicleMounting::from_degrees(
@@ -416,6 +416,10 @@ fn integrate_in<C: LocalLevel, S: ImuSource + ?Sized>(
     summary.statistics = Some(stats);
     summary.noise_scales = filter.noise_scales();
     summary.heading_evidence = filter.heading_evidence();
+    summary.gnss_time_offset_s = (
+        filter.gnss_time_offset_s(),
+        filter.gnss_time_offset_sigma_s(),
+    );
     if let Some(r) = last_report {
         summary.end = EndCheck {
             last_fix_ns: r.time_ns,
@@ -503,10 +507,8 @@ fn try_start<C: LocalLevel>(
         None => match fix.and_then(|f| f.velocity) {
             Some(v) => {
                 report.velocity_at_rest = Some(false);
-                let enu = Vector3::new(v.ned_mps[1], v.ned_mps[0], -v.ned_mps[2]);
-                for k in 0..3 {
-                    config.initial.velocity_ned_mps[k] = 2.0 * v.sigma_ned_mps[k];
-                }
+                let enu = Vector3::from(v.enu_mps);
+                config.initial.velocity_enu_mps = v.sigma_enu_mps.map(|s| 2.0 * s);
                 C::vector_from_enu(&enu)
             }
             None => return Ok(None),
@@ -536,8 +538,8 @@ fn try_start<C: LocalLevel>(
             } else {
                 0.0
             };
-            let [sn, se, sd] = f.sigma_ned_m;
-            config.initial.position_ned_m = [2.0 * sn + lever_h, 2.0 * se + lever_h, 2.0 * sd];
+            let [se, sn, su] = f.sigma_enu_m;
+            config.initial.position_enu_m = [2.0 * se + lever_h, 2.0 * sn + lever_h, 2.0 * su];
             offset_by_m(&[f.lat_rad, f.lon_rad, f.height_m], &imu, rm, rn_cos)
         }
     };

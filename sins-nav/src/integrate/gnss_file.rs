@@ -10,6 +10,7 @@
 use std::string::{String, ToString};
 use std::vec::Vec;
 
+use sins_model::convention::permute_sigmas;
 use sins_model::io::csv::parse_seconds_to_ns;
 use sins_model::io::excerpt;
 use sins_model::units::DEG;
@@ -236,10 +237,12 @@ pub fn parse_gnss_csv(bytes: &[u8], source_name: &str) -> Result<GnssFile> {
             lat_rad: values[1] * DEG,
             lon_rad: wrap_longitude(values[2] * DEG),
             height_m: values[3],
-            sigma_ned_m: [values[4], values[5], values[6]],
-            velocity: with_velocity.then(|| GnssVelocity {
-                ned_mps: [values[7], values[8], values[9]],
-                sigma_ned_mps: [values[10], values[11], values[12]],
+            sigma_enu_m: permute_sigmas(&[values[4], values[5], values[6]]),
+            velocity: with_velocity.then(|| {
+                GnssVelocity::from_ned(
+                    [values[7], values[8], values[9]],
+                    [values[10], values[11], values[12]],
+                )
             }),
         });
         out.lines.push(line);

@@ -153,6 +153,9 @@ pub struct IntegrationSummary {
     /// With the heading still unknown at the end: the velocity-change fit's residual over its
     /// expected value and its number of pairs.
     pub heading_evidence: Option<(f64, u32)>,
+    /// The GNSS time offset in use at the end and its sigma \[s\] (sigma zero when it was
+    /// given, not estimated; docs/filter.md §8.21).
+    pub gnss_time_offset_s: (f64, f64),
 }
 
 /// The IMU data of an integration: its rows, as often as a pass needs them (the smoother reads

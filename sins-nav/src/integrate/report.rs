@@ -128,6 +128,14 @@ impl IntegrationSummary {
                 ));
             }
         }
+        let (offset, sigma) = self.gnss_time_offset_s;
+        if sigma > 0.0 {
+            out.push(format!(
+                "GNSS time offset estimated: {offset:.4} s ± {sigma:.4} s (a fix tagged t is valid at IMU time t + offset)"
+            ));
+        } else if offset != 0.0 {
+            out.push(format!("GNSS time offset given: {offset:.4} s"));
+        }
         if self.fixes_in_gaps > 0 {
             out.push(format!(
                 "{} GNSS fix(es) inside IMU gaps ignored (no navigation state at their time)",
@@ -358,6 +366,8 @@ impl IntegrationSummary {
                 unconfirmed: self.end.unconfirmed(),
             },
             noise_scale_max: [self.noise_scales[0].1, self.noise_scales[1].1],
+            gnss_time_offset_s: self.gnss_time_offset_s.0,
+            gnss_time_offset_sigma_s: self.gnss_time_offset_s.1,
             messages: self.messages(),
             warnings: self.warnings(),
         }
@@ -398,6 +408,10 @@ pub struct Report {
     pub end: EndJson,
     /// The largest adaptive scale of the GNSS position and velocity variances.
     pub noise_scale_max: [f64; 2],
+    /// The GNSS time offset in use at the end \[s\].
+    pub gnss_time_offset_s: f64,
+    /// Its sigma \[s\] (0 when given, not estimated).
+    pub gnss_time_offset_sigma_s: f64,
     /// The stderr messages.
     pub messages: Vec<String>,
     /// The stderr warnings.

@@ -209,7 +209,7 @@ pub fn run_faulty(
             let truth = imu_truth(scenario.truth_at(fix_ns), &mounting);
             let rate = ideal.gyro / ideal.interval_s();
             let mut fix = noisy.fix(&truth, &rate, &mut rng);
-            fix.sigma_ned_m = reported;
+            fix.sigma_enu_m = sins_model::convention::permute_sigmas(&reported);
             let mut offset = Vector3::zeros();
             if first_fix && let Some(o) = faults.first_fix_offset {
                 offset += o;

@@ -104,14 +104,15 @@ pub fn matched_config() -> FilterConfig {
             accel_scale: ErrorProcess::RandomConstant,
         },
         initial: InitialUncertainty {
-            position_ned_m: [1.0, 1.0, 2.0],
-            velocity_ned_mps: [0.1; 3],
+            position_enu_m: [1.0, 1.0, 2.0],
+            velocity_enu_mps: [0.1; 3],
             attitude_rad: [0.1 * DEG, 0.1 * DEG, 1.0 * DEG],
             gyro_bias_rfu: [GYRO_BIAS_SIGMA; 3],
             accel_bias_rfu: [ACCEL_BIAS_SIGMA; 3],
             gyro_scale_rfu: [SCALE_SIGMA; 3],
             accel_scale_rfu: [SCALE_SIGMA; 3],
             lever_arm_rfu_m: [0.1; 3],
+            time_offset_s: 0.1,
         },
         ..FilterConfig::default()
     }
@@ -278,17 +279,14 @@ impl GnssPlan {
                     ned[i] += rng.normal() * sigma[i];
                 }
             }
-            GnssVelocity {
-                ned_mps: ned,
-                sigma_ned_mps: sigma,
-            }
+            GnssVelocity::from_ned(ned, sigma)
         });
         GnssEpoch {
             time_ns: truth.time_ns(),
             lat_rad: truth.lat_rad() + enu.y / rm,
             lon_rad: truth.lon_rad() + enu.x / rn,
             height_m: truth.height_m() + enu.z,
-            sigma_ned_m: self.sigma_ned_m,
+            sigma_enu_m: sins_model::convention::permute_sigmas(&self.sigma_ned_m),
             velocity,
         }
     }
@@ -368,13 +366,13 @@ pub fn run(
     if initial_error {
         let i = &config.initial;
         let eq = Earth::wgs84().quantities(start.lat_rad(), 0.0, &Vector3::zeros());
-        let de = rng.normal() * i.position_ned_m[1];
-        let dn = rng.normal() * i.position_ned_m[0];
-        let du = rng.normal() * i.position_ned_m[2];
+        let de = rng.normal() * i.position_enu_m[0];
+        let dn = rng.normal() * i.position_enu_m[1];
+        let du = rng.normal() * i.position_enu_m[2];
         let v = Vector3::new(
-            rng.normal() * i.velocity_ned_mps[1],
-            rng.normal() * i.velocity_ned_mps[0],
-            rng.normal() * i.velocity_ned_mps[2],
+            rng.normal() * i.velocity_enu_mps[0],
+            rng.normal() * i.velocity_enu_mps[1],
+            rng.normal() * i.velocity_enu_mps[2],
         );
         // The attitude error: roll, pitch, heading errors at a level start heading north
         // (φ_N = −δroll... mapped through the same Jacobian as the filter's P₀).
@@ -473,10 +471,10 @@ pub fn run(
     out.rejected = filter.statistics().rejected;
     let (bg, ba) = sim.biases();
     out.truth_end = SensorErrors {
-        gyro_bias: bg,
-        accel_bias: ba,
-        gyro_scale: imu.gyro_scale,
-        accel_scale: imu.accel_scale,
+        gyro_bias_rfu_rad_s: bg,
+        accel_bias_rfu_mps2: ba,
+        gyro_scale_rfu: imu.gyro_scale,
+        accel_scale_rfu: imu.accel_scale,
     };
     out.estimate_end = *filter.sensor_errors();
     out.sigma_end = filter.sensor_sigmas();

@@ -105,10 +105,11 @@ impl Walk {
                 lat_rad: v[0] * DEG,
                 lon_rad: v[1] * DEG,
                 height_m: v[2],
-                sigma_ned_m: [v[5], v[6], v[7]],
+                // RTKLIB's columns are north, east, up.
+                sigma_enu_m: [v[6], v[5], v[7]],
                 velocity: Some(GnssVelocity {
-                    ned_mps: [v[13], v[14], -v[15]],
-                    sigma_ned_mps: [v[16], v[17], v[18]],
+                    enu_mps: [v[14], v[13], v[15]],
+                    sigma_enu_mps: [v[17], v[16], v[18]],
                 }),
             });
             lines.push(k + 1);
