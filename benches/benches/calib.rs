@@ -11,11 +11,11 @@ use std::time::Duration;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use nalgebra::{Matrix4, Vector3, Vector4};
-use sins_calib::sim::{RunTruth, SimulationConfig, simulate_run};
 use sins_calib::{
     InputModel, LeverArms, Observation, Plan, RunMeans, Site, SolveOptions, TableGeometry,
     WindowSelection, calibrate, closed_form_four_direction, means_from_increments,
 };
+use sins_calib::{RunTruth, SimulationConfig, simulate_run};
 use sins_model::noise::NoiseSpec;
 use sins_model::reference::example_imu;
 use sins_model::units::DEG;

@@ -12,7 +12,7 @@ use std::time::Duration;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use sins_model::io::csv::{CsvGaps, parse_increments_csv_bytes, write_increments_csv};
-use sins_nav::replay::{Frame, TrajectoryRow, write_trajectory};
+use sins_nav::replay::{Convention, TrajectoryRow, write_trajectory};
 use sins_nav::{Earth, MotionProfile, TrajectoryGenerator};
 
 fn bench(c: &mut Criterion) {
@@ -81,7 +81,7 @@ fn bench(c: &mut Criterion) {
     group.bench_function("write_trajectory", |b| {
         b.iter(|| {
             out.clear();
-            write_trajectory(&mut out, black_box(&rows), Frame::Ned).unwrap();
+            write_trajectory(&mut out, black_box(&rows), Convention::Ned).unwrap();
             black_box(&out);
         })
     });

@@ -23,11 +23,11 @@ use std::collections::BTreeMap;
 use std::fmt;
 
 use serde::Serialize;
-use sins_calib::sim::{RunTruth, SimulationConfig, derive_seed, simulate_run};
 use sins_calib::{
     Knowledge, Plan, PointMeans, Site, SolveOptions, TimeAssumptions, WindowSelection,
     calibrate_session, means_from_increments,
 };
+use sins_calib::{RunTruth, SimulationConfig, derive_seed, simulate_run};
 use sins_model::frames::Rfu;
 use sins_model::noise::{ImuNoise, NoiseSpec};
 use sins_model::reference::ThermalTruth;

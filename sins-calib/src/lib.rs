@@ -28,11 +28,11 @@
 //!    ([`Run::mean_inputs`], docs/calibration.md §2.4, §2.9.3); static positions are runs with zero rate.
 //! 2. Data give its mean outputs ([`means_from_increments`], §2.9.2), cut to whole revolutions.
 //! 3. An [`Observation`] pairs the two; [`calibrate`] solves the weighted least squares with
-//!    faer's SVD, rank check, condition numbers, residuals and covariance ([`solver`]).
+//!    faer's SVD, rank check, condition numbers, residuals and covariance.
 //! 4. A [`Plan`] bundles runs and a method (four-direction, six-direction, static six-position,
 //!    24-point hybrid) and states its time budget; [`calibrate_session`] turns the points of a
-//!    temperature session into a [`NodeTable`].
-//! 5. With feature `sim`, `sim::simulate_run` produces exact increments through any error
+//!    temperature session into a [`CalibrationTable`].
+//! 5. With feature `sim`, `simulate_run` produces exact increments through any error
 //!    model, with tilt, placement error, lever arms, noise and quantization.
 //!
 //! ```
@@ -57,39 +57,61 @@
 //! # Ok::<(), sins_calib::Error>(())
 //! ```
 
-pub mod closed_form;
+//! ## The parts (every item at the crate root, one path each)
+//!
+//! | part | items | docs |
+//! |---|---|---|
+//! | runs and their exact inputs | [`Run`], [`RunKind`], [`KnownAngleRun`], [`InputModel`], [`Orientation`], [`UpAxis`], [`Site`] | calibration.md §2.1–§2.4 |
+//! | the turntable's geometry | [`TableGeometry`], [`LeverArms`], [`RotorIntegrals`], [`BodyInputs`], [`sinc`] | §2.4, §2.9.3 |
+//! | means from data | [`means_from_increments`], [`means_from_increments_accepting_gaps`], [`RunMeans`], [`WindowSelection`], [`WindowedMeans`], [`validate_samples`], [`validate_samples_with_gaps`] | §2.9.2 |
+//! | the least squares | [`Observation`], [`TriadObservation`], [`calibrate`], [`fit_triad`], [`fit_bias_known_k`], [`SolveOptions`], [`ImuCalibration`], [`TriadFit`], [`Triad`], [`RowDesign`], [`RowSolution`], [`triad_residuals`], [`validate_observations`], [`RANK_TOLERANCE`], [`CONDITION_WARNING`] | §2.8 |
+//! | the closed form of the paper | [`closed_form_four_direction`], [`closed_form_triad`] | §2.5 |
+//! | plans and baselines | [`Plan`], [`PlannedRun`], [`RunRole`], [`Estimator`], [`Knowledge`], [`TimeAssumptions`], [`TimeBudget`] | §2.7, §5 |
+//! | sessions per temperature | [`calibrate_session`], [`CalibrationTable`], [`CalibrationNode`], [`CalibrationReport`], [`TriadReport`], [`RunResidual`], [`PointMeans`], [`CalibrationMethod`], [`CalibrationWarning`] | §3.1 |
+//! | session files | [`SessionFile`], [`SiteSpec`], [`PointSpec`], [`RunSpec`] | the format in [`SessionFile`] |
+//! | a MEMS session by hand | [`FerrarisSession`], [`Consistency`], [`Section`], [`FACES`], [`TURNS`] | — |
+//! | simulation (feature `sim`) | `simulate_run`, `SimulationConfig`, `RunTruth`, `derive_seed`, `sample_interval_ns` | — |
+//! | errors | [`Error`], [`Result`] | — |
+
+mod closed_form;
 mod error;
-pub mod ferraris;
-pub mod means;
+mod ferraris;
+mod means;
 mod method;
-pub mod observation;
-pub mod orientation;
-pub mod plans;
-pub mod run;
-pub mod session;
-pub mod session_file;
+mod observation;
+mod orientation;
+mod plans;
+mod run;
+mod session;
+mod session_file;
 #[cfg(feature = "sim")]
-pub mod sim;
-pub mod site;
-pub mod solver;
-pub mod table;
+mod sim;
+mod site;
+mod solver;
+mod turntable;
 
 pub use closed_form::{closed_form_four_direction, closed_form_triad};
 pub use error::{Error, Result};
+pub use ferraris::{Consistency, FACES, FerrarisSession, Section, TURNS};
 pub use means::{
     RunMeans, WindowSelection, WindowedMeans, means_from_increments,
-    means_from_increments_accepting_gaps,
+    means_from_increments_accepting_gaps, validate_samples, validate_samples_with_gaps,
 };
-pub use method::{CalibrationMethod, CalibrationWarning};
+pub use method::{CalibrationMethod, CalibrationWarning, Triad};
 pub use observation::{Observation, TriadObservation};
 pub use orientation::{Orientation, UpAxis};
-pub use plans::{Knowledge, Method, Plan, PlannedRun, RunRole, TimeAssumptions, TimeBudget};
+pub use plans::{Estimator, Knowledge, Plan, PlannedRun, RunRole, TimeAssumptions, TimeBudget};
 pub use run::{InputModel, KnownAngleRun, Run, RunKind};
 pub use session::{
-    CalibrationNode, CalibrationReport, NodeTable, PointMeans, TriadReport, calibrate_session,
+    CalibrationNode, CalibrationReport, CalibrationTable, PointMeans, RunResidual, TriadReport,
+    calibrate_session,
 };
+pub use session_file::{PointSpec, RunSpec, SessionFile, SiteSpec};
+#[cfg(feature = "sim")]
+pub use sim::{RunTruth, SimulationConfig, derive_seed, sample_interval_ns, simulate_run};
 pub use site::Site;
 pub use solver::{
-    ImuCalibration, SolveOptions, Triad, TriadFit, calibrate, fit_bias_known_k, fit_triad,
+    CONDITION_WARNING, ImuCalibration, RANK_TOLERANCE, RowDesign, RowSolution, SolveOptions,
+    TriadFit, calibrate, fit_bias_known_k, fit_triad, triad_residuals, validate_observations,
 };
-pub use table::{BodyInputs, LeverArms, RotorIntegrals, TableGeometry};
+pub use turntable::{BodyInputs, LeverArms, RotorIntegrals, TableGeometry, sinc};

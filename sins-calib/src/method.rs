@@ -5,7 +5,25 @@ use core::fmt;
 
 use serde::{Deserialize, Serialize};
 
-use crate::solver::Triad;
+/// Which triad a fit is for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Triad {
+    /// The gyros.
+    Gyro,
+    /// The accelerometers.
+    Accel,
+}
+
+impl Triad {
+    /// `"gyro"` or `"accelerometer"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Triad::Gyro => "gyro",
+            Triad::Accel => "accelerometer",
+        }
+    }
+}
 
 /// How a calibration was obtained.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]

@@ -6,7 +6,7 @@ use nalgebra::Vector3;
 use crate::means::RunMeans;
 use crate::run::{InputModel, KnownAngleRun, Run};
 use crate::site::Site;
-use crate::table::{LeverArms, TableGeometry};
+use crate::turntable::{LeverArms, TableGeometry};
 
 /// One triad's part of an observation: the known mean input seen by each sensor row (they
 /// differ only through accelerometer lever arms) and the mean output.

@@ -17,15 +17,15 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::means::RunMeans;
-use crate::method::{CalibrationMethod, CalibrationWarning};
+use crate::method::{CalibrationMethod, CalibrationWarning, Triad};
 use crate::observation::Observation;
 use crate::orientation::UpAxis;
 use crate::run::{InputModel, Run, RunKind};
 use crate::site::Site;
 use crate::solver::{
-    ImuCalibration, SolveOptions, Triad, TriadFit, calibrate, fit_bias_known_k, fit_triad,
+    ImuCalibration, SolveOptions, TriadFit, calibrate, fit_bias_known_k, fit_triad,
 };
-use crate::table::{LeverArms, TableGeometry};
+use crate::turntable::{LeverArms, TableGeometry};
 
 /// How a plan uses one of its runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -41,7 +41,7 @@ pub enum RunRole {
 
 /// How a plan turns its runs into a model.
 #[derive(Clone, Debug, PartialEq)]
-pub enum Method {
+pub enum Estimator {
     /// Every run informs both triads: the least squares of docs/calibration.md §2.8.
     LeastSquares,
     /// The 24-point hybrid (docs/calibration.md §5.3).
@@ -80,7 +80,7 @@ pub struct Plan {
     /// What the plan is (its name in reports).
     pub kind: CalibrationMethod,
     /// The solution method.
-    pub method: Method,
+    pub estimator: Estimator,
     /// The runs, in the order they are recorded.
     pub runs: Vec<PlannedRun>,
 }
@@ -169,7 +169,7 @@ impl Plan {
             .collect::<Result<_>>()?;
         Ok(Self {
             kind: CalibrationMethod::RotatingFaces,
-            method: Method::LeastSquares,
+            estimator: Estimator::LeastSquares,
             runs,
         })
     }
@@ -188,7 +188,7 @@ impl Plan {
             .collect::<Result<_>>()?;
         Ok(Self {
             kind: CalibrationMethod::StaticSixPosition,
-            method: Method::StaticPositions {
+            estimator: Estimator::StaticPositions {
                 gyro_k: Matrix3::identity(),
             },
             runs,
@@ -225,7 +225,7 @@ impl Plan {
         }
         Ok(Self {
             kind: CalibrationMethod::Hybrid24,
-            method: Method::Hybrid,
+            estimator: Estimator::Hybrid,
             runs,
         })
     }
@@ -257,8 +257,8 @@ impl Plan {
                     &knowledge.lever_arms,
                     knowledge.input_model,
                 );
-                match (&self.method, p.role) {
-                    (Method::Hybrid, RunRole::RateTest) => obs.gyro_only(),
+                match (&self.estimator, p.role) {
+                    (Estimator::Hybrid, RunRole::RateTest) => obs.gyro_only(),
                     _ => obs,
                 }
             })
@@ -274,9 +274,9 @@ impl Plan {
         options: &SolveOptions,
     ) -> Result<ImuCalibration> {
         let obs = self.observations(means, site, knowledge)?;
-        let mut calibration = match &self.method {
-            Method::LeastSquares => calibrate(&obs, options)?,
-            Method::Hybrid => {
+        let mut calibration = match &self.estimator {
+            Estimator::LeastSquares => calibrate(&obs, options)?,
+            Estimator::Hybrid => {
                 let by_role = |role: RunRole| -> Vec<Observation> {
                     self.runs
                         .iter()
@@ -303,7 +303,7 @@ impl Plan {
                     method: self.kind,
                 }
             }
-            Method::StaticPositions { gyro_k } => {
+            Estimator::StaticPositions { gyro_k } => {
                 let accel = fit_triad(Triad::Accel, &obs, options.accel_noise_density)?;
                 let (bias, sigma) =
                     fit_bias_known_k(Triad::Gyro, &obs, gyro_k, options.gyro_noise_density)?;

@@ -9,7 +9,7 @@ use sins_model::units::DEG;
 use crate::error::{Error, Result};
 use crate::orientation::{Orientation, UpAxis};
 use crate::site::Site;
-use crate::table::{BodyInputs, LeverArms, RotorIntegrals, TableGeometry};
+use crate::turntable::{BodyInputs, LeverArms, RotorIntegrals, TableGeometry};
 
 /// How the mean inputs of a run are computed.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]

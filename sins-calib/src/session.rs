@@ -17,7 +17,7 @@
 //! ```
 //!
 //! The node itself is the workspace's one node type, [`TemperatureNode`] (temperature as
-//! [`sins_model::Celsius`], the [`sins_model::ImuModel`] beside it); [`NodeTable::temperature_nodes`]
+//! [`sins_model::Celsius`], the [`sins_model::ImuModel`] beside it); [`CalibrationTable::temperature_nodes`]
 //! hands the nodes to `sins-tempcomp` without conversion:
 //!
 //! ```text
@@ -181,7 +181,7 @@ impl CalibrationNode {
 
 /// The node table of a session, sorted by temperature.
 #[derive(Clone, Debug, Default, PartialEq)]
-pub struct NodeTable {
+pub struct CalibrationTable {
     /// The nodes, by increasing temperature.
     pub nodes: Vec<CalibrationNode>,
 }
@@ -193,7 +193,7 @@ struct TableRepr {
     nodes: Vec<CalibrationNode>,
 }
 
-impl NodeTable {
+impl CalibrationTable {
     /// A table from nodes in any order (sorted here; `sins-tempcomp` validates spacing).
     pub fn new(mut nodes: Vec<CalibrationNode>) -> Self {
         nodes.sort_by(|a, b| a.node.temperature.0.total_cmp(&b.node.temperature.0));
@@ -257,7 +257,7 @@ pub fn calibrate_session(
     site: &Site,
     knowledge: &Knowledge,
     options: &SolveOptions,
-) -> Result<NodeTable> {
+) -> Result<CalibrationTable> {
     let nodes = points
         .iter()
         .enumerate()
@@ -273,5 +273,5 @@ pub fn calibrate_session(
             ))
         })
         .collect::<Result<Vec<_>>>()?;
-    Ok(NodeTable::new(nodes))
+    Ok(CalibrationTable::new(nodes))
 }

@@ -36,7 +36,7 @@ use crate::observation::Observation;
 use crate::orientation::{Orientation, UpAxis};
 use crate::plans::Knowledge;
 use crate::run::{Run, RunKind};
-use crate::session::{CalibrationNode, NodeTable};
+use crate::session::{CalibrationNode, CalibrationTable};
 use crate::site::Site;
 use crate::solver::{SolveOptions, calibrate};
 
@@ -147,7 +147,7 @@ impl SessionFile {
     }
 
     /// Calibrates every point; `base_dir` resolves relative CSV paths.
-    pub fn calibrate(&self, base_dir: &Path) -> Result<NodeTable> {
+    pub fn calibrate(&self, base_dir: &Path) -> Result<CalibrationTable> {
         let site = self.site()?;
         let mut nodes = Vec::with_capacity(self.points.len());
         for (index, point) in self.points.iter().enumerate() {
@@ -205,7 +205,7 @@ impl SessionFile {
                 warnings,
             ));
         }
-        Ok(NodeTable::new(nodes))
+        Ok(CalibrationTable::new(nodes))
     }
 }
 

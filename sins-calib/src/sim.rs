@@ -16,7 +16,7 @@ use sins_model::{IncrementSample, PulseQuantizer, SensorModel, SensorTemperature
 use crate::error::{Error, Result};
 use crate::run::Run;
 use crate::site::Site;
-use crate::table::{BodyInputs, LeverArms, RotorIntegrals, TableGeometry};
+use crate::turntable::{BodyInputs, LeverArms, RotorIntegrals, TableGeometry};
 
 /// What is simulated for every run of a session.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -60,7 +60,7 @@ pub struct RunTruth {
 }
 
 /// The sample interval of a rate, in whole nanoseconds.
-pub fn interval_ns(sample_rate_hz: f64) -> Result<i64> {
+pub fn sample_interval_ns(sample_rate_hz: f64) -> Result<i64> {
     let ns = (1e9 / sample_rate_hz).round();
     if !(sample_rate_hz.is_finite() && sample_rate_hz > 0.0 && ns >= 1.0) {
         return Err(Error::InvalidRun {
@@ -81,7 +81,7 @@ pub fn simulate_run<M: SensorModel>(
     truth: &RunTruth,
     seed: u64,
 ) -> Result<Vec<IncrementSample>> {
-    let dt_ns = interval_ns(config.sample_rate_hz)?;
+    let dt_ns = sample_interval_ns(config.sample_rate_hz)?;
     let dt = ns_to_s(dt_ns);
     let n = (run.duration_s / dt).round() as usize;
     let c_t_b = run

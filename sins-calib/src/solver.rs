@@ -20,32 +20,14 @@ use nalgebra::{Matrix3, Matrix4, Vector3, Vector4};
 use sins_model::{ImuModel, TriadModel};
 
 use crate::error::{Error, Result};
-use crate::method::{CalibrationMethod, CalibrationWarning};
+use crate::method::{CalibrationMethod, CalibrationWarning, Triad};
 use crate::observation::{Observation, TriadObservation};
 
-/// Which triad a fit is for.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Triad {
-    /// The gyros.
-    Gyro,
-    /// The accelerometers.
-    Accel,
-}
-
-impl Triad {
-    /// `"gyro"` or `"accelerometer"`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Triad::Gyro => "gyro",
-            Triad::Accel => "accelerometer",
-        }
-    }
-    fn part(self, obs: &Observation) -> Option<&TriadObservation> {
-        match self {
-            Triad::Gyro => obs.gyro.as_ref(),
-            Triad::Accel => obs.accel.as_ref(),
-        }
+/// The observation of `triad`'s sensors, if the observation has one.
+fn part(triad: Triad, obs: &Observation) -> Option<&TriadObservation> {
+    match triad {
+        Triad::Gyro => obs.gyro.as_ref(),
+        Triad::Accel => obs.accel.as_ref(),
     }
 }
 
@@ -231,7 +213,7 @@ pub fn validate_observations(
 ) -> Result<Vec<(&Observation, &TriadObservation)>> {
     let used: Vec<(&Observation, &TriadObservation)> = observations
         .iter()
-        .filter_map(|o| triad.part(o).map(|p| (o, p)))
+        .filter_map(|o| part(triad, o).map(|p| (o, p)))
         .collect();
     if used.is_empty() {
         return Err(Error::TooFewRuns {
@@ -471,7 +453,7 @@ pub fn fit_bias_known_k(
     let mut sum = Vector3::zeros();
     let mut weights = 0.0;
     for o in observations {
-        if let Some(part) = triad.part(o) {
+        if let Some(part) = part(triad, o) {
             let w = o.duration_s;
             let predicted =
                 Vector3::from_fn(|row, _| k.row(row).dot(&part.input_per_sensor[row].transpose()));

@@ -4,11 +4,11 @@ mod common;
 
 use common::*;
 use nalgebra::{Matrix3, Vector3};
-use sins_calib::sim::{RunTruth, SimulationConfig, simulate_run};
 use sins_calib::{
     Error, Observation, Orientation, Plan, PointMeans, Run, RunMeans, Site, SolveOptions, Triad,
     UpAxis, WindowSelection, calibrate, fit_triad, means_from_increments,
 };
+use sins_calib::{RunTruth, SimulationConfig, simulate_run};
 use sins_model::reference::example_imu;
 use sins_model::{IncrementSample, SensorTemperature};
 
@@ -310,7 +310,7 @@ fn model() {
         }))
     ));
     assert!(matches!(
-        sins_calib::NodeTable::from_json("{"),
+        sins_calib::CalibrationTable::from_json("{"),
         Err(Error::Model(sins_model::Error::Parse { line: 1, .. }))
     ));
 }

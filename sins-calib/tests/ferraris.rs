@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use sins_calib::ferraris::FerrarisSession;
+use sins_calib::FerrarisSession;
 use sins_model::ImuModel;
 use sins_model::units::{MICRO_G, STANDARD_GRAVITY};
 
@@ -24,7 +24,7 @@ fn calibration_makes_the_session_self_consistent() {
     let before = s.consistency(&ImuModel::ideal());
     let cal = s.calibrate(g).unwrap();
     let after = s.consistency(&cal.model);
-    let worst = |c: &sins_calib::ferraris::Consistency| {
+    let worst = |c: &sins_calib::Consistency| {
         c.face_force_norm_mps2
             .iter()
             .map(|f| (f - g).abs())
@@ -60,7 +60,7 @@ fn calibration_makes_the_session_self_consistent() {
         assert!(*b > 3.0, "{name}: raw error {b}°");
         assert!(*a < 1.5, "{name}: calibrated error {a}°");
     }
-    let mean = |c: &sins_calib::ferraris::Consistency| {
+    let mean = |c: &sins_calib::Consistency| {
         c.transition_errors_deg.iter().map(|(_, e)| e).sum::<f64>() / 5.0
     };
     assert!(mean(&before) > 4.0 * mean(&after));

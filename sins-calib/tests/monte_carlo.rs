@@ -6,7 +6,7 @@ mod common;
 
 use common::*;
 use nalgebra::{DMatrix, DVector};
-use sins_calib::sim::SimulationConfig;
+use sins_calib::SimulationConfig;
 use sins_calib::{Plan, SolveOptions};
 use sins_model::noise::NoiseSpec;
 use sins_model::reference::example_imu;

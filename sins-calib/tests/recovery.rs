@@ -6,11 +6,11 @@ mod common;
 
 use common::*;
 use nalgebra::Vector3;
-use sins_calib::sim::{RunTruth, SimulationConfig};
 use sins_calib::{
-    InputModel, Knowledge, LeverArms, NodeTable, Plan, PointMeans, RunMeans, SolveOptions,
+    CalibrationTable, InputModel, Knowledge, LeverArms, Plan, PointMeans, RunMeans, SolveOptions,
     TableGeometry, TimeAssumptions, calibrate_session,
 };
+use sins_calib::{RunTruth, SimulationConfig};
 use sins_model::reference::example_imu;
 use sins_model::units::{ARCSEC, DEG, DEG_PER_H, MICRO_G};
 
@@ -81,7 +81,7 @@ fn non_integer_window_leaks_into_the_naive_mean_only() {
         .iter()
         .enumerate()
         .map(|(i, p)| {
-            let samples = sins_calib::sim::simulate_run(
+            let samples = sins_calib::simulate_run(
                 &p.run,
                 &site,
                 &truth,
@@ -352,7 +352,7 @@ fn a_temperature_session_gives_a_sorted_node_table_at_sensor_temperatures() {
     }
     assert_within_t2("node", max_errors(&table.nodes[0].node.model, &truth));
     let json = table.to_json();
-    let back = NodeTable::from_json(&json).unwrap();
+    let back = CalibrationTable::from_json(&json).unwrap();
     assert_eq!(back, table);
     let v: serde_json::Value = serde_json::from_str(&json).unwrap();
     assert_eq!(v["nodes"][0]["gyro"]["misalignment"][1][1], 0.0);
@@ -363,7 +363,7 @@ fn a_temperature_session_gives_a_sorted_node_table_at_sensor_temperatures() {
 /// most one pulse per window; the encoder window gives the same means as the rate window.
 #[test]
 fn quantized_pulses_and_encoder_windows() {
-    use sins_calib::sim::simulate_run;
+    use sins_calib::simulate_run;
     use sins_calib::{Run, UpAxis, WindowSelection, means_from_increments};
     let (site, truth) = (site(), example_imu());
     let run = Run::rotating(UpAxis::PlusY, -RATE, 3.0)

@@ -3,9 +3,9 @@
 mod common;
 
 use common::*;
-use sins_calib::session_file::SessionFile;
-use sins_calib::sim::{RunTruth, SimulationConfig, simulate_run};
+use sins_calib::SessionFile;
 use sins_calib::{LeverArms, Plan, TableGeometry};
+use sins_calib::{RunTruth, SimulationConfig, simulate_run};
 use sins_model::io::csv::write_increments_csv;
 use sins_model::reference::example_imu;
 use sins_model::{Celsius, SensorTemperature};
@@ -84,7 +84,7 @@ fn session_file_calibrates_points_from_means_and_from_csv() {
     let v: serde_json::Value = serde_json::from_str(&table.to_json()).unwrap();
     assert_eq!(v["schema_version"], 1);
     assert_eq!(
-        sins_calib::NodeTable::from_json(&table.to_json()).unwrap(),
+        sins_calib::CalibrationTable::from_json(&table.to_json()).unwrap(),
         table
     );
     for key in ["temperature_c", "gyro", "accel", "report"] {

@@ -4,11 +4,11 @@ mod common;
 
 use common::*;
 use nalgebra::Vector3;
-use sins_calib::sim::{RunTruth, SimulationConfig, simulate_run};
 use sins_calib::{
     Error, InputModel, Knowledge, LeverArms, Observation, Plan, Run, SolveOptions, TableGeometry,
     UpAxis, WindowSelection, calibrate, closed_form_four_direction, means_from_increments,
 };
+use sins_calib::{RunTruth, SimulationConfig, simulate_run};
 use sins_model::reference::example_imu;
 use sins_model::reference::{EXAMPLE_ACCEL_MEANS as ACCEL_MEANS, EXAMPLE_GYRO_MEANS as GYRO_MEANS};
 use sins_model::units::{MICRO_G, PPM};

@@ -5,10 +5,10 @@ mod common;
 
 use common::*;
 use proptest::prelude::*;
-use sins_calib::ferraris::FerrarisSession;
-use sins_calib::session_file::SessionFile;
-use sins_calib::sim::{RunTruth, SimulationConfig, simulate_run};
+use sins_calib::FerrarisSession;
+use sins_calib::SessionFile;
 use sins_calib::{CalibrationWarning, Error, LeverArms, Plan, TableGeometry};
+use sins_calib::{RunTruth, SimulationConfig, simulate_run};
 use sins_model::io::csv::write_increments_csv;
 use sins_model::reference::example_imu;
 use sins_model::{Celsius, IncrementSample, SensorTemperature};
@@ -157,9 +157,9 @@ fn impossible_node_temperatures_are_refused() {
     let json = |t: f64| {
         serde_json::json!({"schema_version": 1, "nodes": [node(20.0), node(t)]}).to_string()
     };
-    assert!(sins_calib::NodeTable::from_json(&json(30.0)).is_ok());
+    assert!(sins_calib::CalibrationTable::from_json(&json(30.0)).is_ok());
     for t in [1e308, -500.0] {
-        let err = sins_calib::NodeTable::from_json(&json(t)).unwrap_err();
+        let err = sins_calib::CalibrationTable::from_json(&json(t)).unwrap_err();
         assert!(
             err.to_string().contains("is not a temperature"),
             "{t}: {err}"
@@ -197,7 +197,7 @@ proptest! {
         if let Ok(s) = SessionFile::from_json(&text) {
             let _ = s.calibrate(std::path::Path::new("/nonexistent"));
         }
-        let _ = sins_calib::NodeTable::from_json(&text);
+        let _ = sins_calib::CalibrationTable::from_json(&text);
         let csv = "n_samples,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z\n0,1,2,3,4,5,6\n1,1,2,3,4,5,6\n";
         let mut csv = csv.as_bytes().to_vec();
         for (i, b) in &flips {

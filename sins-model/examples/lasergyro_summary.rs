@@ -1,61 +1,32 @@
 //! Reads a PSINS IMU log (by default the bundled RLG log) and prints what the sensors saw at rest:
 //! sample count and rate, the mean specific force and angular rate over the first 300 s, the
-//! level attitude they imply, and the same figures in the NED/FRD convention.
+//! level attitude they imply, and the same figures in the NED/FRD convention. (`sins convert
+//! --psins LOG.imu --out LOG.csv` converts such a log to the increments CSV.)
 //!
 //! ```sh
 //! cargo run --release -p sins-model --example lasergyro_summary [-- LOG.imu]
-//! cargo run --release -p sins-model --example lasergyro_summary -- --to-csv LOG.csv   # convert
 //! ```
-//!
-//! With `--to-csv PATH` the log is also written as a sins-model increments CSV (RFU body axes,
-//! exact times, shortest round-trip floats) with its `INIT.json` beside it (`PATH` with the
-//! extension `.init.json`), so that `navigate --frame enu` can replay it.
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
-use std::process::ExitCode;
 
-use clap::Parser;
 use nalgebra::Vector3;
 use sins_model::earth::{EARTH_RATE, GravityModel, normal_gravity};
 use sins_model::frames::{Rfu, Vector};
-use sins_model::io::csv::write_increments_csv;
-use sins_model::io::output::{check_output_path, write_atomically, write_stdout};
+use sins_model::io::output::write_stdout;
 use sins_model::io::psins::read_psins_imu;
 use sins_model::units::{DEG, DEG_PER_H};
 
-/// What a PSINS IMU log saw at rest, and its conversion to the increments CSV.
-#[derive(Parser)]
-#[command(version)]
-struct Args {
-    /// The PSINS text log (default: the bundled RLG log).
-    log: Option<PathBuf>,
-    /// Also write the log as an increments CSV here, with its INIT.json beside it.
-    #[arg(long, value_name = "PATH")]
-    to_csv: Option<PathBuf>,
-}
-
-fn main() -> ExitCode {
-    let args = Args::parse();
-    match run(&args) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("lasergyro_summary: {e}");
-            ExitCode::FAILURE
-        }
-    }
-}
-
-fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
-    let path = args.log.clone().unwrap_or_else(|| {
-        PathBuf::from(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/tests/data/lasergyro/lasergyro.imu"
-        ))
-    });
-    if let Some(csv) = &args.to_csv {
-        check_output_path(csv)?;
-    }
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let path = std::env::args_os()
+        .nth(1)
+        .map(PathBuf::from)
+        .unwrap_or_else(|| {
+            PathBuf::from(concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/tests/data/lasergyro/lasergyro.imu"
+            ))
+        });
     let log = read_psins_imu(&path)?;
     let path = path.display();
     let mut out = String::new();
@@ -125,37 +96,5 @@ fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
         f_frd.z()
     )?;
     write_stdout(out.as_bytes())?;
-    if let Some(csv) = &args.to_csv {
-        // The first row only marks the start (its increment precedes the initial time).
-        let first = log.samples[0];
-        let mut rows = Vec::with_capacity(log.samples.len() + 1);
-        rows.push(sins_model::IncrementSample::new(
-            first.time_ns - first.interval_ns,
-            first.interval_ns,
-            first.gyro,
-            first.accel,
-            first.temperature,
-        ));
-        rows.extend_from_slice(&log.samples);
-        write_atomically(csv, |w| write_increments_csv(w, &rows, false))?;
-        let e = &h.initial_attitude;
-        let init = serde_json::json!({
-            "time_s": (first.time_ns - first.interval_ns) as f64 * 1e-9,
-            "lat_deg": h.lat_rad / DEG, "lon_deg": h.lon_rad / DEG, "h_m": h.height_m,
-            "vel_mps": h.initial_velocity_enu_mps,
-            "roll_deg": e.roll_rad / DEG, "pitch_deg": e.pitch_rad / DEG,
-            "heading_deg": e.heading_rad / DEG,
-        });
-        let init_path = csv.with_extension("init.json");
-        write_atomically(&init_path, |w| {
-            std::io::Write::write_all(w, (serde_json::to_string_pretty(&init)? + "\n").as_bytes())
-        })?;
-        eprintln!(
-            "lasergyro_summary: {} rows written to {}, initial conditions to {}",
-            rows.len(),
-            csv.display(),
-            init_path.display()
-        );
-    }
     Ok(())
 }

@@ -10,7 +10,7 @@
 //! error-state filter and its RTS smoother ([`filter`], docs/filter.md §8), robust to real logs
 //! (outliers, optimistic sigmas, wrong starts, outages and gaps: §8.11–§8.17), the stationary
 //! detector behind zero-velocity updates ([`stationary`]), the engine and file formats of the
-//! `integrate` example ([`integrate`], with `std`), and the linear covariance analysis of the
+//! `sins integrate` tool ([`integrate`], with `std`), and the linear covariance analysis of the
 //! error budget ([`analysis`], docs/budget.md §9).
 //!
 //! ## Conventions

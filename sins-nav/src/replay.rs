@@ -1,4 +1,4 @@
-//! Navigating a recorded log: the engine of the `navigate` example.
+//! Navigating a recorded log: the engine of `sins navigate`.
 //!
 //! Input: the `sins-model` increments CSV (`time,dtheta_x,…,dv_z`, body axes of the chosen
 //! convention) and the initial conditions at the first row's time (the first row's increment is
@@ -106,7 +106,7 @@ impl InitialConditions {
 
 /// Which local-level convention the files use.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Frame {
+pub enum Convention {
     /// NED navigation axes, FRD body axes.
     Ned,
     /// ENU navigation axes, RFU body axes.
@@ -117,7 +117,7 @@ pub enum Frame {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ReplayOptions {
     /// The convention of the input and output files.
-    pub frame: Frame,
+    pub frame: Convention,
     /// The gravity model.
     pub gravity: GravityModel,
     /// Free or held vertical channel (held at the initial height).
@@ -211,7 +211,7 @@ pub fn replay(
 /// [`sins_model::io::csv_stream::IncrementCsvStream::samples`]), handing each row to `row` as it
 /// is produced: memory does not grow with the log. The first error of the stream, of the
 /// navigator or of `row` ends the replay and is returned (rows already handed out stay with the
-/// caller, who discards them: the `navigate` example writes into a file that appears only on
+/// caller, who discards them: `sins navigate` writes into a file that appears only on
 /// success).
 pub fn replay_each(
     samples: impl IntoIterator<Item = sins_model::Result<IncrementSample>>,
@@ -220,8 +220,8 @@ pub fn replay_each(
     row: impl FnMut(&TrajectoryRow) -> Result<()>,
 ) -> Result<ReplaySummary> {
     match options.frame {
-        Frame::Ned => replay_in::<NedFrd>(samples.into_iter(), init, options, row),
-        Frame::Enu => replay_in::<EnuRfu>(samples.into_iter(), init, options, row),
+        Convention::Ned => replay_in::<NedFrd>(samples.into_iter(), init, options, row),
+        Convention::Enu => replay_in::<EnuRfu>(samples.into_iter(), init, options, row),
     }
 }
 
@@ -288,12 +288,12 @@ pub fn push_trajectory_row(
     out: &mut Vec<u8>,
     time_ns: i64,
     state: &NavState,
-    frame: Frame,
+    frame: Convention,
     buffer: &mut zmij::Buffer,
 ) {
     let v = match frame {
-        Frame::Ned => *state.velocity::<NedFrd>().raw(),
-        Frame::Enu => state.vel_enu_mps,
+        Convention::Ned => *state.velocity::<NedFrd>().raw(),
+        Convention::Enu => state.vel_enu_mps,
     };
     let e = state.euler();
     push_ns_as_seconds(out, time_ns);
@@ -321,7 +321,7 @@ const PARALLEL_ROWS: usize = 2048;
 pub fn write_trajectory<W: Write>(
     mut w: W,
     rows: &[TrajectoryRow],
-    frame: Frame,
+    frame: Convention,
 ) -> std::io::Result<()> {
     let format = |rows: &[TrajectoryRow]| {
         let mut out: Vec<u8> = Vec::with_capacity(rows.len() * 200);

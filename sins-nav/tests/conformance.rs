@@ -156,7 +156,7 @@ proptest! {
     fn replay_and_alignment_never_panic(
         samples in prop::collection::vec(hostile_sample(), 3..150)
     ) {
-        use sins_nav::replay::{Frame, InitialConditions, ReplayOptions, replay};
+        use sins_nav::replay::{Convention, InitialConditions, ReplayOptions, replay};
         let mut t: i64 = 0;
         let data: Vec<IncrementSample> = samples
             .iter()
@@ -181,7 +181,7 @@ proptest! {
             pitch_deg: 0.0,
             heading_deg: 0.0,
         };
-        for frame in [Frame::Enu, Frame::Ned] {
+        for frame in [Convention::Enu, Convention::Ned] {
             let options = ReplayOptions {
                 frame,
                 gravity: sins_nav::GravityModel::Somigliana,

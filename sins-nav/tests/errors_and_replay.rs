@@ -4,7 +4,7 @@
 use sins_model::frames::Vector;
 use sins_model::io::csv::{parse_increments_csv, write_increments_csv};
 use sins_model::{EnuRfu, IncrementSample, LocalLevel, NedFrd};
-use sins_nav::replay::{Frame, InitialConditions, ReplayOptions, replay, write_trajectory};
+use sins_nav::replay::{Convention, InitialConditions, ReplayOptions, replay, write_trajectory};
 use sins_nav::{
     Algorithm, Config, Earth, Error, GravityModel, MotionProfile, NavState, Strapdown,
     TrajectoryGenerator, VerticalChannel, coarse_analytic, coarse_inertial,
@@ -192,7 +192,7 @@ fn replay_refuses_a_lost_state() {
         })
         .collect();
     let opts = ReplayOptions {
-        frame: Frame::Enu,
+        frame: Convention::Enu,
         gravity: GravityModel::Somigliana,
         hold_height: true,
         algorithm: Algorithm::TwoSample,
@@ -218,7 +218,7 @@ fn model_errors_pass_through() {
 
 /// A generated drive written as a CSV in `C`'s body axes, replayed from files' contents.
 fn replay_generated<C: LocalLevel>(
-    frame: Frame,
+    frame: Convention,
     algorithm: Algorithm,
 ) -> (Vec<sins_nav::replay::TrajectoryRow>, Vec<NavState>) {
     let earth = Earth::wgs84();
@@ -272,8 +272,8 @@ fn replay_generated<C: LocalLevel>(
 #[test]
 fn navigate_engine_replays_a_log_in_both_conventions() {
     for algorithm in [Algorithm::TwoSample, Algorithm::OneSample] {
-        let (ned, truth) = replay_generated::<NedFrd>(Frame::Ned, algorithm);
-        let (enu, _) = replay_generated::<EnuRfu>(Frame::Enu, algorithm);
+        let (ned, truth) = replay_generated::<NedFrd>(Convention::Ned, algorithm);
+        let (enu, _) = replay_generated::<EnuRfu>(Convention::Enu, algorithm);
         assert_eq!(ned.len(), enu.len());
         for (a, b) in ned.iter().zip(&enu) {
             assert_eq!(
@@ -290,7 +290,7 @@ fn navigate_engine_replays_a_log_in_both_conventions() {
             e.horizontal_m()
         );
         let mut out = Vec::new();
-        write_trajectory(&mut out, &ned, Frame::Ned).unwrap();
+        write_trajectory(&mut out, &ned, Convention::Ned).unwrap();
         let text = String::from_utf8(out).unwrap();
         let mut lines = text.lines();
         assert_eq!(
@@ -329,7 +329,7 @@ fn navigate_engine_replays_a_log_in_both_conventions() {
         })
         .collect();
     let opts = ReplayOptions {
-        frame: Frame::Enu,
+        frame: Convention::Enu,
         gravity: GravityModel::Somigliana,
         hold_height: false,
         algorithm: Algorithm::TwoSample,

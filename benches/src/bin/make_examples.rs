@@ -22,8 +22,8 @@ use std::process::ExitCode;
 
 use clap::Parser;
 
-use sins_calib::sim::{RunTruth, SimulationConfig, derive_seed, simulate_run};
-use sins_calib::{Plan, Site, WindowSelection, means_from_increments, session_file::SessionFile};
+use sins_calib::{Plan, SessionFile, Site, WindowSelection, means_from_increments};
+use sins_calib::{RunTruth, SimulationConfig, derive_seed, simulate_run};
 use sins_model::io::cli::positive_f64;
 use sins_model::io::csv::write_increments_csv;
 use sins_model::io::output::write_atomically;

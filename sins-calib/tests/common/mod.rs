@@ -2,11 +2,11 @@
 #![allow(dead_code)]
 
 use nalgebra::Vector3;
-use sins_calib::sim::{RunTruth, SimulationConfig, derive_seed, simulate_run};
 use sins_calib::{
     Knowledge, LeverArms, Plan, Run, RunMeans, Site, TableGeometry, WindowSelection,
     means_from_increments,
 };
+use sins_calib::{RunTruth, SimulationConfig, derive_seed, simulate_run};
 use sins_model::units::DEG;
 use sins_model::{ImuModel, SensorModel};
 

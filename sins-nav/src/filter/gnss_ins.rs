@@ -25,7 +25,7 @@ use sins_model::{BodySample, ImuModel, Mechanization, NavFlags, NavStep, math};
 use super::adaptive::NoiseScale;
 use super::chi_square::gate_threshold;
 use super::config::{FilterConfig, MAX_TIME_OFFSET_S};
-use super::errors::{correct, phi_covariance_from_euler};
+use super::error_state::{correct, phi_covariance_from_euler};
 use super::health::{CovarianceFailure, CovarianceStage, first_invalid_state};
 use super::held::HeldFixes;
 use super::history::History;

@@ -68,7 +68,7 @@ pub mod adaptive;
 pub mod chi_square;
 mod config;
 mod constraints;
-mod errors;
+mod error_state;
 mod gnss_ins;
 mod gnss_update;
 mod heading;
@@ -97,7 +97,7 @@ pub use config::{
     MAX_GYRO_ARW, MAX_HISTORY_S, MAX_SIGMA, MAX_TIME_OFFSET_RANDOM_WALK, MAX_TIME_OFFSET_S,
     MIN_SMOOTHER_INTERVAL_NS, body_sigmas_to_rfu, body_to_rfu, max_sigma, rfu_sigmas_to_body,
 };
-pub use errors::{euler_error_map, euler_sigmas, navigation_error};
+pub use error_state::{euler_error_map, euler_sigmas, navigation_error};
 pub use gnss_ins::{GnssIns, UNKNOWN_HEADING_SIGMA_RAD};
 pub use heading::STATIONARY_SPEED_MPS;
 pub use health::{CovarianceFailure, CovarianceStage};

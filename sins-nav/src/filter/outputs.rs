@@ -6,7 +6,7 @@ use sins_model::frames::BodyFrame;
 use sins_model::{ImuModel, IncrementSample, LocalLevel, TriadModel, math};
 
 use super::config::rfu_sigmas_to_body;
-use super::errors::euler_sigmas;
+use super::error_state::euler_sigmas;
 use super::states::{ActiveStates, StateBlock, StateMatrix};
 use crate::error::Result;
 

@@ -29,7 +29,7 @@ use nalgebra::{SMatrix, Vector3};
 use sins_model::frames::{BodyFrame, Rfu};
 use sins_model::{BodySample, Mechanization, math};
 
-use super::errors::correct;
+use super::error_state::correct;
 use super::health::{CovarianceStage, first_invalid_state};
 use super::outputs::{NavSigmas, SensorErrors, sensor_sigmas, time_offset_sigma};
 use super::states::{ActiveStates, STATES, StateBlock, StateMatrix, StateVector};

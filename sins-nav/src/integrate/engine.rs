@@ -28,7 +28,7 @@ use crate::filter::{
     StatisticKind, StraightDriving, VehicleMounting,
 };
 use crate::navigator::Navigator;
-use crate::replay::{Frame, push_trajectory_row};
+use crate::replay::{Convention, push_trajectory_row};
 use crate::state::NavState;
 use crate::stationary::{StationaryConfig, StationaryDetector, WindowStatistics};
 
@@ -46,8 +46,12 @@ pub fn integrate<S: ImuSource + ?Sized>(
     states: Option<&mut dyn Write>,
 ) -> Result<IntegrationSummary> {
     match options.frame {
-        Frame::Ned => integrate_in::<NedFrd, S>(imu, gnss, start, config, options, traj, states),
-        Frame::Enu => integrate_in::<EnuRfu, S>(imu, gnss, start, config, options, traj, states),
+        Convention::Ned => {
+            integrate_in::<NedFrd, S>(imu, gnss, start, config, options, traj, states)
+        }
+        Convention::Enu => {
+            integrate_in::<EnuRfu, S>(imu, gnss, start, config, options, traj, states)
+        }
     }
 }
 
@@ -551,7 +555,7 @@ fn try_start<C: LocalLevel>(
 fn write_row<C: LocalLevel>(
     line: &mut Vec<u8>,
     nav: &Navigator<C, GnssIns>,
-    frame: Frame,
+    frame: Convention,
     buffer: &mut zmij::Buffer,
 ) {
     line.clear();
@@ -565,7 +569,7 @@ fn write_row<C: LocalLevel>(
 fn smoothed_output<C: LocalLevel, S: ImuSource + ?Sized>(
     imu: &S,
     log: SmootherLog,
-    frame: Frame,
+    frame: Convention,
     traj: &mut dyn Write,
     states: Option<&mut dyn Write>,
 ) -> Result<usize> {

@@ -39,7 +39,7 @@ use sins_model::io::csv_stream::{BackgroundRows, IncrementCsvStream};
 
 use crate::error::Result;
 use crate::filter::{FilterStatistics, MountingEstimate, ResetReport, VehicleMounting};
-use crate::replay::Frame;
+use crate::replay::Convention;
 
 pub use config_file::{
     ConfigFile, ImuSection, InitialSigmaSection, NonHolonomicSection, RecoverySection,
@@ -59,7 +59,7 @@ pub const STATES_COLUMNS: &str = "time,bg1_deg_per_h,bg2_deg_per_h,bg3_deg_per_h
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct IntegrateOptions {
     /// The convention of the files.
-    pub frame: Frame,
+    pub frame: Convention,
     /// Smoothed output instead of the forward filter's.
     pub smooth: bool,
 }

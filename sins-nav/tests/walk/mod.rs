@@ -9,9 +9,13 @@ use sins_nav::filter::{GnssEpoch, GnssVelocity};
 use sins_nav::integrate::{
     ConfigFile, GnssFile, IntegrateOptions, IntegrationSummary, StartConditions, integrate,
 };
-use sins_nav::replay::Frame;
+use sins_nav::replay::Convention;
 
-const DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/walk0827");
+// Relative to the workspace, so that sins-cli's tests share the helper and the data.
+const DIR: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../sins-nav/tests/data/walk0827"
+);
 const GPS_UTC_S: i64 = 315_964_800;
 const WEEK_S: i64 = 604_800;
 
@@ -170,7 +174,7 @@ pub fn run(
         start,
         config,
         &IntegrateOptions {
-            frame: Frame::Enu,
+            frame: Convention::Enu,
             smooth,
         },
         &mut out,

@@ -2,33 +2,31 @@
 //! full turns by hand) and prints the model and its self-consistency figures before and after.
 //!
 //! ```sh
-//! cargo run --release -p sins-calib --example ferraris [-- [--csv CSV --sections SECTIONS.json] [--rate-hz 102.4] [--gravity 9.80665]]
+//! sins ferraris [-- [--csv CSV --sections SECTIONS.json] [--rate-hz 102.4] [--gravity 9.80665]]
 //! ```
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use sins_model::io::cli::positive_f64;
-use std::process::ExitCode;
 
-use clap::Parser;
 use sins_model::io::output::write_stdout;
 
-use sins_calib::ferraris::{Consistency, FerrarisSession};
+use sins_calib::{Consistency, FerrarisSession};
 use sins_model::ImuModel;
 use sins_model::units::{DEG, MICRO_G, STANDARD_GRAVITY};
 
 /// Calibrates a MEMS Ferraris session (six static faces, three turns by hand) and prints the
 /// model and its self-consistency figures before and after.
-#[derive(Parser)]
-#[command(version)]
-struct Args {
-    /// The session's samples (imucal CSV; default: the bundled session).
-    #[arg(long, requires = "sections")]
-    csv: Option<PathBuf>,
+#[derive(clap::Args)]
+pub struct Args {
+    /// The session's samples (imucal CSV; the repository ships one in
+    /// sins-calib/tests/data/ferraris).
+    #[arg(long, value_name = "SESSION.csv")]
+    pub csv: PathBuf,
     /// The session's sections JSON.
-    #[arg(long, requires = "csv")]
-    sections: Option<PathBuf>,
+    #[arg(long, value_name = "SECTIONS.json")]
+    pub sections: PathBuf,
     /// Sample rate (Hz).
     #[arg(long, default_value_t = 102.4, value_parser = positive_f64)]
     rate_hz: f64,
@@ -63,29 +61,11 @@ fn print(out: &mut String, label: &str, c: &Consistency, g: f64) -> std::fmt::Re
     Ok(())
 }
 
-fn main() -> ExitCode {
-    let args = Args::parse();
-    match run(&args) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("ferraris: {e}");
-            ExitCode::FAILURE
-        }
-    }
-}
-
-fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
-    let dir = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/ferraris"));
-    let csv = args
-        .csv
-        .clone()
-        .unwrap_or_else(|| dir.join("example_ferraris_session.csv"));
-    let sections = args
-        .sections
-        .clone()
-        .unwrap_or_else(|| dir.join("example_ferraris_session_list.json"));
+/// Runs the command.
+pub fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
+    let (csv, sections) = (&args.csv, &args.sections);
     let (rate, g) = (args.rate_hz, args.gravity);
-    let session = FerrarisSession::read(&csv, &sections, rate)?;
+    let session = FerrarisSession::read(csv, sections, rate)?;
     let mut out = String::new();
     writeln!(
         out,

@@ -1,18 +1,19 @@
-//! The `integrate` command line (docs/filter.md §8.10): the shipped tactical drive, forward and
+//! The `sins integrate` command line (docs/filter.md §8.10): the shipped tactical drive, forward and
 //! smoothed, against the truth it was made from; NED and ENU giving the same trajectory; every
 //! float reading back to itself; and every kind of bad input refused with the file, the line and
 //! the field named, exit status 1 and no output file.
 
-mod examples;
+mod common;
+#[path = "../../sins-nav/tests/walk/mod.rs"]
 mod walk;
 
 use std::path::{Path, PathBuf};
 
-use examples::{data, run, scratch};
+use common::{data, run, scratch};
 use sins_model::io::csv::{read_increments_csv, write_increments_csv};
 use sins_nav::{Earth, MotionProfile, TrajectoryGenerator};
 
-fn integrate(args: &[&str]) -> examples::Run {
+fn integrate(args: &[&str]) -> common::Run {
     run("integrate", args)
 }
 
@@ -487,7 +488,7 @@ fn outputs_are_safe() {
         let out = dir.join(format!("interrupted{signal}.csv"));
         let mut a = args(&imu, &gnss, &init, &config, "enu", &out);
         a.push("--smooth");
-        let mut child = std::process::Command::new(examples::example("integrate"))
+        let mut child = common::command("integrate")
             .args(&a)
             .stderr(std::process::Stdio::piped())
             .spawn()
@@ -675,7 +676,7 @@ fn faults_through_integrate() {
         f[1] = (f[1].parse::<f64>().unwrap() + dlat_deg).to_string();
         f.join(",")
     };
-    let report = |what: &str, r: &examples::Run, from_s: f64| {
+    let report = |what: &str, r: &common::Run, from_s: f64| {
         assert_eq!(r.status, 0, "{what}: {}", r.stderr);
         let (e, beyond) = drive_errors(&out, from_s, 240.0);
         eprintln!(

@@ -1,25 +1,26 @@
-//! The `calibrate` and `ferraris` command lines (the examples are built by `cargo test`).
+//! `sins calibrate` and `sins ferraris`: arguments, the shipped session calibrated into the
+//! shipped node table bit for bit, bad files named, nothing written on failure.
 
-use std::path::PathBuf;
-use std::process::Command;
-
-fn example(name: &str) -> PathBuf {
-    let exe = std::env::current_exe().unwrap();
-    exe.parent()
-        .unwrap()
-        .parent()
-        .unwrap()
-        .join("examples")
-        .join(name)
-}
+mod common;
 
 fn run(name: &str, args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(example(name)).args(args).output().unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into(),
-        String::from_utf8_lossy(&out.stderr).into(),
-    )
+    let r = common::run(name, args);
+    (r.status, r.stdout, r.stderr)
+}
+
+/// The bundled MEMS session's files.
+fn ferraris_files() -> [String; 4] {
+    let dir = common::repo("sins-calib/tests/data/ferraris");
+    [
+        "--csv".into(),
+        dir.join("example_ferraris_session.csv")
+            .display()
+            .to_string(),
+        "--sections".into(),
+        dir.join("example_ferraris_session_list.json")
+            .display()
+            .to_string(),
+    ]
 }
 
 #[test]
@@ -36,7 +37,10 @@ fn calibrate_command_line() {
         "{stderr}"
     );
     // The shipped session calibrates into the shipped node table, bit for bit.
-    let session = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/data/session.json");
+    let session = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../sins-calib/examples/data/session.json"
+    );
     let dir = std::env::temp_dir().join(format!("sins-calib-cli-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let out = dir.join("nodes.json");
@@ -109,7 +113,9 @@ fn ferraris_command_line() {
         2,
         "--csv needs --sections"
     );
-    let (status, stdout, _) = run("ferraris", &[]);
+    let files = ferraris_files();
+    let files: Vec<&str> = files.iter().map(String::as_str).collect();
+    let (status, stdout, _) = run("ferraris", &files);
     assert_eq!(status, 0);
     assert!(stdout.contains("after calibration"));
 }

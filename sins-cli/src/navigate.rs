@@ -1,10 +1,10 @@
 //! Navigates an increments log and writes the trajectory.
 //!
 //! ```sh
-//! cargo run --release -p sins-nav --example navigate -- --imu IMU.csv --init INIT.json \
+//! sins navigate --imu IMU.csv --init INIT.json \
 //!     --frame ned|enu [--gravity somigliana|grs80] [--vertical free|hold] \
 //!     [--algorithm two|one] [--accept-gaps] [--strict] --out TRAJ.csv
-//! cargo run --release -p sins-nav --example navigate -- --psins LOG.imu [--init INIT.json] \
+//! sins navigate --psins LOG.imu [--init INIT.json] \
 //!     --frame enu --out TRAJ.csv
 //! ```
 //!
@@ -25,11 +25,10 @@
 //! status 2 for bad arguments.
 
 use std::path::PathBuf;
-use std::process::ExitCode;
 
 use std::io::Write;
 
-use clap::{Parser, ValueEnum};
+use clap::ValueEnum;
 use sins_model::IncrementSample;
 use sins_model::io::csv::CsvGaps;
 use sins_model::io::csv_stream::IncrementCsvStream;
@@ -38,7 +37,7 @@ use sins_model::io::output::{
 };
 use sins_model::io::psins::read_psins_imu;
 use sins_nav::replay::{
-    Frame, InitialConditions, ReplayOptions, TRAJECTORY_COLUMNS, TrajectoryRow,
+    Convention, InitialConditions, ReplayOptions, TRAJECTORY_COLUMNS, TrajectoryRow,
     push_trajectory_row, replay_each,
 };
 use sins_nav::{Algorithm, GravityModel};
@@ -76,9 +75,8 @@ enum AlgorithmArg {
 }
 
 /// Navigates a log of compensated increments (strapdown, WGS-84) and writes the trajectory CSV.
-#[derive(Parser)]
-#[command(version)]
-struct Args {
+#[derive(clap::Args)]
+pub struct Args {
     /// The increments CSV (body axes of --frame).
     #[arg(
         long,
@@ -116,18 +114,8 @@ struct Args {
     out: PathBuf,
 }
 
-fn main() -> ExitCode {
-    let args = Args::parse();
-    match run(&args) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("navigate: {e}");
-            ExitCode::FAILURE
-        }
-    }
-}
-
-fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
+/// Runs the command.
+pub fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
     remove_partial_files_on_signal();
     let mut inputs = Vec::new();
     inputs.extend(args.imu.as_deref().map(|p| ("--imu", p)));
@@ -136,8 +124,8 @@ fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
     check_distinct(&inputs, &[("--out", &args.out)])?;
     check_output_path(&args.out)?;
     let frame = match args.frame {
-        FrameArg::Ned => Frame::Ned,
-        FrameArg::Enu => Frame::Enu,
+        FrameArg::Ned => Convention::Ned,
+        FrameArg::Enu => Convention::Enu,
     };
     // The CSV is streamed (a pass for the time stamps, a pass for the samples, one block of
     // lines in memory); a PSINS log is read whole.
@@ -152,7 +140,7 @@ fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
             let irregular = stream.irregularities();
             for g in irregular.iter().take(5) {
                 eprintln!(
-                    "navigate: {}:{}: accepted {:?} (time step {} ns, nominal {} ns)",
+                    "sins navigate: {}:{}: accepted {:?} (time step {} ns, nominal {} ns)",
                     imu.display(),
                     g.line,
                     g.kind,
@@ -162,7 +150,7 @@ fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
             }
             if irregular.len() > 5 {
                 eprintln!(
-                    "navigate: {}: {} more irregular time steps accepted",
+                    "sins navigate: {}: {} more irregular time steps accepted",
                     imu.display(),
                     irregular.len() - 5
                 );
@@ -170,7 +158,7 @@ fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
             (Source::Csv(stream), None)
         }
         (None, Some(log)) => {
-            if matches!(frame, Frame::Ned) {
+            if matches!(frame, Convention::Ned) {
                 return Err("a PSINS log has RFU body axes: use --frame enu".into());
             }
             let log = read_psins_imu(log)?;
@@ -248,12 +236,12 @@ fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
         if args.strict {
             return Err(format!("{message} (--strict)").into());
         }
-        eprintln!("navigate: warning: {message}");
+        eprintln!("sins navigate: warning: {message}");
     }
     file.write_all(&text).map_err(output_error)?;
     file.commit()?;
     eprintln!(
-        "navigate: {} updates written to {}",
+        "sins navigate: {} updates written to {}",
         summary.rows,
         args.out.display()
     );

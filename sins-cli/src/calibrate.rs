@@ -1,8 +1,8 @@
 //! Calibrates a turntable session file and prints the node table as one JSON object.
 //!
 //! ```sh
-//! cargo run --release -p sins-calib --example calibrate -- sins-calib/examples/data/session.json > nodes.json
-//! cargo run --release -p sins-calib --example calibrate -- SESSION.json --out nodes.json
+//! sins calibrate sins-calib/examples/data/session.json > nodes.json
+//! sins calibrate SESSION.json --out nodes.json
 //! ```
 //!
 //! The session format is documented in `sins_calib::session_file`; the output is
@@ -13,19 +13,16 @@
 //! 1 (2 for bad arguments); with `--out` nothing is written unless the whole calibration succeeds.
 
 use std::path::{Path, PathBuf};
-use std::process::ExitCode;
 
-use clap::Parser;
-use sins_calib::session_file::SessionFile;
+use sins_calib::SessionFile;
 use sins_model::io::output::{
     check_distinct, check_output_path, remove_partial_files_on_signal, write_atomically,
     write_stdout,
 };
 
 /// Calibrates a turntable session file (SESSION.json) into a node table (JSON).
-#[derive(Parser)]
-#[command(version)]
-struct Args {
+#[derive(clap::Args)]
+pub struct Args {
     /// The session file (its relative CSV paths are relative to it).
     session: PathBuf,
     /// Write the node table here (atomically) instead of standard output.
@@ -33,18 +30,8 @@ struct Args {
     out: Option<PathBuf>,
 }
 
-fn main() -> ExitCode {
-    let args = Args::parse();
-    match run(&args) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("calibrate: {e}");
-            ExitCode::FAILURE
-        }
-    }
-}
-
-fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
+/// Runs the command.
+pub fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
     remove_partial_files_on_signal();
     let session = SessionFile::read(&args.session)?;
     let base = args.session.parent().unwrap_or(Path::new("."));
@@ -59,7 +46,7 @@ fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
     for node in &table.nodes {
         for w in &node.report.warnings {
             eprintln!(
-                "calibrate: warning at {} °C: {w}",
+                "sins calibrate: warning at {} °C: {w}",
                 node.node.temperature.degrees()
             );
         }
@@ -69,7 +56,7 @@ fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
         Some(out) => {
             write_atomically(out, |w| std::io::Write::write_all(w, json.as_bytes()))?;
             eprintln!(
-                "calibrate: {} nodes written to {}",
+                "sins calibrate: {} nodes written to {}",
                 table.nodes.len(),
                 out.display()
             );

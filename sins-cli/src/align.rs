@@ -4,7 +4,7 @@
 //! stderr.
 //!
 //! ```sh
-//! cargo run --release -p sins-nav --example align -- [LOG.imu] [--seconds 300] [--start 0]
+//! sins align [LOG.imu] [--seconds 300] [--start 0]
 //! ```
 //!
 //! The recommended method for such data (a parked vehicle with its engine running: base sway) is
@@ -13,9 +13,7 @@
 //! with the statistic that exceeded its limit and exit status 1.
 
 use std::path::PathBuf;
-use std::process::ExitCode;
 
-use clap::Parser;
 use sins_model::frames::Rfu;
 use sins_model::io::output::write_stdout;
 use sins_model::io::psins::read_psins_imu;
@@ -27,11 +25,10 @@ use sins_nav::{
 };
 
 /// Aligns (analytic, inertial-frame, fine) on a window of a PSINS log of a parked vehicle.
-#[derive(Parser)]
-#[command(version)]
-struct Args {
-    /// The PSINS text log (default: the bundled RLG log).
-    log: Option<PathBuf>,
+#[derive(clap::Args)]
+pub struct Args {
+    /// The PSINS text log (the repository ships one: sins-model/tests/data/lasergyro/lasergyro.imu).
+    pub log: PathBuf,
     /// Length of the alignment window (s).
     #[arg(long, default_value_t = 300.0)]
     seconds: f64,
@@ -51,24 +48,9 @@ fn json(a: &Alignment) -> serde_json::Value {
     })
 }
 
-fn main() -> ExitCode {
-    let args = Args::parse();
-    match run(&args) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("align: {e}");
-            ExitCode::FAILURE
-        }
-    }
-}
-
-fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
-    let path = args.log.clone().unwrap_or_else(|| {
-        PathBuf::from(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../sins-model/tests/data/lasergyro/lasergyro.imu"
-        ))
-    });
+/// Runs the command.
+pub fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
+    let path = &args.log;
     if !(args.seconds.is_finite()
         && args.seconds > 0.0
         && args.start.is_finite()
@@ -76,7 +58,7 @@ fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
     {
         return Err("--seconds must be positive and --start non-negative".into());
     }
-    let log = read_psins_imu(&path)?;
+    let log = read_psins_imu(path)?;
     let h = &log.header;
     let earth = Earth::wgs84();
     let first = (args.start / log.interval_s()).round() as usize;

@@ -2,7 +2,7 @@
 //! one-sigma on every output, that survives real logs and says what it did.
 //!
 //! ```sh
-//! cargo run --release -p sins-nav --example integrate -- --imu IMU.csv --gnss GNSS.csv \
+//! sins integrate --imu IMU.csv --gnss GNSS.csv \
 //!     --init INIT.json --config CONFIG.json --frame ned|enu [--smooth] --out TRAJ.csv \
 //!     [--states STATES.csv] [--report REPORT.json] [--accept-gaps]
 //! ```
@@ -47,7 +47,7 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use clap::{Parser, ValueEnum};
+use clap::ValueEnum;
 use sins_model::io::csv::CsvGaps;
 use sins_model::io::csv_stream::IncrementCsvStream;
 use sins_model::io::output::{
@@ -56,7 +56,7 @@ use sins_model::io::output::{
 use sins_nav::integrate::{
     ConfigFile, IntegrateOptions, StartConditions, integrate, read_gnss_csv,
 };
-use sins_nav::replay::Frame;
+use sins_nav::replay::Convention;
 
 #[derive(Clone, Copy, ValueEnum)]
 enum FrameArg {
@@ -68,9 +68,8 @@ enum FrameArg {
 
 /// GNSS/INS integration (error-state Kalman filter, RTS smoother) of a log of compensated
 /// increments and GNSS fixes.
-#[derive(Parser)]
-#[command(version)]
-struct Args {
+#[derive(clap::Args)]
+pub struct Args {
     /// The increments CSV (body axes of --frame).
     #[arg(long, value_name = "IMU.csv")]
     imu: PathBuf,
@@ -105,21 +104,11 @@ struct Args {
     report: Option<PathBuf>,
 }
 
-fn main() -> ExitCode {
-    let args = Args::parse();
-    match run(&args) {
-        Ok(code) => code,
-        Err(e) => {
-            eprintln!("integrate: {e}");
-            ExitCode::FAILURE
-        }
-    }
-}
-
 /// At most this many IMU irregularities are listed one by one.
 const LISTED: usize = 5;
 
-fn run(args: &Args) -> Result<ExitCode, Box<dyn std::error::Error>> {
+/// Runs the command.
+pub fn run(args: &Args) -> Result<ExitCode, Box<dyn std::error::Error>> {
     remove_partial_files_on_signal();
     let mut outputs = vec![("--out", args.out.as_path())];
     outputs.extend(args.states.as_deref().map(|p| ("--states", p)));
@@ -137,8 +126,8 @@ fn run(args: &Args) -> Result<ExitCode, Box<dyn std::error::Error>> {
         check_output_path(path)?;
     }
     let frame = match args.frame {
-        FrameArg::Ned => Frame::Ned,
-        FrameArg::Enu => Frame::Enu,
+        FrameArg::Ned => Convention::Ned,
+        FrameArg::Enu => Convention::Enu,
     };
     let config = ConfigFile::read(&args.config)?;
     let init = StartConditions::read(&args.init)?;
@@ -153,7 +142,7 @@ fn run(args: &Args) -> Result<ExitCode, Box<dyn std::error::Error>> {
     let irregular = imu.irregularities();
     for g in irregular.iter().take(LISTED) {
         eprintln!(
-            "integrate: {}:{}: accepted {:?} (time step {} ns, nominal {} ns)",
+            "sins integrate: {}:{}: accepted {:?} (time step {} ns, nominal {} ns)",
             args.imu.display(),
             g.line,
             g.kind,
@@ -163,7 +152,7 @@ fn run(args: &Args) -> Result<ExitCode, Box<dyn std::error::Error>> {
     }
     if irregular.len() > LISTED {
         eprintln!(
-            "integrate: {}: {} more irregular time steps accepted",
+            "sins integrate: {}: {} more irregular time steps accepted",
             args.imu.display(),
             irregular.len() - LISTED
         );
@@ -188,11 +177,11 @@ fn run(args: &Args) -> Result<ExitCode, Box<dyn std::error::Error>> {
     }
     traj.commit()?;
     for m in summary.messages() {
-        eprintln!("integrate: {m}");
+        eprintln!("sins integrate: {m}");
     }
     let warnings = summary.warnings();
     for w in &warnings {
-        eprintln!("integrate: warning: {w}");
+        eprintln!("sins integrate: warning: {w}");
     }
     if let Some(path) = &args.report {
         let text = summary.report().to_json() + "\n";
@@ -201,7 +190,7 @@ fn run(args: &Args) -> Result<ExitCode, Box<dyn std::error::Error>> {
         })?;
     }
     eprintln!(
-        "integrate: {} rows written to {} ({}) in {:.2} s; {} GNSS epochs applied, {} rejected by the gate; mean NIS {:.3}",
+        "sins integrate: {} rows written to {} ({}) in {:.2} s; {} GNSS epochs applied, {} rejected by the gate; mean NIS {:.3}",
         summary.rows,
         args.out.display(),
         if args.smooth { "smoothed" } else { "forward" },
@@ -212,7 +201,7 @@ fn run(args: &Args) -> Result<ExitCode, Box<dyn std::error::Error>> {
     );
     if summary.bridged_gaps + summary.replaced_samples > 0 {
         eprintln!(
-            "integrate: warning: {} gap(s) bridged and {} sample(s) replaced with held rates",
+            "sins integrate: warning: {} gap(s) bridged and {} sample(s) replaced with held rates",
             summary.bridged_gaps, summary.replaced_samples
         );
     }

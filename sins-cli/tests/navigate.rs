@@ -1,16 +1,13 @@
-//! The command lines behave as users expect: `--help`, unknown flags and bad values (exit 2),
-//! errors in Display form naming the file and line (exit 1), no output left half-written, a
-//! closed stdout ending quietly; and the library entry points under bad input.
+//! `sins navigate` and `sins align` behave as users expect: `--help`, unknown flags and bad values
+//! (exit 2), errors in Display form naming the file and line (exit 1), no output left
+//! half-written, a closed stdout ending quietly.
 
-mod examples;
+mod common;
 
 use std::path::PathBuf;
-use std::process::{Command, Stdio};
+use std::process::Stdio;
 
-use examples::{data, example, run, scratch};
-use sins_model::io::csv::write_increments_csv;
-use sins_nav::replay::InitialConditions;
-use sins_nav::{Earth, Error, MotionProfile, TrajectoryGenerator, coarse_inertial};
+use common::{command, data, repo, run, scratch};
 
 #[test]
 fn navigate_arguments() {
@@ -263,7 +260,9 @@ fn align_arguments_and_a_closed_stdout() {
     assert_eq!(r.status, 2);
     assert!(r.stderr.contains("invalid value 'abc'"), "{}", r.stderr);
     // The reader goes away after the first bytes: the program ends quietly, no panic.
-    let mut child = Command::new(example("align"))
+    let log = repo("sins-model/tests/data/lasergyro/lasergyro.imu");
+    let mut child = command("align")
+        .arg(&log)
         .args(["--seconds", "60"])
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -274,53 +273,4 @@ fn align_arguments_and_a_closed_stdout() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!stderr.contains("panicked"), "{stderr}");
     assert_eq!(out.status.code(), Some(0), "{stderr}");
-}
-
-#[test]
-fn alignment_at_an_impossible_latitude_is_refused() {
-    let mut generator =
-        TrajectoryGenerator::new(&MotionProfile::parked(100.0), Earth::wgs84(), 100.0).unwrap();
-    let _ = generator.initial_state();
-    let samples: Vec<_> = generator.map(|g| g.imu).collect();
-    for lat in [f64::NAN, 2.0, f64::INFINITY] {
-        let err = coarse_inertial(&samples, lat, 0.0, &Earth::wgs84()).unwrap_err();
-        assert!(
-            matches!(
-                err,
-                Error::InvalidParameter {
-                    what: "latitude",
-                    ..
-                }
-            ),
-            "{lat}: {err}"
-        );
-    }
-    // NaN attitude angles are refused.
-    for e in [
-        sins_model::EulerAngles::new(f64::NAN, 0.0, 0.0),
-        sins_model::EulerAngles::new(0.0, 0.0, f64::INFINITY),
-    ] {
-        assert!(matches!(
-            sins_nav::NavState::from_euler::<sins_model::EnuRfu>(
-                0,
-                0.7,
-                2.0,
-                0.0,
-                sins_model::frames::Vector::zeros(),
-                e
-            ),
-            Err(Error::InvalidParameter { .. })
-        ));
-    }
-    // The initial-conditions reader names the file on a bad value.
-    let err = InitialConditions::from_json("{\"time_s\": \"x\"}", "INIT.json").unwrap_err();
-    assert!(err.to_string().starts_with("INIT.json:1:"), "{err}");
-    // A CSV made of the generator's samples round-trips to the same bits.
-    let mut csv = Vec::new();
-    write_increments_csv(&mut csv, &samples, false).unwrap();
-    let back = sins_model::io::csv::parse_increments_csv(csv.as_slice(), "mem").unwrap();
-    for (a, b) in samples.iter().zip(&back.samples).skip(1) {
-        assert_eq!(a.gyro, b.gyro);
-        assert_eq!(a.accel, b.accel);
-    }
 }

@@ -1,0 +1,147 @@
+//! Converts between the supported IMU formats.
+//!
+//! ```sh
+//! sins convert --psins LOG.imu --out LOG.csv [--init LOG.init.json]
+//! sins convert --imu IN.csv [--accept-gaps] --out OUT.csv
+//! ```
+//!
+//! * A PSINS text log (RFU body axes, its header's start, position, velocity and attitude)
+//!   becomes an increments CSV with its `INIT.json` (default: `--out` with the extension
+//!   `.init.json`): the CSV's first row is the header's start time (its increment is not
+//!   integrated, the streaming contract of `sins_model::ImuSample`), so that
+//!   `sins navigate --frame enu` replays the log from its header's initial conditions.
+//! * An increments CSV is rewritten in the canonical form: exact times, shortest round-trip
+//!   floats, the temperature column kept when every row has one. With `--accept-gaps` a log with
+//!   gaps or irregular steps is accepted (and the irregular rows reported on stderr).
+//!
+//! Outputs are written atomically; nothing is written on an error (exit status 1).
+
+use std::path::PathBuf;
+
+use sins_model::IncrementSample;
+use sins_model::io::csv::{CsvGaps, read_increments_csv_with, write_increments_csv};
+use sins_model::io::output::{
+    check_distinct, check_output_path, remove_partial_files_on_signal, write_atomically,
+};
+use sins_model::io::psins::read_psins_imu;
+use sins_model::units::DEG;
+
+/// Converts between the supported IMU formats (PSINS text, increments CSV).
+#[derive(clap::Args)]
+pub struct Args {
+    /// A PSINS text log to convert.
+    #[arg(
+        long,
+        value_name = "LOG.imu",
+        required_unless_present = "imu",
+        conflicts_with = "imu"
+    )]
+    psins: Option<PathBuf>,
+    /// An increments CSV to rewrite in canonical form.
+    #[arg(long, value_name = "IN.csv")]
+    imu: Option<PathBuf>,
+    /// Accept gaps and irregular time steps in the input CSV.
+    #[arg(long, requires = "imu")]
+    accept_gaps: bool,
+    /// The initial conditions of a PSINS log (default: --out with the extension .init.json).
+    #[arg(long, value_name = "INIT.json", requires = "psins")]
+    init: Option<PathBuf>,
+    /// The increments CSV to write.
+    #[arg(long, value_name = "OUT.csv")]
+    out: PathBuf,
+}
+
+/// Runs the command.
+pub fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
+    remove_partial_files_on_signal();
+    match (&args.psins, &args.imu) {
+        (Some(log), _) => from_psins(log, args),
+        (None, Some(csv)) => from_csv(csv, args),
+        (None, None) => Err("give --psins or --imu".into()),
+    }
+}
+
+fn from_psins(path: &std::path::Path, args: &Args) -> Result<(), Box<dyn std::error::Error>> {
+    let init_path = args
+        .init
+        .clone()
+        .unwrap_or_else(|| args.out.with_extension("init.json"));
+    check_distinct(
+        &[("--psins", path)],
+        &[("--out", &args.out), ("--init", &init_path)],
+    )?;
+    check_output_path(&args.out)?;
+    check_output_path(&init_path)?;
+    let log = read_psins_imu(path)?;
+    let h = &log.header;
+    // The first row only marks the start (its increment precedes the initial time).
+    let first = log.samples[0];
+    let mut rows = Vec::with_capacity(log.samples.len() + 1);
+    rows.push(IncrementSample::new(
+        first.time_ns - first.interval_ns,
+        first.interval_ns,
+        first.gyro,
+        first.accel,
+        first.temperature,
+    ));
+    rows.extend_from_slice(&log.samples);
+    let e = &h.initial_attitude;
+    let init = serde_json::json!({
+        "time_s": (first.time_ns - first.interval_ns) as f64 * 1e-9,
+        "lat_deg": h.lat_rad / DEG, "lon_deg": h.lon_rad / DEG, "h_m": h.height_m,
+        "vel_mps": h.initial_velocity_enu_mps,
+        "roll_deg": e.roll_rad / DEG, "pitch_deg": e.pitch_rad / DEG,
+        "heading_deg": e.heading_rad / DEG,
+    });
+    let init_text = serde_json::to_string_pretty(&init)? + "\n";
+    write_atomically(&args.out, |w| write_increments_csv(w, &rows, false))?;
+    write_atomically(&init_path, |w| {
+        std::io::Write::write_all(w, init_text.as_bytes())
+    })?;
+    eprintln!(
+        "sins convert: {} rows written to {}, initial conditions to {}",
+        rows.len(),
+        args.out.display(),
+        init_path.display()
+    );
+    Ok(())
+}
+
+fn from_csv(path: &std::path::Path, args: &Args) -> Result<(), Box<dyn std::error::Error>> {
+    check_distinct(&[("--imu", path)], &[("--out", &args.out)])?;
+    check_output_path(&args.out)?;
+    let gaps = if args.accept_gaps {
+        CsvGaps::Accept
+    } else {
+        CsvGaps::Refuse
+    };
+    let csv = read_increments_csv_with(path, gaps)?;
+    for g in &csv.irregularities {
+        eprintln!(
+            "sins convert: {}:{}: accepted {:?} (time step {} ns, nominal {} ns)",
+            path.display(),
+            g.line,
+            g.kind,
+            g.step_ns,
+            csv.nominal_interval_ns
+        );
+    }
+    let with_temperature = csv
+        .samples
+        .iter()
+        .all(|s| s.temperature.mean().is_some_and(|t| t.0.is_finite()));
+    write_atomically(&args.out, |w| {
+        write_increments_csv(w, &csv.samples, with_temperature)
+    })?;
+    eprintln!(
+        "sins convert: {} rows written to {}{}",
+        csv.samples.len(),
+        args.out.display(),
+        if with_temperature {
+            " (with temperatures)"
+        } else {
+            ""
+        }
+    );
+    Ok(())
+}
