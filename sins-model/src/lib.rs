@@ -79,6 +79,19 @@
 //! * [`Mechanization`]: compensated increments in a typed body frame ([`BodySample`]) ->
 //!   navigation state, with a [`NavStep`] and [`NavFlags`] saying what happened to each sample.
 //!
+//! ## The parts
+//!
+//! | part | items |
+//! |---|---|
+//! | samples and their streaming contract | [`ImuSample`], [`IncrementSample`], [`RateSample`], [`SensorTemperature`], [`BodySample`], [`Increments`], [`Rates`], [`SampleKind`] |
+//! | frames and conventions | [`frames`] (typed vectors and rotations), [`convention`] ([`EnuRfu`], [`NedFrd`], [`LocalLevel`], the exact permutations), [`rotation`], [`euler`] ([`EulerAngles`]) |
+//! | the error model | [`TriadModel`], [`ImuModel`], [`TriadRepr`], [`Corrected`], [`Inverse`], [`PulseQuantizer`], [`TemperatureNode`], [`Celsius`], [`TemperatureDelta`] |
+//! | traits of the real-time path | [`SensorModel`], [`Compensator`], [`Compensated`], [`CompensationFlags`], [`Mechanization`], [`NavStep`], [`NavFlags`] |
+//! | the Earth and units | [`earth`], [`units`], [`math`], [`mod@reference`] (the reference models of the worked example, docs/calibration.md §2.10) |
+//! | files (`std`) | [`io`]: the increments CSV (in memory and streamed), PSINS text, safe outputs |
+//! | simulation and tests | `noise` (`sim`), `proptest_support` (`proptest-support`), [`display`] |
+//! | errors | [`Error`], [`Result`] |
+//!
 //! ## Features
 //!
 //! | feature | default | what it adds |

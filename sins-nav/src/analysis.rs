@@ -3,8 +3,8 @@
 //! simulating a single sample.
 //!
 //! The navigation error `x = [δr, δv, φ]` (ENU, the first nine states of
-//! [`crate::filter::states`]) obeys `ẋ = F(t) x + G(t) u(t) + w(t)` with `F` the filter's own
-//! model ([`crate::filter::model`]) at the true trajectory, `u = [δω_ib^b, δf^b]` the residual
+//! [`crate::filter::StateBlock`]) obeys `ẋ = F(t) x + G(t) u(t) + w(t)` with `F` the filter's own
+//! model ([`crate::filter::continuous_model`]) at the true trajectory, `u = [δω_ib^b, δf^b]` the residual
 //! sensor errors in body axes (RFU), `G = [0; C; −C]` (velocity from `C δf`, attitude from
 //! `−C δω`), and `w` the white noise (ARW, VRW). With the height held, the vertical position and
 //! velocity rows and columns are removed.

@@ -16,7 +16,7 @@
 //! finite is compensated with the last good reading when it is recent enough (60 s by default);
 //! temperature changes slowly, so this costs far less than losing the sample. Without a recent
 //! reading the compensator's NaN output reaches the mechanization, which replaces the sample by
-//! held rates (see [`crate::mechanization`]): either way the chain keeps navigating and says so.
+//! held rates (see [`crate::Strapdown`]): either way the chain keeps navigating and says so.
 //!
 //! ```
 //! use nalgebra::Vector3;

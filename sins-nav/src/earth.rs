@@ -1,13 +1,4 @@
 //! The Earth model of the navigator (docs/navigation.md §4.2): WGS-84 radii, Earth rate, transport rate and
-//! normal gravity, in ENU.
-//!
-//! * `R_N = a/√(1 − e² sin²L)` (prime vertical, east), `R_M = R_N (1 − e²)/(1 − e² sin²L)`;
-//! * `ω_ie^n = [0, ω cos L, ω sin L]`;
-//! * `ω_en^n = [−v_N/(R_M + h), v_E/(R_N + h), v_E tan L/(R_N + h)]`;
-//! * `g^n = [0, 0, −γ(L, h)]`, Somigliana with height terms (default) or the GRS80 series.
-//!
-//! A non-rotating switch sets ω = 0 (for the single-channel oracles of docs/navigation.md §4.9); the generator
-//! and the navigator must use the same model.
 
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -16,6 +7,17 @@ use sins_model::earth::{EARTH_RATE, WGS84_A, WGS84_E2, normal_gravity, normal_gr
 use sins_model::math;
 
 /// The Earth model: gravity formula and rotation.
+///
+/// The Earth model of the navigator (docs/navigation.md §4.2): WGS-84 radii, Earth rate, transport rate and
+/// normal gravity, in ENU.
+///
+/// * `R_N = a/√(1 − e² sin²L)` (prime vertical, east), `R_M = R_N (1 − e²)/(1 − e² sin²L)`;
+/// * `ω_ie^n = [0, ω cos L, ω sin L]`;
+/// * `ω_en^n = [−v_N/(R_M + h), v_E/(R_N + h), v_E tan L/(R_N + h)]`;
+/// * `g^n = [0, 0, −γ(L, h)]`, Somigliana with height terms (default) or the GRS80 series.
+///
+/// A non-rotating switch sets ω = 0 (for the single-channel oracles of docs/navigation.md §4.9); the generator
+/// and the navigator must use the same model.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Earth {
     /// The normal-gravity formula.

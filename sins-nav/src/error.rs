@@ -13,7 +13,7 @@ pub enum Error {
         time_ns: i64,
     },
     /// A sample interval that is not positive, or an interval or time step longer than an aligner
-    /// accepts ([`crate::alignment::MAX_STEP_NS`]).
+    /// accepts ([`crate::MAX_STEP_NS`]).
     #[error(
         "sample interval {interval_ns} ns is not usable (time since the previous sample {nominal_ns} ns)"
     )]

@@ -1,11 +1,4 @@
 //! Navigation errors against a truth (docs/navigation.md §4.7).
-//!
-//! * Position: `δr_N = (L̂ − L)(R_M + h)`, `δr_E = (λ̂ − λ) cos L (R_N + h)` with the reference
-//!   `L` and `h` (`λ̂ − λ` wrapped into `[−π, π)`, so across the antimeridian too); horizontal
-//!   `√(δr_N² + δr_E²)`; reported in m and in nautical miles (1852 m).
-//! * Velocity: `v̂ − v` in ENU.
-//! * Attitude: `φ` with `C_b^{n̂} = (I − [φ×]) C_b^n`, ENU; the heading error (clockwise) is
-//!   `≈ +φ_U`.
 
 use alloc::vec::Vec;
 use serde::Serialize;
@@ -17,6 +10,15 @@ use sins_model::units::NAUTICAL_MILE;
 use crate::state::{NavState, wrap_longitude};
 
 /// The errors of one estimate.
+///
+/// Navigation errors against a truth (docs/navigation.md §4.7).
+///
+/// * Position: `δr_N = (L̂ − L)(R_M + h)`, `δr_E = (λ̂ − λ) cos L (R_N + h)` with the reference
+///   `L` and `h` (`λ̂ − λ` wrapped into `[−π, π)`, so across the antimeridian too); horizontal
+///   `√(δr_N² + δr_E²)`; reported in m and in nautical miles (1852 m).
+/// * Velocity: `v̂ − v` in ENU.
+/// * Attitude: `φ` with `C_b^{n̂} = (I − [φ×]) C_b^n`, ENU; the heading error (clockwise) is
+///   `≈ +φ_U`.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct NavErrors {
     /// Time since the start of the evaluation \[s\].

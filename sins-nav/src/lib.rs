@@ -36,7 +36,7 @@
 //!   depend on the calibration or temperature crates.
 //! * **Bad samples** never stop the navigator: gaps are bridged, unusable samples replaced,
 //!   out-of-order ones rejected, each reported in the returned [`sins_model::NavStep`]
-//!   (policy in [`mechanization`]).
+//!   (policy in [`Strapdown`]).
 //!
 //! ```
 //! use sins_model::frames::{Rfu, Vector};
@@ -60,11 +60,28 @@
 //! # Ok::<(), sins_nav::Error>(())
 //! ```
 //!
+//! ## The parts
+//!
+//! | part | items | docs |
+//! |---|---|---|
+//! | the mechanization | [`Strapdown`], [`Config`], [`Algorithm`], [`VerticalChannel`], [`GapPolicy`], [`SampleLimits`], [`NavState`], [`Navigator`] | navigation.md §4.3–§4.4 |
+//! | the Earth | [`Earth`], [`EarthQuantities`], [`GravityModel`], [`MAX_LATITUDE_RAD`], [`wrap_longitude`] | §4.2 |
+//! | the real-time chain | [`CompensatedNavigator`], [`ChainStep`], [`TemperatureFallback`], [`TemperatureUse`] | §4.10 |
+//! | alignment | [`StaticAligner`], [`StaticAlignerConfig`], [`AlignmentTiming`], [`coarse_analytic`], [`coarse_inertial`], [`fine_alignment`], [`AnalyticAligner`], [`InertialAligner`], [`FineAligner`], [`FineAlignmentConfig`], [`Alignment`], [`AlignmentMethod`], [`MotionLimits`], [`MotionStatistics`], [`Position`], [`double_vector`], [`MAX_STEP_NS`] | §4.6 |
+//! | GNSS/INS filter and smoother | [`filter`]: `GnssIns`, `FilterConfig`, `GnssEpoch`, `Observation`, `Measurement`, `SmoothedTrajectory`, `FilterSnapshot`, … | filter.md §8 |
+//! | rest detection | [`stationary`] | §8.16 |
+//! | the `sins integrate` engine and its files (`std`) | [`integrate`] | §8.10, §8.13, §8.14 |
+//! | log replay for `sins navigate` (`std`) | [`replay`] | §4.10 |
+//! | linear covariance analysis | [`analysis`] | budget.md §9 |
+//! | trajectories and error metrics | [`TrajectoryGenerator`], [`MotionProfile`], [`Segment`], [`GeneratedSample`], [`NavErrors`], [`ErrorTrack`] | experiment.md §6.5, §4.7 |
+//! | errors | [`Error`], [`Result`] | — |
+//!
 //! ## Features
 //!
 //! | feature | default | what it adds |
 //! |---|---|---|
 //! | `std` | yes | file formats and log replay ([`replay`]), `std::error::Error` |
+//! | `serde` | with `std` | serialization of the filter's settings, state and snapshots (docs/filter.md §8.20) |
 //!
 //! Without default features the crate is `no_std` with `alloc` (math through `libm`): the
 //! mechanization, the Earth model, the state, the chain and the aligners never allocate; the
@@ -74,28 +91,28 @@
 
 extern crate alloc;
 
-pub mod alignment;
+mod alignment;
 pub mod analysis;
 mod chain;
 mod config;
-pub mod earth;
+mod earth;
 mod error;
-pub mod evaluation;
+mod evaluation;
 pub mod filter;
 #[cfg(feature = "std")]
 pub mod integrate;
-pub mod mechanization;
+mod mechanization;
 mod navigator;
 #[cfg(feature = "std")]
 pub mod replay;
 mod state;
 pub mod stationary;
-pub mod trajectory;
+mod trajectory;
 
 pub use alignment::{
     Alignment, AlignmentMethod, AlignmentTiming, AnalyticAligner, FineAligner, FineAlignmentConfig,
-    InertialAligner, MotionLimits, MotionStatistics, Position, StaticAligner, StaticAlignerConfig,
-    coarse_analytic, coarse_inertial, double_vector, fine_alignment,
+    InertialAligner, MAX_STEP_NS, MotionLimits, MotionStatistics, Position, StaticAligner,
+    StaticAlignerConfig, coarse_analytic, coarse_inertial, double_vector, fine_alignment,
 };
 pub use chain::{ChainStep, CompensatedNavigator, TemperatureFallback, TemperatureUse};
 pub use config::{Algorithm, Config, GapPolicy, SampleLimits, VerticalChannel};

@@ -1,51 +1,4 @@
 //! Strapdown mechanization in the local-level frame (docs/navigation.md §4.3, §4.4).
-//!
-//! **Two-sample update** of length `T = 2Δt` from compensated increments `Δθ_1, Δθ_2, Δv_1, Δv_2`
-//! (Savage; PSINS `insupdate` with two subsamples):
-//!
-//! 1. coning: `φ = Δθ + ⅔ Δθ_1 × Δθ_2`, `Δθ = Δθ_1 + Δθ_2`;
-//! 2. rotation and sculling: `Δv_b = Δv + ½ Δθ × Δv + ⅔ (Δθ_1 × Δv_2 + Δv_1 × Δθ_2)`;
-//! 3. Earth quantities at mid-interval, from the extrapolated `v_{k−½} = v_{k−1} + ½(v_{k−1} −
-//!    v_{k−2})` and latitude and height likewise;
-//! 4. `Δv_sf^n = [I − T/2 [ω_in^n ×]] C_b^n(q_{k−1}) Δv_b`;
-//! 5. `v_k = v_{k−1} + Δv_sf^n + T [g^n − (2ω_ie^n + ω_en^n) × v^n]_{k−½}`;
-//! 6. trapezoidal position with `v̄ = (v_{k−1} + v_k)/2`: `L_k = L_{k−1} + T v̄_N/(R_M + h)`,
-//!    `λ_k = λ_{k−1} + T v̄_E/((R_N + h) cos L_{k−½})`, `h_k = h_{k−1} + T v̄_U`;
-//! 7. `q_k = q(−ω_in^n T) ⊗ q_{k−1} ⊗ q(φ)`, normalised.
-//!
-//! **One-sample update** (every sample is an update, `T = Δt`), with the previous sample for the
-//! corrections (Savage's "one plus previous"): `φ = Δθ + 1/12 Δθ_{k−1} × Δθ`,
-//! `Δv_b = Δv + ½ Δθ × Δv + 1/12 (Δθ_{k−1} × Δv + Δv_{k−1} × Δθ)`, then steps 3–7. For classical
-//! coning its drift equals the two-sample algorithm's at the same sample rate,
-//! `Ω α² (Ω Δt)⁴ / 60`.
-//!
-//! Everything runs in ENU with RFU body axes; [`crate::Navigator`] converts the NED/FRD
-//! convention at its edges with the exact permutation of `sins_model::convention`.
-//!
-//! ## Bad samples and gaps: the policy
-//!
-//! [`Strapdown`] never stops on a sample. With `dt` the time since the previous accepted sample:
-//!
-//! | condition | what happens | flag |
-//! |---|---|---|
-//! | `dt ≤ 0` (time stamp repeated or going back) | sample rejected, nothing changes | `TIME_NOT_INCREASING` |
-//! | `dt` > `max_bridge_ns` + nominal | time base restarted at the sample, state **not** propagated | `GAP_TOO_LONG` |
-//! | interval field ≤ 0 or longer than `dt` (beyond tolerance) | the sample is taken to cover `dt` (or one nominal interval when `dt` is a gap) | `BAD_INTERVAL` |
-//! | `dt` − interval > tolerance × nominal (dropped samples) | the gap is integrated with the last good rates held, then the sample | `GAP_BRIDGED` |
-//! | an increment non-finite, or beyond [`crate::SampleLimits`] | the sample is replaced by the last good rates held over its interval | `SAMPLE_REPLACED` + `NON_FINITE_SAMPLE` / `ABSURD_SAMPLE` |
-//!
-//! "Held rates": the specific force of the last good sample in the body, and its angular rate
-//! relative to the navigation frame (`ω_ib^b − C_n^b ω_in^n`, with `C_n^b ω_in^n` of the current
-//! state added back for each bridged piece), so that a gap in a turn does not also freeze the
-//! Earth rate's direction in the body. On the docs/experiment.md §6.4 route at 100 Hz a dropped sample adds
-//! millimetres after an hour; 100 dropped samples (1 s) in a 3 °/s turn add
-//! a few metres ([`sins_model::NavStep::bridged_ns`] says how much time was bridged).
-//! | the updated state non-finite or beyond [`crate::MAX_LATITUDE_RAD`] | the update is refused (state kept, its time moved on) | `STATE_INVALID` |
-//!
-//! Before the first good sample the held rates are those of rest (Earth rate and gravity in the
-//! body axes of the current attitude). The step reports the bridged time
-//! ([`sins_model::NavStep::bridged_ns`]); a rejected sample never changes what the next one is
-//! judged against, so one bad sample cannot wedge the navigator.
 
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 use sins_model::frames::Rfu;
@@ -56,7 +9,56 @@ use crate::config::{Algorithm, Config, VerticalChannel};
 use crate::error::Result;
 use crate::state::{NavState, wrap_longitude};
 
-/// The strapdown navigator of this crate (see the module docs).
+/// The strapdown navigator of this crate.
+///
+/// Strapdown mechanization in the local-level frame (docs/navigation.md §4.3, §4.4).
+///
+/// **Two-sample update** of length `T = 2Δt` from compensated increments `Δθ_1, Δθ_2, Δv_1, Δv_2`
+/// (Savage; PSINS `insupdate` with two subsamples):
+///
+/// 1. coning: `φ = Δθ + ⅔ Δθ_1 × Δθ_2`, `Δθ = Δθ_1 + Δθ_2`;
+/// 2. rotation and sculling: `Δv_b = Δv + ½ Δθ × Δv + ⅔ (Δθ_1 × Δv_2 + Δv_1 × Δθ_2)`;
+/// 3. Earth quantities at mid-interval, from the extrapolated `v_{k−½} = v_{k−1} + ½(v_{k−1} −
+///    v_{k−2})` and latitude and height likewise;
+/// 4. `Δv_sf^n = [I − T/2 [ω_in^n ×]] C_b^n(q_{k−1}) Δv_b`;
+/// 5. `v_k = v_{k−1} + Δv_sf^n + T [g^n − (2ω_ie^n + ω_en^n) × v^n]_{k−½}`;
+/// 6. trapezoidal position with `v̄ = (v_{k−1} + v_k)/2`: `L_k = L_{k−1} + T v̄_N/(R_M + h)`,
+///    `λ_k = λ_{k−1} + T v̄_E/((R_N + h) cos L_{k−½})`, `h_k = h_{k−1} + T v̄_U`;
+/// 7. `q_k = q(−ω_in^n T) ⊗ q_{k−1} ⊗ q(φ)`, normalised.
+///
+/// **One-sample update** (every sample is an update, `T = Δt`), with the previous sample for the
+/// corrections (Savage's "one plus previous"): `φ = Δθ + 1/12 Δθ_{k−1} × Δθ`,
+/// `Δv_b = Δv + ½ Δθ × Δv + 1/12 (Δθ_{k−1} × Δv + Δv_{k−1} × Δθ)`, then steps 3–7. For classical
+/// coning its drift equals the two-sample algorithm's at the same sample rate,
+/// `Ω α² (Ω Δt)⁴ / 60`.
+///
+/// Everything runs in ENU with RFU body axes; [`crate::Navigator`] converts the NED/FRD
+/// convention at its edges with the exact permutation of `sins_model::convention`.
+///
+/// ## Bad samples and gaps: the policy
+///
+/// [`Strapdown`] never stops on a sample. With `dt` the time since the previous accepted sample:
+///
+/// | condition | what happens | flag |
+/// |---|---|---|
+/// | `dt ≤ 0` (time stamp repeated or going back) | sample rejected, nothing changes | `TIME_NOT_INCREASING` |
+/// | `dt` > `max_bridge_ns` + nominal | time base restarted at the sample, state **not** propagated | `GAP_TOO_LONG` |
+/// | interval field ≤ 0 or longer than `dt` (beyond tolerance) | the sample is taken to cover `dt` (or one nominal interval when `dt` is a gap) | `BAD_INTERVAL` |
+/// | `dt` − interval > tolerance × nominal (dropped samples) | the gap is integrated with the last good rates held, then the sample | `GAP_BRIDGED` |
+/// | an increment non-finite, or beyond [`crate::SampleLimits`] | the sample is replaced by the last good rates held over its interval | `SAMPLE_REPLACED` + `NON_FINITE_SAMPLE` / `ABSURD_SAMPLE` |
+///
+/// "Held rates": the specific force of the last good sample in the body, and its angular rate
+/// relative to the navigation frame (`ω_ib^b − C_n^b ω_in^n`, with `C_n^b ω_in^n` of the current
+/// state added back for each bridged piece), so that a gap in a turn does not also freeze the
+/// Earth rate's direction in the body. On the docs/experiment.md §6.4 route at 100 Hz a dropped sample adds
+/// millimetres after an hour; 100 dropped samples (1 s) in a 3 °/s turn add
+/// a few metres ([`sins_model::NavStep::bridged_ns`] says how much time was bridged).
+/// | the updated state non-finite or beyond [`crate::MAX_LATITUDE_RAD`] | the update is refused (state kept, its time moved on) | `STATE_INVALID` |
+///
+/// Before the first good sample the held rates are those of rest (Earth rate and gravity in the
+/// body axes of the current attitude). The step reports the bridged time
+/// ([`sins_model::NavStep::bridged_ns`]); a rejected sample never changes what the next one is
+/// judged against, so one bad sample cannot wedge the navigator.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Strapdown {

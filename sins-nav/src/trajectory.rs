@@ -1,20 +1,4 @@
 //! Trajectory generation: a motion profile -> truth and the exact increments of an ideal IMU
-//! (docs/experiment.md §6.5, inverse mechanization).
-//!
-//! The vehicle moves level (pitch = roll = 0) with speed `V(t)` and heading `ψ(t)` (clockwise
-//! from North). Speed and heading rate change along raised-cosine ramps, so acceleration and turn
-//! rate are continuous. With `C_b^n = R_z(−ψ)` (ENU/RFU):
-//!
-//! * `v^n = V [sin ψ, cos ψ, 0]`, `v̇^n = V̇ [sin ψ, cos ψ, 0] + V ψ̇ [cos ψ, −sin ψ, 0]`;
-//! * `ω_ib^b = C_n^b (ω_ie^n + ω_en^n) + [0, 0, −ψ̇]` (heading is clockwise, body z is up);
-//! * `f^b = C_n^b (v̇^n + (2ω_ie^n + ω_en^n) × v^n − g^n)`;
-//! * `L̇ = v_N/(R_M + h)`, `λ̇ = v_E/((R_N + h) cos L)`, integrated by RK4 on a grid four times
-//!   finer than the sample interval;
-//! * increments `Δθ_k = ∫ω_ib^b dt`, `Δv_k = ∫f^b dt` by composite Simpson on the same grid
-//!   (quadrature error of order (Δt/4)⁴, far below any sensor error).
-//!
-//! Coning and sculling are not in the increments' definition: they are what the navigator
-//! reconstructs. The generator and the navigator must share the [`Earth`] model.
 
 use alloc::vec;
 use alloc::vec::Vec;
@@ -281,6 +265,24 @@ struct Kinematics {
 }
 
 /// Generates the truth and the ideal increments of a profile at a sample rate.
+///
+/// Trajectory generation: a motion profile -> truth and the exact increments of an ideal IMU
+/// (docs/experiment.md §6.5, inverse mechanization).
+///
+/// The vehicle moves level (pitch = roll = 0) with speed `V(t)` and heading `ψ(t)` (clockwise
+/// from North). Speed and heading rate change along raised-cosine ramps, so acceleration and turn
+/// rate are continuous. With `C_b^n = R_z(−ψ)` (ENU/RFU):
+///
+/// * `v^n = V [sin ψ, cos ψ, 0]`, `v̇^n = V̇ [sin ψ, cos ψ, 0] + V ψ̇ [cos ψ, −sin ψ, 0]`;
+/// * `ω_ib^b = C_n^b (ω_ie^n + ω_en^n) + [0, 0, −ψ̇]` (heading is clockwise, body z is up);
+/// * `f^b = C_n^b (v̇^n + (2ω_ie^n + ω_en^n) × v^n − g^n)`;
+/// * `L̇ = v_N/(R_M + h)`, `λ̇ = v_E/((R_N + h) cos L)`, integrated by RK4 on a grid four times
+///   finer than the sample interval;
+/// * increments `Δθ_k = ∫ω_ib^b dt`, `Δv_k = ∫f^b dt` by composite Simpson on the same grid
+///   (quadrature error of order (Δt/4)⁴, far below any sensor error).
+///
+/// Coning and sculling are not in the increments' definition: they are what the navigator
+/// reconstructs. The generator and the navigator must share the [`Earth`] model.
 #[derive(Clone, Debug)]
 pub struct TrajectoryGenerator {
     earth: Earth,

@@ -9,10 +9,10 @@ use sins_model::frames::{Rotation, Vector};
 use sins_model::rotation::{dcm_from_rotation_vector, skew};
 use sins_model::{EnuRfu, EulerAngles, LocalLevel, NedFrd};
 use sins_nav::Earth;
-use sins_nav::filter::model::{LinearizationPoint, continuous_model};
 use sins_nav::filter::{
     ActiveStates, ErrorProcess, ImuErrorModel, STATES, StateBlock, StateMatrix,
 };
+use sins_nav::filter::{LinearizationPoint, continuous_model};
 
 const LAT: f64 = 0.7;
 const HEIGHT: f64 = 500.0;

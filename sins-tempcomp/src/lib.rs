@@ -51,6 +51,18 @@
 //! # Ok::<(), sins_tempcomp::Error>(())
 //! ```
 //!
+//! ## The parts
+//!
+//! | part | items | docs |
+//! |---|---|---|
+//! | the node table | [`NodeTable`], [`CloseNodes`], [`ParameterSet`], [`MAX_NODES`], [`MIN_NODE_SPACING_C`], [`PARAM_NAMES`], [`PARAM_SENSOR`], [`PAPER_LAYOUT`], [`FULL_LAYOUT`] | temperature.md §3.1, §3.2 |
+//! | the models | [`PiecewiseLinear`], [`LinearFit`], [`PolynomialFit`], [`RbfNetwork`], [`Pchip`], [`AnyModel`], [`ModelSpec`], [`TemperatureModel`], [`ModelBasis`], [`ModelInfo`], [`LocalPolynomial`], [`UpperPiece`], [`MAX_DEGREE`], [`DEFAULT_RIDGE`] | §3.3, §3.4 |
+//! | segments and ranges | [`Breakpoints`], [`SegmentCursor`], [`OutOfRange`], [`RangeGuard`] | §3.3 |
+//! | the real-time compensator | [`ThermalCompensator`], [`MAX_INTERVAL_S`], [`Real`] (f64 or f32) | §3.5 |
+//! | the batch path | [`BatchInput`], [`BatchOutput`], [`BatchScratch`], [`BiasWeight`], [`ChunkKernel`], [`CHUNK`] | §3.5 |
+//! | the model comparison (`std`) | [`comparison`] | §3.4 |
+//! | errors | [`Error`], [`Result`] | — |
+//!
 //! ## `no_std`
 //!
 //! Without default features the crate is `no_std` with `alloc`: the table and the models are
@@ -76,7 +88,7 @@ mod pwl;
 mod range;
 mod rbf;
 mod real;
-pub mod segments;
+mod segments;
 mod table;
 
 pub use any::{AnyModel, ModelSpec};

@@ -1,17 +1,19 @@
 //! Node breakpoints and the cached segment search shared by the piecewise models.
-//!
-//! Segment `k` of `T` is the number of nodes `≤ T`, minus one, clamped to `0..n`: `τ_k ≤ T <
-//! τ_{k+1}` inside, `0` below `τ_1`, `n − 1` from `τ_n` on. The cursor keeps the last segment
-//! with its bounds (`−∞` and `+∞` at the ends), so the common case is two comparisons; when `T`
-//! leaves the segment the cursor moves by one segment at a time (O(1) amortised for a slowly
-//! changing temperature); the first lookup is a binary search. Both give the same segment for
-//! every `T`, so a cached evaluation is bit-identical to a fresh one. A NaN temperature leaves
-//! the cursor where it was.
 
 use crate::real::Real;
 use crate::table::MAX_NODES;
 
 /// The cached segment of one evaluation stream, with its bounds `[lo, hi)`.
+///
+/// Node breakpoints and the cached segment search shared by the piecewise models.
+///
+/// Segment `k` of `T` is the number of nodes `≤ T`, minus one, clamped to `0..n`: `τ_k ≤ T <
+/// τ_{k+1}` inside, `0` below `τ_1`, `n − 1` from `τ_n` on. The cursor keeps the last segment
+/// with its bounds (`−∞` and `+∞` at the ends), so the common case is two comparisons; when `T`
+/// leaves the segment the cursor moves by one segment at a time (O(1) amortised for a slowly
+/// changing temperature); the first lookup is a binary search. Both give the same segment for
+/// every `T`, so a cached evaluation is bit-identical to a fresh one. A NaN temperature leaves
+/// the cursor where it was.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SegmentCursor<F: Real = f64> {
     segment: usize,

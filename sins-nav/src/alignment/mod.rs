@@ -1,25 +1,4 @@
 //! Initial alignment on compensated data: analytic coarse (docs/navigation.md §4.6), inertial-frame coarse
-//! robust to base sway (§4.6.1), and a Kalman fine alignment on zero velocity (error model §4.8).
-//!
-//! The aligners are **streaming**: push compensated samples (RFU body axes, [`BodySample<Rfu>`])
-//! one at a time, then read the result; nothing is stored per sample. The batch functions
-//! ([`coarse_analytic`], [`coarse_inertial`], [`fine_alignment`]) are wrappers over a slice.
-//! [`StaticAligner`] chains the inertial-frame coarse alignment and the fine alignment over one
-//! window, and an [`Alignment`] hands over to the navigator directly: its start state
-//! ([`Alignment::initial_state`]) and its bias estimates as a correction of the compensator
-//! ([`Alignment::bias_correction`], applied by [`sins_model::Corrected`]).
-//!
-//! Every method returns the attitude at the end of its window and a standard deviation of roll,
-//! pitch and heading. The standard deviations cover the noise and the base motion seen in the
-//! data; a constant sensor bias is not observable from a static window and is not in them (its
-//! effect is docs/navigation.md §4.9 O6: `φ_E = −∇_N/g`, `φ_N = ∇_E/g`, `φ_U = −ε_E/(ω_ie cos L) + ∇_E tan L/g`).
-//!
-//! **Motion.** Alignment assumes a parked vehicle. Each aligner measures how far the data are
-//! from rest ([`MotionStatistics`], from 1 s means) and refuses, with
-//! [`Error::MotionDetected`], data beyond [`MotionLimits`] instead of returning a confident
-//! attitude from a moving vehicle.
-//!
-//! [`BodySample<Rfu>`]: sins_model::BodySample
 
 mod analytic;
 mod fine;
@@ -123,6 +102,29 @@ impl AlignmentMethod {
 }
 
 /// An alignment result (ENU/RFU inside; typed accessors for either convention).
+///
+/// Initial alignment on compensated data: analytic coarse (docs/navigation.md §4.6), inertial-frame coarse
+/// robust to base sway (§4.6.1), and a Kalman fine alignment on zero velocity (error model §4.8).
+///
+/// The aligners are **streaming**: push compensated samples (RFU body axes, [`BodySample<Rfu>`])
+/// one at a time, then read the result; nothing is stored per sample. The batch functions
+/// ([`coarse_analytic`], [`coarse_inertial`], [`fine_alignment`]) are wrappers over a slice.
+/// [`StaticAligner`] chains the inertial-frame coarse alignment and the fine alignment over one
+/// window, and an [`Alignment`] hands over to the navigator directly: its start state
+/// ([`Alignment::initial_state`]) and its bias estimates as a correction of the compensator
+/// ([`Alignment::bias_correction`], applied by [`sins_model::Corrected`]).
+///
+/// Every method returns the attitude at the end of its window and a standard deviation of roll,
+/// pitch and heading. The standard deviations cover the noise and the base motion seen in the
+/// data; a constant sensor bias is not observable from a static window and is not in them (its
+/// effect is docs/navigation.md §4.9 O6: `φ_E = −∇_N/g`, `φ_N = ∇_E/g`, `φ_U = −ε_E/(ω_ie cos L) + ∇_E tan L/g`).
+///
+/// **Motion.** Alignment assumes a parked vehicle. Each aligner measures how far the data are
+/// from rest ([`MotionStatistics`], from 1 s means) and refuses, with
+/// [`Error::MotionDetected`], data beyond [`MotionLimits`] instead of returning a confident
+/// attitude from a moving vehicle.
+///
+/// [`BodySample<Rfu>`]: sins_model::BodySample
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Alignment {
     /// The method.

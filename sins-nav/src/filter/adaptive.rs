@@ -17,7 +17,7 @@
 //! `λ = 1` for a consistent filter (the median of 30 NIS of a consistent filter exceeds three
 //! times its expected value with probability below 1e-9). The NIS cannot tell optimistic sigmas
 //! from a wrong state (both make every innovation large): a state kilometres off raises `λ` to
-//! its cap until the reset of [`super::recovery`] puts the state right, and `λ` falls back a
+//! its cap until the reset of [`super::RecoveryConfig`] puts the state right, and `λ` falls back a
 //! window later. Judging the innovations' changes from fix to fix instead would leave a wrong
 //! state out, but also the slowly varying errors of real float RTK solutions, which are what
 //! the scale is for (tried on the walk of the tests: it left the filter locked out). This is the

@@ -5,18 +5,18 @@
 //! sample, the mechanization integrates it, and four running sums (`Σ C Δt`, `Σ C diag(Δθ)`,
 //! `Σ C diag(Δv)`, `Σ C Δv`) collect what the transition matrix needs; every
 //! [`FilterConfig::covariance_interval_ns`] the covariance is propagated with `F` at the means
-//! of those sums and checked ([`super::health`]). A bridged gap adds the motion the IMU did not
-//! see to the covariance ([`super::recovery`]). Nothing is allocated and nothing can fail per
+//! of those sums and checked ([`super::CovarianceFailure`]). A bridged gap adds the motion the IMU did not
+//! see to the covariance ([`super::RecoveryConfig`]). Nothing is allocated and nothing can fail per
 //! sample: a covariance that fails its check stops the estimation and every later step carries
 //! [`NavFlags::ESTIMATE_INVALID`].
 //!
 //! Per measurement (the `push_*` methods of `gnss_update.rs` and `constraints.rs`): the covariance
 //! is propagated to the filter's time, the measurement is predicted at its own time from the recent
-//! states ([`super::history`]), gated, robustly weighted ([`super::robust`]), applied in Joseph
+//! states ([`super::history`]), gated, robustly weighted ([`super::RobustWeighting`]), applied in Joseph
 //! form, and fed back: position, velocity and attitude corrected, sensor errors composed into the
 //! correction, lever arm corrected, the error state reset to zero. Sustained rejections of agreeing
 //! fixes, the first rejected fix after a long gap and the in-motion heading alignment reset the
-//! navigation state instead ([`super::recovery`]).
+//! navigation state instead ([`super::RecoveryConfig`]).
 
 use nalgebra::{Matrix3, Vector3};
 use sins_model::frames::{BodyFrame, Rfu, Vector};
@@ -126,7 +126,7 @@ impl GnssIns {
     /// the free vertical channel: the filter estimates height from the measurements).
     ///
     /// A heading sigma above [`super::RecoveryConfig::max_linear_heading_sigma_rad`] makes the
-    /// heading unknown: it is not linearised but aligned in motion ([`super::recovery`]).
+    /// heading unknown: it is not linearised but aligned in motion ([`super::RecoveryConfig`]).
     pub fn new(nav_config: Config, initial: NavState, config: FilterConfig) -> Result<Self> {
         config.validate()?;
         if nav_config.vertical != VerticalChannel::Free {
@@ -229,14 +229,14 @@ impl GnssIns {
         &self.nav
     }
 
-    /// The error-state covariance at the last propagation (ENU/RFU, [`super::states`] order).
+    /// The error-state covariance at the last propagation (ENU/RFU, [`super::StateBlock`] order).
     pub fn covariance(&self) -> &StateMatrix {
         &self.p
     }
 
     /// Replaces the error-state covariance (a warm restart from a saved one, ENU/RFU, the
-    /// [`super::states`] order): refused, changing nothing, unless it passes the checks of
-    /// [`super::health`] (frozen states must keep unit variance and no coupling, and an unknown
+    /// [`super::StateBlock`] order): refused, changing nothing, unless it passes the checks of
+    /// [`super::CovarianceFailure`] (frozen states must keep unit variance and no coupling, and an unknown
     /// heading stays held).
     pub fn set_covariance(&mut self, p: &StateMatrix) -> Result<()> {
         let mut candidate = (p + p.transpose()) * 0.5;
@@ -266,7 +266,7 @@ impl GnssIns {
     }
 
     /// While the heading is unknown: the velocity-change fit's residual over its expected value
-    /// and its number of pairs (see [`super::recovery`]); `None` before four pairs.
+    /// and its number of pairs (see [`super::RecoveryConfig`]); `None` before four pairs.
     pub fn heading_evidence(&self) -> Option<(f64, u32)> {
         if self.recovery.heading_known() {
             return None;
@@ -279,13 +279,13 @@ impl GnssIns {
     }
 
     /// The adaptive scales of the GNSS position and velocity variances now, and the largest
-    /// each reached (see [`super::adaptive`]).
+    /// each reached (see docs/filter.md §8.11.1).
     pub fn noise_scales(&self) -> [(f64, f64); 2] {
         self.noise_scale.map(|n| (n.scale(), n.max_scale))
     }
 
     /// GNSS fixes rejected in a row (agreeing with each other) since the last applied one, and
-    /// over how long \[s\] (see [`super::recovery`]).
+    /// over how long \[s\] (see [`super::RecoveryConfig`]).
     pub fn rejected_run(&self) -> (u32, f64) {
         self.recovery.rejections.run()
     }
@@ -329,7 +329,7 @@ impl GnssIns {
 
     /// The solution at `time_ns`, anywhere in the history ([`FilterConfig::history_s`] back
     /// from the filter's time, which is the newest): interpolated between navigation updates
-    /// with the sigmas of the covariance at that time (see [`super::pose`]).
+    /// with the sigmas of the covariance at that time (see [`super::StateAt`]).
     pub fn state_at(&self, time_ns: i64) -> Result<StateAt> {
         let outside = || Error::TimeOutsideHistory {
             time_ns,

@@ -115,7 +115,7 @@ impl GnssIns {
         report
     }
 
-    /// The unknown heading from the velocity changes (see [`super::recovery`]): the pair of this
+    /// The unknown heading from the velocity changes (see [`super::RecoveryConfig`]): the pair of this
     /// fix's and the last hold's changes added to the fit, the INS held on the fix, the heading
     /// aligned once the fit allows (the report of the alignment, `None` otherwise).
     fn align_from_velocities(

@@ -1,11 +1,4 @@
 //! The covariance's health, checked after every propagation, update and reset (docs/filter.md
-//! §8.15).
-//!
-//! A covariance is accepted when every entry is finite, every diagonal entry is positive, and
-//! every off-diagonal entry satisfies `|P_ij| ≤ (1 + 1e-6) √(P_ii P_jj)` (a necessary condition
-//! of positive semi-definiteness that costs one pass). A covariance that fails is never turned
-//! into sigmas: the filter stops estimating, says when, and every later measurement is refused
-//! with [`crate::Error::CovarianceInvalid`] (a `0.0` sigma must never stand for a broken `P`).
 
 use super::states::{STATES, StateMatrix};
 
@@ -36,6 +29,15 @@ impl CovarianceStage {
 }
 
 /// The first failure of a filter's covariance.
+///
+/// The covariance's health, checked after every propagation, update and reset (docs/filter.md
+/// §8.15).
+///
+/// A covariance is accepted when every entry is finite, every diagonal entry is positive, and
+/// every off-diagonal entry satisfies `|P_ij| ≤ (1 + 1e-6) √(P_ii P_jj)` (a necessary condition
+/// of positive semi-definiteness that costs one pass). A covariance that fails is never turned
+/// into sigmas: the filter stops estimating, says when, and every later measurement is refused
+/// with [`crate::Error::CovarianceInvalid`] (a `0.0` sigma must never stand for a broken `P`).
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct CovarianceFailure {

@@ -128,7 +128,7 @@ pub struct MeasurementReport {
     /// The innovation's standard deviations `√S_ii` (first `m` entries).
     pub innovation_sigma: [f64; 6],
     /// `zᵀ S⁻¹ z` with the measurement noise used (for GNSS, scaled by the adaptive scale of
-    /// [`super::adaptive`]): what the gate judged.
+    /// docs/filter.md §8.11.1): what the gate judged.
     pub nis: f64,
     /// The NIS of the position and of the velocity part of a GNSS fix with the receiver's own
     /// (nominal) sigmas, for the consistency statistics (NaN where absent).
@@ -227,7 +227,7 @@ pub(crate) struct WeightedUpdate {
 }
 
 /// [`kalman_update`] with the robust weighting `robust` of the components (module
-/// [`super::robust`]): the gate judges the nominal NIS; the components are then down-weighted
+/// [`super::RobustWeighting`]): the gate judges the nominal NIS; the components are then down-weighted
 /// by their standardised innovations and the update applied with the inflated noise.
 pub(crate) fn weighted_update<const M: usize>(
     p: &mut StateMatrix,

@@ -18,13 +18,13 @@
 //!   ([`GnssIns::state_at`], §8.18.2); [`held`]: fixes ahead of the filter's time.
 //! * [`FilterSnapshot`]: the whole filter, versioned, for warm restarts (feature `serde`, §8.20);
 //!   [`GnssIns::take_sensor_correction`] moves the estimate into a compensator (§8.18.3).
-//! * [`model`]: `F`, `G`, `Q` in either convention ([`continuous_model`]), shared with the
+//! * [`continuous_model`]: `F`, `G`, `Q` in either convention ([`continuous_model`]), shared with the
 //!   error budget.
 //! * [`chi_square`]: the distribution behind the gate and the consistency tests.
 //!
 //! ## Conventions
 //!
-//! * States (25, [`states`]): position error δr \[m\], velocity error δv \[m/s\], attitude error φ
+//! * States (25, [`StateBlock`]): position error δr \[m\], velocity error δv \[m/s\], attitude error φ
 //!   \[rad\] in ENU navigation axes; residual gyro and accelerometer biases \[rad/s, m/s²\],
 //!   scale-factor errors \[1\] and the lever-arm error \[m\] in RFU body axes; the GNSS
 //!   time-offset error \[s\]. Errors are computed − true; `C_b^{n̂} = (I − [φ×]) C_b^n`. Blocks not
@@ -64,7 +64,7 @@
 //! # Ok::<(), sins_nav::Error>(())
 //! ```
 
-pub mod adaptive;
+mod adaptive;
 pub mod chi_square;
 mod config;
 mod constraints;
@@ -72,25 +72,25 @@ mod error_state;
 mod gnss_ins;
 mod gnss_update;
 mod heading;
-pub mod health;
+mod health;
 pub mod held;
 pub mod history;
 mod measurement;
-pub mod model;
-pub mod mounting;
+pub(crate) mod model;
+mod mounting;
 mod observation;
 mod outputs;
-pub mod pose;
-pub mod recovery;
+mod pose;
+pub(crate) mod recovery;
 mod reset;
-pub mod robust;
+mod robust;
 #[cfg(feature = "serde")]
 mod serde_support;
 mod smoothed;
 mod smoother;
 mod snapshot;
-pub mod states;
-pub mod statistics;
+mod states;
+mod statistics;
 
 pub use config::{
     ErrorProcess, FilterConfig, GnssTimeOffset, ImuErrorModel, InitialUncertainty, MAX_ACCEL_VRW,
@@ -105,7 +105,7 @@ pub use measurement::{
     GnssEpoch, GnssVelocity, MAX_POSITION_SIGMA_M, MAX_RATE_SIGMA_RAD_S, MAX_VELOCITY_SIGMA_MPS,
     MeasurementKind, MeasurementReport,
 };
-pub use model::{ContinuousModel, LinearizationPoint, continuous_model};
+pub use model::{ContinuousModel, LinearizationPoint, NOISES, continuous_model};
 pub use mounting::{MountingEstimate, MountingEstimator, StraightDriving, VehicleMounting};
 pub use observation::{MAX_OBSERVATION_SIGMA, Measurement, MeasurementContext, Observation};
 pub use outputs::{NavSigmas, SensorErrors};
@@ -117,5 +117,6 @@ pub use smoother::{SmoothedEpoch, SmoothedRow, SmoothedRun, SmootherLog};
 pub use snapshot::{FilterSnapshot, SNAPSHOT_VERSION};
 pub use states::{ActiveStates, STATES, StateBlock, StateMatrix, StateVector};
 pub use statistics::{
-    Consistency, FilterStatistics, KindStatistics, OutageStatistics, StatisticKind,
+    Consistency, FilterStatistics, KINDS, KindStatistics, NIS_WINDOW, OUTAGE_S, OutageStatistics,
+    StatisticKind,
 };

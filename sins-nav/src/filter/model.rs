@@ -1,27 +1,4 @@
 //! The error-state dynamics: continuous `F`, `G`, `Q` and their discretisation (docs/filter.md
-//! §8.3).
-//!
-//! In ENU navigation axes with RFU body axes, `R_M' = R_M + h`, `R_N' = R_N + h`, `C = C_b^n`,
-//! sensor errors left in the corrected data `δω_ib^b = b_g + diag(ω_ib^b) s_g + w_g`,
-//! `δf^b = b_a + diag(f^b) s_a + w_a`:
-//!
-//! * `δṙ = F_rr δr + δv`, with `F_rr` rows `E: [v_U/R_N' − v_N tan L/R_M', v_E tan L/R_M', −v_E/R_N']`,
-//!   `N: [0, v_U/R_M', −v_N/R_M']`, `U: 0`;
-//! * `δv̇ = [f^n×] φ − [(2ω_ie + ω_en)×] δv + [v×] (2δω_ie + δω_en) + δg + C δf^b`;
-//! * `φ̇ = −[ω_in×] φ + δω_in − C δω_ib^b`;
-//! * `ḃ = −b/τ + w_b` (Gauss-Markov) or `ḃ = 0` (random constant), the same for `s`; `δl̇ = 0`;
-//!
-//! where `δω_ie = ∂ω_ie/∂r δr`, `δω_en = ∂ω_en/∂r δr + ∂ω_en/∂v δv`,
-//! `δg = [0, 0, −∂γ/∂L δr_N/R_M' − ∂γ/∂h δh]` (the matrices, with the latitude derivatives of
-//! the radii, are in `continuous_f_enu`). Noise `w = [w_g, w_a, w_bg, w_ba, w_sg, w_sa]`
-//! enters through `G` with blocks `−C`, `C`, `I`, `I`, `I`, `I`; its spectral densities are
-//! ARW², VRW² and `2σ²/τ`. Because ARW and VRW are the same on the three axes, `G Q Gᵀ` is
-//! diagonal in any axes.
-//!
-//! Discretisation over `T` with `F` held at its mean over the interval:
-//! `Φ = I + F T + ½ (F T)²`, `Q_d = Q T + ½ T² (F Q + Q Fᵀ)` (the trapezoidal
-//! `½ (Φ Q Φᵀ + Q) T` to second order), except that the Gauss-Markov states are discretised
-//! exactly in their correlation time (`discretize`), so that any `τ > 0` is stable.
 
 use core::marker::PhantomData;
 
@@ -339,7 +316,7 @@ pub struct LinearizationPoint<C: LocalLevel> {
 
 /// The continuous error model `ẋ = F x + G w`, `E[w wᵀ] = diag(noise_psd) δ(t − τ)`, in the axes
 /// of convention `C`: navigation blocks in `C`'s navigation axes, sensor blocks in its body axes
-/// (the state order of [`super::states`]; noise order gyro, accelerometer, gyro bias,
+/// (the state order of [`super::StateBlock`]; noise order gyro, accelerometer, gyro bias,
 /// accelerometer bias, gyro scale, accelerometer scale). The GNSS time offset has no dynamics
 /// and no inertial noise here (its random walk, when configured, is a GNSS property the filter
 /// adds to its own `Q`).
@@ -380,6 +357,31 @@ fn permutation<C: LocalLevel>() -> Matrix3<f64> {
 }
 
 /// The error model at `point` (see [`ContinuousModel`]).
+///
+/// The error-state dynamics: continuous `F`, `G`, `Q` and their discretisation (docs/filter.md
+/// §8.3).
+///
+/// In ENU navigation axes with RFU body axes, `R_M' = R_M + h`, `R_N' = R_N + h`, `C = C_b^n`,
+/// sensor errors left in the corrected data `δω_ib^b = b_g + diag(ω_ib^b) s_g + w_g`,
+/// `δf^b = b_a + diag(f^b) s_a + w_a`:
+///
+/// * `δṙ = F_rr δr + δv`, with `F_rr` rows `E: [v_U/R_N' − v_N tan L/R_M', v_E tan L/R_M', −v_E/R_N']`,
+///   `N: [0, v_U/R_M', −v_N/R_M']`, `U: 0`;
+/// * `δv̇ = [f^n×] φ − [(2ω_ie + ω_en)×] δv + [v×] (2δω_ie + δω_en) + δg + C δf^b`;
+/// * `φ̇ = −[ω_in×] φ + δω_in − C δω_ib^b`;
+/// * `ḃ = −b/τ + w_b` (Gauss-Markov) or `ḃ = 0` (random constant), the same for `s`; `δl̇ = 0`;
+///
+/// where `δω_ie = ∂ω_ie/∂r δr`, `δω_en = ∂ω_en/∂r δr + ∂ω_en/∂v δv`,
+/// `δg = [0, 0, −∂γ/∂L δr_N/R_M' − ∂γ/∂h δh]` (the matrices, with the latitude derivatives of
+/// the radii, are in `continuous_f_enu`). Noise `w = [w_g, w_a, w_bg, w_ba, w_sg, w_sa]`
+/// enters through `G` with blocks `−C`, `C`, `I`, `I`, `I`, `I`; its spectral densities are
+/// ARW², VRW² and `2σ²/τ`. Because ARW and VRW are the same on the three axes, `G Q Gᵀ` is
+/// diagonal in any axes.
+///
+/// Discretisation over `T` with `F` held at its mean over the interval:
+/// `Φ = I + F T + ½ (F T)²`, `Q_d = Q T + ½ T² (F Q + Q Fᵀ)` (the trapezoidal
+/// `½ (Φ Q Φᵀ + Q) T` to second order), except that the Gauss-Markov states are discretised
+/// exactly in their correlation time (`discretize`), so that any `τ > 0` is stable.
 pub fn continuous_model<C: LocalLevel>(
     point: &LinearizationPoint<C>,
     earth: &Earth,

@@ -1,16 +1,4 @@
 //! The IMU's mounting in a land vehicle, for the non-holonomic constraint (docs/filter.md
-//! §8.4.4).
-//!
-//! A land vehicle does not slide sideways nor jump: its velocity has no component along its
-//! right and up axes. The IMU's axes are rarely exactly the vehicle's (a few degrees of yaw
-//! and pitch are usual), and a constraint written in the IMU's axes then forces a wrong
-//! velocity direction on every aided epoch. [`VehicleMounting`] gives the rotation `C_b^v` from
-//! the IMU's RFU axes to the vehicle's right, forward, up axes; [`MountingEstimator`] finds its
-//! yaw and pitch once, from the filter's own (GNSS-aided) velocity in the IMU's axes while the
-//! vehicle drives straight: the vehicle's forward axis is the direction of that velocity,
-//! `d = v^b/|v^b|` ([`VehicleMounting::from_forward_axis`]; to first order the IMU's yaw and
-//! pitch in the vehicle are `−atan2(d_R, d_F)` and `−asin(d_U)`). The roll about the forward
-//! axis does not change the constraint.
 
 use nalgebra::{Matrix3, Vector3};
 use sins_model::frames::Rotation;
@@ -105,7 +93,21 @@ pub struct StraightDriving {
 }
 
 /// Collects the filter's body-axis velocity while the vehicle drives straight and estimates
-/// the mounting once enough is collected (see the module docs).
+/// the mounting once enough is collected.
+///
+/// The IMU's mounting in a land vehicle, for the non-holonomic constraint (docs/filter.md
+/// §8.4.4).
+///
+/// A land vehicle does not slide sideways nor jump: its velocity has no component along its
+/// right and up axes. The IMU's axes are rarely exactly the vehicle's (a few degrees of yaw
+/// and pitch are usual), and a constraint written in the IMU's axes then forces a wrong
+/// velocity direction on every aided epoch. [`VehicleMounting`] gives the rotation `C_b^v` from
+/// the IMU's RFU axes to the vehicle's right, forward, up axes; [`MountingEstimator`] finds its
+/// yaw and pitch once, from the filter's own (GNSS-aided) velocity in the IMU's axes while the
+/// vehicle drives straight: the vehicle's forward axis is the direction of that velocity,
+/// `d = v^b/|v^b|` ([`VehicleMounting::from_forward_axis`]; to first order the IMU's yaw and
+/// pitch in the vehicle are `−atan2(d_R, d_F)` and `−asin(d_U)`). The roll about the forward
+/// axis does not change the constraint.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MountingEstimator {
     min_speed_mps: f64,

@@ -3,7 +3,7 @@
 //!
 //! An [`Observation`] is a linearised measurement at its own time: the innovation
 //! `z = predicted − measured` (`M` components), its Jacobian `H = ∂z/∂δx` over the 25 error
-//! states ([`super::states`] order, errors computed − true) and the noise variances (a diagonal
+//! states ([`super::StateBlock`] order, errors computed − true) and the noise variances (a diagonal
 //! `R`). The zero-velocity, zero-angular-rate and non-holonomic updates are built as observations
 //! and applied by the same code as a user's; GNSS fixes add the lever arm, the lock-out watch and
 //! the adaptive noise scale on top of it (`gnss_update.rs`).
@@ -71,7 +71,7 @@ pub struct Observation<const M: usize> {
     pub time_ns: i64,
     /// `z = predicted − measured`, in the measurement's own units.
     pub innovation: SVector<f64, M>,
-    /// `H = ∂z/∂δx` at the measurement's time (the [`super::states`] order).
+    /// `H = ∂z/∂δx` at the measurement's time (the [`super::StateBlock`] order).
     pub h: SMatrix<f64, M, STATES>,
     /// The noise variances of the components (the diagonal of `R`).
     pub noise_variance: SVector<f64, M>,

@@ -1,18 +1,4 @@
 //! The solution at any time, at the IMU or at a sensor on a lever arm (docs/filter.md §8.18).
-//!
-//! Between two navigation updates `a`, `b` (`h = t_b − t_a`) the state is interpolated as in
-//! [`super::history`]: position by the cubic Hermite polynomial through both positions and
-//! velocities, velocity linearly, attitude by normalised linear interpolation; the sigmas
-//! linearly. The interpolation error is bounded by `h⁴/384 · max|r⁗|`, `h²/8 · max|a'|` and
-//! `(ω h)³/240`: 1.1e-11 m, 1.5e-5 m/s and 1.8e-10 rad at 100 updates per second in a 20 °/s turn
-//! at 10 m/s, far below the solution's own sigmas.
-//!
-//! **Lever arm.** A sensor at `l` (body axes) from the IMU is at `r + C_b^n l` and moves at
-//! `v + C_b^n (ω_nb^b × l)`, with `ω_nb^b` the body's rate relative to the navigation frame
-//! from the attitude change between `a` and `b`. Its position sigmas add the attitude's,
-//! `σ_i² + |l|² (σ_roll² + σ_pitch² + σ_heading²)` (a bound: it ignores the correlation of
-//! position and attitude errors, so it is never optimistic by it); its velocity sigmas are the
-//! IMU's (the rate is not a state).
 
 use nalgebra::Vector3;
 use sins_model::frames::{BodyFrame, Vector};
@@ -24,7 +10,23 @@ use super::recovery::offset_by_m;
 use crate::earth::Earth;
 use crate::state::NavState;
 
-/// The solution at a time (see the module docs).
+/// The solution at a time.
+///
+/// The solution at any time, at the IMU or at a sensor on a lever arm (docs/filter.md §8.18).
+///
+/// Between two navigation updates `a`, `b` (`h = t_b − t_a`) the state is interpolated as in
+/// [`super::history`]: position by the cubic Hermite polynomial through both positions and
+/// velocities, velocity linearly, attitude by normalised linear interpolation; the sigmas
+/// linearly. The interpolation error is bounded by `h⁴/384 · max|r⁗|`, `h²/8 · max|a'|` and
+/// `(ω h)³/240`: 1.1e-11 m, 1.5e-5 m/s and 1.8e-10 rad at 100 updates per second in a 20 °/s turn
+/// at 10 m/s, far below the solution's own sigmas.
+///
+/// **Lever arm.** A sensor at `l` (body axes) from the IMU is at `r + C_b^n l` and moves at
+/// `v + C_b^n (ω_nb^b × l)`, with `ω_nb^b` the body's rate relative to the navigation frame
+/// from the attitude change between `a` and `b`. Its position sigmas add the attitude's,
+/// `σ_i² + |l|² (σ_roll² + σ_pitch² + σ_heading²)` (a bound: it ignores the correlation of
+/// position and attitude errors, so it is never optimistic by it); its velocity sigmas are the
+/// IMU's (the rate is not a state).
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct StateAt {

@@ -1,50 +1,52 @@
 //! Recovery from a wrong navigation state: no lock-out, the in-motion heading alignment, gaps
-//! (docs/filter.md §8.12, §8.13).
-//!
-//! **Lock-out.** A filter whose state is wrong while its covariance says it is right rejects
-//! every later fix at the gate and never recovers on its own. The filter therefore watches its
-//! rejections: when GNSS fixes have been rejected for at least [`RecoveryConfig::reset_after_s`]
-//! and [`RecoveryConfig::reset_after_epochs`] in a row, and those fixes **agree with each other**
-//! (each one's second difference with the two before it matches the INS's own second difference
-//! over the same times, which no velocity or position offset of the INS changes and a rotation of
-//! it changes only in direction: `| |Δ²p_gnss| − |Δ²p_ins| | ≤ 4σ + 0.5 m + 0.2 |Δ²p_ins|`), the
-//! filter decides that it is the one that is wrong and **resets**: position to the fix (through
-//! the lever arm), velocity to the GNSS velocity (or to the fixes' own differences corrected by the
-//! INS's velocity change), the heading turned by the angle between the fixes' track and the INS's
-//! track over the rejected span when they differ by more than their uncertainty, covariances of
-//! those states restarted, the sensor states kept. Lone outliers, and fixes that jump about,
-//! never satisfy the agreement and stay rejected. After a GNSS outage (no fix for
-//! [`super::statistics::OUTAGE_S`]) three agreeing rejected fixes suffice: the INS has coasted,
-//! and fixes that agree with each other but not with it show that it drifted beyond its sigma.
-//!
-//! **Unknown heading.** A heading that is not given (or given with a sigma above
-//! [`RecoveryConfig::max_linear_heading_sigma_rad`]) is never linearised: the heading state is
-//! held decoupled, fixes at rest are applied with the lever arm's unknown direction in their
-//! noise, and fixes in motion are deferred until the platform has moved far enough for the
-//! track to fix the heading to [`RecoveryConfig::alignment_sigma_rad`] (or, above
-//! [`RecoveryConfig::alignment_speed_mps`], to the linear filter's reach): the angle
-//! between the GNSS track and the INS track since the last fix at rest is the heading error
-//! (a rotation of the whole inertial solution about the vertical changes the INS track by exactly
-//! that rotation), with the sigma of the two tracks' perpendicular disagreement over their length.
-//! When the fixes carry a velocity, the INS is instead held on each deferred fix (position and
-//! velocity set to the GNSS's, so it never drifts away), and the heading error is the
-//! least-squares rotation between the INS's velocity change since the previous fix and the
-//! GNSS's (`atan2(Σ Δv_ins × Δv_gnss, Σ Δv_ins · Δv_gnss)`, a two-dimensional Wahba problem),
-//! taken once its sigma (the residual variance over `Σ |Δv_ins|²`) is small enough and the
-//! residuals are those of the velocity noise: an INS whose changes are no rotation of the
-//! GNSS's (a wrong gyro sign, a wrong axis) is never aligned, and says so. No assumption that
-//! the platform moves along one of its axes is made.
-//!
-//! **Gaps.** A bridged gap (held rates) adds the motion the IMU did not see to the covariance, as
-//! a random jerk and angular acceleration over the gap; after a gap too long to bridge the next
-//! rejected fix resets at once.
 
 use nalgebra::Vector3;
 use sins_model::units::DEG;
 
 use crate::state::NavState;
 
-/// Settings of the recovery (see the module docs).
+/// Settings of the recovery.
+///
+/// Recovery from a wrong navigation state: no lock-out, the in-motion heading alignment, gaps
+/// (docs/filter.md §8.12, §8.13).
+///
+/// **Lock-out.** A filter whose state is wrong while its covariance says it is right rejects
+/// every later fix at the gate and never recovers on its own. The filter therefore watches its
+/// rejections: when GNSS fixes have been rejected for at least [`RecoveryConfig::reset_after_s`]
+/// and [`RecoveryConfig::reset_after_epochs`] in a row, and those fixes **agree with each other**
+/// (each one's second difference with the two before it matches the INS's own second difference
+/// over the same times, which no velocity or position offset of the INS changes and a rotation of
+/// it changes only in direction: `| |Δ²p_gnss| − |Δ²p_ins| | ≤ 4σ + 0.5 m + 0.2 |Δ²p_ins|`), the
+/// filter decides that it is the one that is wrong and **resets**: position to the fix (through
+/// the lever arm), velocity to the GNSS velocity (or to the fixes' own differences corrected by the
+/// INS's velocity change), the heading turned by the angle between the fixes' track and the INS's
+/// track over the rejected span when they differ by more than their uncertainty, covariances of
+/// those states restarted, the sensor states kept. Lone outliers, and fixes that jump about,
+/// never satisfy the agreement and stay rejected. After a GNSS outage (no fix for
+/// [`super::OUTAGE_S`]) three agreeing rejected fixes suffice: the INS has coasted,
+/// and fixes that agree with each other but not with it show that it drifted beyond its sigma.
+///
+/// **Unknown heading.** A heading that is not given (or given with a sigma above
+/// [`RecoveryConfig::max_linear_heading_sigma_rad`]) is never linearised: the heading state is
+/// held decoupled, fixes at rest are applied with the lever arm's unknown direction in their
+/// noise, and fixes in motion are deferred until the platform has moved far enough for the
+/// track to fix the heading to [`RecoveryConfig::alignment_sigma_rad`] (or, above
+/// [`RecoveryConfig::alignment_speed_mps`], to the linear filter's reach): the angle
+/// between the GNSS track and the INS track since the last fix at rest is the heading error
+/// (a rotation of the whole inertial solution about the vertical changes the INS track by exactly
+/// that rotation), with the sigma of the two tracks' perpendicular disagreement over their length.
+/// When the fixes carry a velocity, the INS is instead held on each deferred fix (position and
+/// velocity set to the GNSS's, so it never drifts away), and the heading error is the
+/// least-squares rotation between the INS's velocity change since the previous fix and the
+/// GNSS's (`atan2(Σ Δv_ins × Δv_gnss, Σ Δv_ins · Δv_gnss)`, a two-dimensional Wahba problem),
+/// taken once its sigma (the residual variance over `Σ |Δv_ins|²`) is small enough and the
+/// residuals are those of the velocity noise: an INS whose changes are no rotation of the
+/// GNSS's (a wrong gyro sign, a wrong axis) is never aligned, and says so. No assumption that
+/// the platform moves along one of its axes is made.
+///
+/// **Gaps.** A bridged gap (held rates) adds the motion the IMU did not see to the covariance, as
+/// a random jerk and angular acceleration over the gap; after a gap too long to bridge the next
+/// rejected fix resets at once.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RecoveryConfig {
     /// Reset after GNSS fixes have been rejected for at least this long \[s\]; `None`: never.
@@ -408,7 +410,7 @@ pub(crate) struct Recovery {
     pub heading: HeadingStatus,
     /// After a gap too long to bridge, until the next applied fix.
     pub after_gap: bool,
-    /// After a GNSS outage (no fix for [`super::statistics::OUTAGE_S`]), until the next applied
+    /// After a GNSS outage (no fix for [`super::OUTAGE_S`]), until the next applied
     /// fix.
     pub after_outage: bool,
     /// The time of the last applied GNSS fix \[ns\].

@@ -195,7 +195,7 @@ impl GnssIns {
     /// After a gap too long to bridge: the navigation error is unknown. Position, velocity and
     /// attitude variances restart at the initial sigmas, plus the distance the vehicle could have
     /// covered at its last speed; the sensor-error estimates are kept, and the first rejected
-    /// fix after it resets the state to GNSS ([`super::recovery`]).
+    /// fix after it resets the state to GNSS ([`super::RecoveryConfig`]).
     pub(super) fn restart_after_gap(&mut self) {
         let s = *self.nav.state();
         let gap_s = (s.time_ns - self.covariance_time_ns) as f64 * 1e-9;
@@ -221,7 +221,7 @@ impl GnssIns {
 
     /// Replaces the navigation state by `state` (at the filter's time) with the navigation block
     /// of the covariance `nav_p` (its cross-covariances with the sensor states cleared), and
-    /// reports it; see [`super::recovery`]. Without a reason it is the hold of the INS on a fix
+    /// reports it; see [`super::RecoveryConfig`]. Without a reason it is the hold of the INS on a fix
     /// while the heading is unknown: neither counted nor reported.
     pub(super) fn reset_to(
         &mut self,

@@ -1,20 +1,22 @@
 //! Robust weighting of the GNSS components (docs/filter.md §8.11).
-//!
-//! Beside the hard chi-square gate (which rejects a whole fix), each component `i` of a GNSS
-//! innovation is judged by its standardised value `u_i = z_i / √S_ii` (with the nominal `R`), and
-//! its noise variance is inflated, `R_ii ← R_ii / w(u_i)`, instead of dropping the fix:
-//!
-//! * **IGG-III** (Yang, Song and Xu 2002): `w = 1` for `|u| ≤ k₀`,
-//!   `w = (k₀/|u|) ((k₁ − |u|)/(k₁ − k₀))²` for `k₀ < |u| ≤ k₁`, and the component is dropped
-//!   (`w = 0`, an infinite variance) beyond `k₁`;
-//! * **Huber** (Huber 1964): `w = 1` for `|u| ≤ k`, `w = k/|u|` beyond.
-//!
-//! A component in the core of the distribution keeps its weight, so a consistent filter is
-//! unchanged; an outlying one pulls the state less, and the Joseph update with the inflated `R`
-//! stays a valid covariance update. The weights are computed once from the prior innovation
-//! covariance (one reweighting step, not an iteration).
 
-/// How GNSS components are down-weighted (see the module docs).
+/// How GNSS components are down-weighted.
+///
+/// Robust weighting of the GNSS components (docs/filter.md §8.11).
+///
+/// Beside the hard chi-square gate (which rejects a whole fix), each component `i` of a GNSS
+/// innovation is judged by its standardised value `u_i = z_i / √S_ii` (with the nominal `R`), and
+/// its noise variance is inflated, `R_ii ← R_ii / w(u_i)`, instead of dropping the fix:
+///
+/// * **IGG-III** (Yang, Song and Xu 2002): `w = 1` for `|u| ≤ k₀`,
+///   `w = (k₀/|u|) ((k₁ − |u|)/(k₁ − k₀))²` for `k₀ < |u| ≤ k₁`, and the component is dropped
+///   (`w = 0`, an infinite variance) beyond `k₁`;
+/// * **Huber** (Huber 1964): `w = 1` for `|u| ≤ k`, `w = k/|u|` beyond.
+///
+/// A component in the core of the distribution keeps its weight, so a consistent filter is
+/// unchanged; an outlying one pulls the state less, and the Joseph update with the inflated `R`
+/// stays a valid covariance update. The weights are computed once from the prior innovation
+/// covariance (one reweighting step, not an iteration).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum RobustWeighting {

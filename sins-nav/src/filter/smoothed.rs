@@ -51,7 +51,7 @@ impl SmoothedTrajectory {
     }
 
     /// The smoothed solution at `time_ns` between the first and the last row, interpolated
-    /// between navigation updates (see [`super::pose`]).
+    /// between navigation updates (see [`super::StateAt`]).
     pub fn state_at(&self, time_ns: i64) -> Result<StateAt> {
         let (Some(first), Some(last)) = (self.rows.first(), self.rows.last()) else {
             return Err(Error::TooFewSamples {

@@ -1,20 +1,4 @@
 //! The error state of the integration filter (docs/filter.md §8.1).
-//!
-//! Twenty-five states, always in this order; the ones a configuration does not estimate are
-//! *frozen*: decoupled, with unit variance, no dynamics, no process noise, and no column in any
-//! measurement matrix, so that they never move and never influence the others.
-//!
-//! | index | block | meaning | unit | axes |
-//! |---|---|---|---|---|
-//! | 0..3 | `δr` | position error (computed − true) | m | E, N, U |
-//! | 3..6 | `δv` | velocity error | m/s | E, N, U |
-//! | 6..9 | `φ` | attitude error, `C_b^{n̂} = (I − [φ×]) C_b^n` | rad | E, N, U |
-//! | 9..12 | `b_g` | gyro bias left in the corrected rates | rad/s | R, F, U (body) |
-//! | 12..15 | `b_a` | accelerometer bias left | m/s² | body |
-//! | 15..18 | `s_g` | gyro scale-factor error left | 1 | body |
-//! | 18..21 | `s_a` | accelerometer scale-factor error left | 1 | body |
-//! | 21..24 | `δl` | GNSS lever-arm error (estimated − true) | m | body |
-//! | 24 | `δτ` | GNSS time-offset error (estimated − true, docs/filter.md §8.21) | s | — |
 
 use nalgebra::{SMatrix, SVector};
 
@@ -26,8 +10,26 @@ pub type StateVector = SVector<f64, STATES>;
 /// An error-state covariance or transition matrix.
 pub type StateMatrix = SMatrix<f64, STATES, STATES>;
 
-/// The blocks of states, in order (see the module docs): three states each, but the last, the
+/// The blocks of states, in order: three states each, but the last, the
 /// GNSS time offset, is one.
+///
+/// The error state of the integration filter (docs/filter.md §8.1).
+///
+/// Twenty-five states, always in this order; the ones a configuration does not estimate are
+/// *frozen*: decoupled, with unit variance, no dynamics, no process noise, and no column in any
+/// measurement matrix, so that they never move and never influence the others.
+///
+/// | index | block | meaning | unit | axes |
+/// |---|---|---|---|---|
+/// | 0..3 | `δr` | position error (computed − true) | m | E, N, U |
+/// | 3..6 | `δv` | velocity error | m/s | E, N, U |
+/// | 6..9 | `φ` | attitude error, `C_b^{n̂} = (I − [φ×]) C_b^n` | rad | E, N, U |
+/// | 9..12 | `b_g` | gyro bias left in the corrected rates | rad/s | R, F, U (body) |
+/// | 12..15 | `b_a` | accelerometer bias left | m/s² | body |
+/// | 15..18 | `s_g` | gyro scale-factor error left | 1 | body |
+/// | 18..21 | `s_a` | accelerometer scale-factor error left | 1 | body |
+/// | 21..24 | `δl` | GNSS lever-arm error (estimated − true) | m | body |
+/// | 24 | `δτ` | GNSS time-offset error (estimated − true, docs/filter.md §8.21) | s | — |
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub enum StateBlock {

@@ -1,18 +1,4 @@
 //! What the filter did, per measurement kind, and whether its noise settings fit the data
-//! (docs/filter.md §8.14).
-//!
-//! Every measurement kind keeps its own counts (applied, rejected by the gate, down-weighted by
-//! the robust weighting, deferred while the heading is unknown) and its own normalised
-//! innovation squared: the mean over the run and a **moving window** of the last
-//! [`NIS_WINDOW`] values. For a consistent filter the window's mean NIS lies inside the band
-//! `[χ²_{Wm}(0.005)/W, χ²_{Wm}(0.995)/W]` with 99% probability (Bar-Shalom et al. 2001, §5.4),
-//! `m` the measurement's dimension; the share of epochs whose window lies above (below) the
-//! band says the noise settings are too small (too large) for the data. The GNSS fixes that end
-//! an outage (the first after at least [`OUTAGE_S`] without an applied fix) are kept apart: their
-//! NIS measures the drift over the outage against the filter's own sigma, i.e. the process
-//! noise, while the others mostly measure the receiver's sigmas.
-//!
-//! Nothing here allocates: the windows are fixed rings.
 
 use super::chi_square::chi_square_quantile;
 use super::measurement::MeasurementKind;
@@ -300,6 +286,22 @@ impl OutageStatistics {
 }
 
 /// Counts of what the filter did.
+///
+/// What the filter did, per measurement kind, and whether its noise settings fit the data
+/// (docs/filter.md §8.14).
+///
+/// Every measurement kind keeps its own counts (applied, rejected by the gate, down-weighted by
+/// the robust weighting, deferred while the heading is unknown) and its own normalised
+/// innovation squared: the mean over the run and a **moving window** of the last
+/// [`NIS_WINDOW`] values. For a consistent filter the window's mean NIS lies inside the band
+/// `[χ²_{Wm}(0.005)/W, χ²_{Wm}(0.995)/W]` with 99% probability (Bar-Shalom et al. 2001, §5.4),
+/// `m` the measurement's dimension; the share of epochs whose window lies above (below) the
+/// band says the noise settings are too small (too large) for the data. The GNSS fixes that end
+/// an outage (the first after at least [`OUTAGE_S`] without an applied fix) are kept apart: their
+/// NIS measures the drift over the outage against the filter's own sigma, i.e. the process
+/// noise, while the others mostly measure the receiver's sigmas.
+///
+/// Nothing here allocates: the windows are fixed rings.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct FilterStatistics {

@@ -180,13 +180,13 @@ impl IntegrationSummary {
                     Consistency::NoiseTooSmall { ratio, share } => out.push(format!(
                         "{}: the mean NIS of a {}-epoch window is above its 99% band in {:.0}% of the windows (up to {ratio:.1} times its expected value): the noise settings (the measurement sigmas or the IMU noise) are too small for this data",
                         kind.name(),
-                        crate::filter::statistics::NIS_WINDOW,
+                        crate::filter::NIS_WINDOW,
                         share * 100.0
                     )),
                     Consistency::NoiseTooLarge { ratio, share } => out.push(format!(
                         "{}: the mean NIS of a {}-epoch window is below its 99% band in {:.0}% of the windows (down to {ratio:.2} times its expected value): the noise settings are too large for this data",
                         kind.name(),
-                        crate::filter::statistics::NIS_WINDOW,
+                        crate::filter::NIS_WINDOW,
                         share * 100.0
                     )),
                     _ => {}

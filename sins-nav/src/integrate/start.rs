@@ -9,7 +9,7 @@
 //! | `lat_deg`, `lon_deg`, `h_m` (all or none) | the first GNSS fix, through the lever arm |
 //! | `vel_mps` | zero when the IMU is at rest at the start; else the first fix's GNSS velocity |
 //! | `roll_deg`, `pitch_deg` (both or none) | levelled from the mean specific force over the first [`LEVEL_S`] at rest |
-//! | `heading_deg` | unknown: aligned in motion from the GNSS track ([`crate::filter::recovery`]) |
+//! | `heading_deg` | unknown: aligned in motion from the GNSS track ([`crate::filter::RecoveryConfig`]) |
 //!
 //! Levelling: at rest the accelerometers measure `f^b = C_n^b [0, 0, g]`, so in RFU axes
 //! `θ = atan2(f_F, √(f_R² + f_U²))`, `φ = atan2(−f_R, f_U)`; its error is the horizontal
