@@ -8,7 +8,7 @@
 
 use std::path::Path;
 
-use sins_calib::SessionFile;
+use sins_io::SessionFile;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let path = Path::new(concat!(

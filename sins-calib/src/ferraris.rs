@@ -13,7 +13,6 @@
 //! `x_p, x_a, y_p, y_a, z_p, z_a` (axis up `p`, down `a`) and `x_rot, y_rot, z_rot`.
 
 use std::collections::HashMap;
-use std::path::Path;
 
 use nalgebra::Vector3;
 use serde::Deserialize;
@@ -71,84 +70,27 @@ pub struct Consistency {
 }
 
 impl FerrarisSession {
-    /// Reads the CSV and the sections JSON.
-    pub fn read(csv: &Path, sections: &Path, sample_rate_hz: f64) -> Result<Self> {
-        let read = |p: &Path| {
-            std::fs::read_to_string(p).map_err(|source| {
-                Error::Model(sins_model::Error::Io {
-                    path: p.display().to_string(),
-                    source,
-                })
-            })
-        };
-        Self::parse(
-            &read(csv)?,
-            &read(sections)?,
-            &csv.display().to_string(),
-            sample_rate_hz,
-        )
-    }
-
-    /// Parses the CSV text and the sections JSON text; `source_name` labels errors.
-    pub fn parse(
-        csv: &str,
-        sections_json: &str,
-        source_name: &str,
+    /// A session from its samples (rates \[rad/s\] and specific forces \[m/s²\] in sensor axes,
+    /// one per sample at `sample_rate_hz`) and its nine sections by name ([`FACES`],
+    /// [`TURNS`]): every section present and inside the samples, the static faces not
+    /// overlapping, the rate finite and positive. (`sins_io::read_ferraris_session` reads the
+    /// imucal files.)
+    pub fn new(
         sample_rate_hz: f64,
+        gyro: Vec<Vector3<f64>>,
+        accel: Vec<Vector3<f64>>,
+        sections: HashMap<String, Section>,
     ) -> Result<Self> {
-        let parse_err = |line: usize, message: String| {
-            Error::Model(sins_model::Error::Parse {
-                source_name: source_name.into(),
-                line,
-                message,
-            })
-        };
-        let mut lines = csv.lines().enumerate();
-        let header = lines.next().map(|(_, l)| l.trim()).unwrap_or("");
-        if header != "n_samples,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z" {
-            let shown: String = header.chars().take(80).collect();
-            return Err(parse_err(1, format!("unexpected header {shown:?}")));
+        if gyro.len() != accel.len() {
+            return Err(Error::InvalidRun {
+                label: "session".into(),
+                reason: format!(
+                    "{} gyro samples but {} accelerometer samples",
+                    gyro.len(),
+                    accel.len()
+                ),
+            });
         }
-        let (mut gyro, mut accel) = (Vec::new(), Vec::new());
-        for (index, line) in lines {
-            if line.trim().is_empty() {
-                continue;
-            }
-            let count = line.bytes().filter(|&b| b == b',').count() + 1;
-            if count != 7 {
-                return Err(parse_err(
-                    index + 1,
-                    format!("expected 7 fields, found {count}"),
-                ));
-            }
-            let fields: Vec<&str> = line.split(',').collect();
-            let n: usize = fields[0]
-                .trim()
-                .parse()
-                .map_err(|_| parse_err(index + 1, "bad sample index".into()))?;
-            if n != gyro.len() {
-                return Err(parse_err(
-                    index + 1,
-                    format!("sample index {n} out of sequence (expected {})", gyro.len()),
-                ));
-            }
-            let mut v = [0.0; 6];
-            for (slot, f) in v.iter_mut().zip(&fields[1..]) {
-                *slot = f
-                    .trim()
-                    .parse::<f64>()
-                    .ok()
-                    .filter(|x| x.is_finite())
-                    .ok_or_else(|| {
-                        let shown: String = f.chars().take(40).collect();
-                        parse_err(index + 1, format!("{shown:?} is not a finite number"))
-                    })?;
-            }
-            gyro.push(Vector3::new(v[0], v[1], v[2]) * DEG);
-            accel.push(Vector3::new(v[3], v[4], v[5]));
-        }
-        let sections: HashMap<String, Section> = serde_json::from_str(sections_json)
-            .map_err(|e| Error::Model(sins_model::Error::Json(e)))?;
         for name in FACES.iter().chain(&TURNS) {
             let s = sections.get(*name).ok_or_else(|| Error::InvalidRun {
                 label: (*name).into(),

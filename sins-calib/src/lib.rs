@@ -67,8 +67,8 @@
 //! | the least squares | [`Observation`], [`TriadObservation`], [`calibrate`], [`fit_triad`], [`fit_bias_known_k`], [`SolveOptions`], [`ImuCalibration`], [`TriadFit`], [`Triad`], [`RowDesign`], [`RowSolution`], [`triad_residuals`], [`validate_observations`], [`RANK_TOLERANCE`], [`CONDITION_WARNING`] | §2.8 |
 //! | the closed form of the paper | [`closed_form_four_direction`], [`closed_form_triad`] | §2.5 |
 //! | plans and baselines | [`Plan`], [`PlannedRun`], [`RunRole`], [`Estimator`], [`Knowledge`], [`TimeAssumptions`], [`TimeBudget`] | §2.7, §5 |
-//! | sessions per temperature | [`calibrate_session`], [`CalibrationTable`], [`CalibrationNode`], [`CalibrationReport`], [`TriadReport`], [`RunResidual`], [`PointMeans`], [`CalibrationMethod`], [`CalibrationWarning`] | §3.1 |
-//! | session files | [`SessionFile`], [`SiteSpec`], [`PointSpec`], [`RunSpec`] | the format in [`SessionFile`] |
+//! | sessions per temperature | [`calibrate_session`], [`CalibrationTable`], [`CalibrationNode`], [`CalibrationReport`], [`TriadReport`], [`RunResidual`], [`PointMeans`], [`check_node_temperature`], [`CalibrationMethod`], [`CalibrationWarning`] | §3.1 |
+//! | session files | in `sins-io` (`SessionFile`), as every file format | — |
 //! | a MEMS session by hand | [`FerrarisSession`], [`Consistency`], [`Section`], [`FACES`], [`TURNS`] | — |
 //! | simulation (feature `sim`) | `simulate_run`, `SimulationConfig`, `RunTruth`, `derive_seed`, `sample_interval_ns` | — |
 //! | errors | [`Error`], [`Result`] | — |
@@ -83,7 +83,6 @@ mod orientation;
 mod plans;
 mod run;
 mod session;
-mod session_file;
 #[cfg(feature = "sim")]
 mod sim;
 mod site;
@@ -104,9 +103,8 @@ pub use plans::{Estimator, Knowledge, Plan, PlannedRun, RunRole, TimeAssumptions
 pub use run::{InputModel, KnownAngleRun, Run, RunKind};
 pub use session::{
     CalibrationNode, CalibrationReport, CalibrationTable, PointMeans, RunResidual, TriadReport,
-    calibrate_session,
+    calibrate_session, check_node_temperature,
 };
-pub use session_file::{PointSpec, RunSpec, SessionFile, SiteSpec};
 #[cfg(feature = "sim")]
 pub use sim::{RunTruth, SimulationConfig, derive_seed, sample_interval_ns, simulate_run};
 pub use site::Site;

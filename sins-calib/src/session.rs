@@ -25,7 +25,7 @@
 //! ```
 
 use serde::{Deserialize, Serialize};
-use sins_model::{Celsius, ImuModel, NODE_TABLE_SCHEMA_VERSION, TemperatureNode, TriadModel};
+use sins_model::{Celsius, ImuModel, TemperatureNode, TriadModel};
 
 use crate::error::{Error, Result};
 use crate::means::RunMeans;
@@ -142,7 +142,7 @@ impl From<CalibrationNode> for NodeRepr {
 }
 
 /// A node temperature must be finite and physical: within [-273.15, 1000] °C.
-pub(crate) fn check_node_temperature(value: f64) -> Result<()> {
+pub fn check_node_temperature(value: f64) -> Result<()> {
     if (-273.15..=1000.0).contains(&value) {
         Ok(())
     } else {
@@ -186,13 +186,6 @@ pub struct CalibrationTable {
     pub nodes: Vec<CalibrationNode>,
 }
 
-#[derive(Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct TableRepr {
-    schema_version: u64,
-    nodes: Vec<CalibrationNode>,
-}
-
 impl CalibrationTable {
     /// A table from nodes in any order (sorted here; `sins-tempcomp` validates spacing).
     pub fn new(mut nodes: Vec<CalibrationNode>) -> Self {
@@ -203,27 +196,6 @@ impl CalibrationTable {
     /// The nodes without their reports: what `sins-tempcomp::NodeTable::new` takes.
     pub fn temperature_nodes(&self) -> Vec<TemperatureNode> {
         self.nodes.iter().map(|n| n.node).collect()
-    }
-
-    /// Pretty JSON, with the schema version; every float in its shortest round-trip form.
-    pub fn to_json(&self) -> String {
-        let repr = TableRepr {
-            schema_version: NODE_TABLE_SCHEMA_VERSION,
-            nodes: self.nodes.clone(),
-        };
-        serde_json::to_string_pretty(&repr).expect("a node table always serialises")
-    }
-
-    /// From JSON (the schema version must be the one this library writes).
-    pub fn from_json(json: &str) -> Result<Self> {
-        let repr: TableRepr = sins_model::io::parse_json(json, "node table")?;
-        if repr.schema_version != NODE_TABLE_SCHEMA_VERSION {
-            return Err(Error::Model(sins_model::Error::UnsupportedSchemaVersion {
-                found: repr.schema_version,
-                supported: NODE_TABLE_SCHEMA_VERSION,
-            }));
-        }
-        Ok(Self::new(repr.nodes))
     }
 }
 

@@ -309,10 +309,6 @@ fn model() {
             ..
         }))
     ));
-    assert!(matches!(
-        sins_calib::CalibrationTable::from_json("{"),
-        Err(Error::Model(sins_model::Error::Parse { line: 1, .. }))
-    ));
 }
 
 fn observation() -> Observation {

@@ -8,7 +8,7 @@ use sins_model::units::{MICRO_G, STANDARD_GRAVITY};
 
 fn session() -> FerrarisSession {
     let dir = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/ferraris"));
-    FerrarisSession::read(
+    sins_io::read_ferraris_session(
         &dir.join("example_ferraris_session.csv"),
         &dir.join("example_ferraris_session_list.json"),
         102.4,
@@ -70,15 +70,15 @@ fn calibration_makes_the_session_self_consistent() {
 fn malformed_sessions_are_refused() {
     let json = r#"{"x_p":{"start":0,"end":2},"x_a":{"start":0,"end":2},"y_p":{"start":0,"end":2},"y_a":{"start":0,"end":2},"z_p":{"start":0,"end":2},"z_a":{"start":0,"end":2},"x_rot":{"start":0,"end":2},"y_rot":{"start":0,"end":2},"z_rot":{"start":0,"end":5}}"#;
     let csv = "n_samples,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z\n0,0,0,0,0,0,9.8\n1,0,0,0,0,0,9.8\n";
-    let err = FerrarisSession::parse(csv, json, "mem", 100.0).unwrap_err();
+    let err = sins_io::parse_ferraris_session(csv, json, "mem", 100.0).unwrap_err();
     assert!(
-        matches!(err, sins_calib::Error::InvalidRun { ref label, .. } if label == "z_rot"),
+        matches!(err, sins_io::Error::Calibration(sins_calib::Error::InvalidRun { ref label, .. }) if label == "z_rot"),
         "{err:?}"
     );
     let bad = "n_samples,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z\n0,0,0,zero,0,0,9.8\n";
     assert!(matches!(
-        FerrarisSession::parse(bad, json, "mem", 100.0),
-        Err(sins_calib::Error::Model(sins_model::Error::Parse {
+        sins_io::parse_ferraris_session(bad, json, "mem", 100.0),
+        Err(sins_io::Error::Format(sins_model::Error::Parse {
             line: 2,
             ..
         }))
@@ -86,7 +86,7 @@ fn malformed_sessions_are_refused() {
     let skipped =
         "n_samples,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z\n0,0,0,0,0,0,9.8\n2,0,0,0,0,0,9.8\n";
     assert!(
-        FerrarisSession::parse(skipped, json, "mem", 100.0).is_err(),
+        sins_io::parse_ferraris_session(skipped, json, "mem", 100.0).is_err(),
         "a missing sample index is an error"
     );
 }

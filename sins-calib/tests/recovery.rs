@@ -7,8 +7,8 @@ mod common;
 use common::*;
 use nalgebra::Vector3;
 use sins_calib::{
-    CalibrationTable, InputModel, Knowledge, LeverArms, Plan, PointMeans, RunMeans, SolveOptions,
-    TableGeometry, TimeAssumptions, calibrate_session,
+    InputModel, Knowledge, LeverArms, Plan, PointMeans, RunMeans, SolveOptions, TableGeometry,
+    TimeAssumptions, calibrate_session,
 };
 use sins_calib::{RunTruth, SimulationConfig};
 use sins_model::reference::example_imu;
@@ -351,8 +351,8 @@ fn a_temperature_session_gives_a_sorted_node_table_at_sensor_temperatures() {
         assert!((t - expected).abs() < 1e-9, "{temps:?}");
     }
     assert_within_t2("node", max_errors(&table.nodes[0].node.model, &truth));
-    let json = table.to_json();
-    let back = CalibrationTable::from_json(&json).unwrap();
+    let json = sins_io::node_table_json(&table);
+    let back = sins_io::parse_calibration_table(&json, "node table").unwrap();
     assert_eq!(back, table);
     let v: serde_json::Value = serde_json::from_str(&json).unwrap();
     assert_eq!(v["nodes"][0]["gyro"]["misalignment"][1][1], 0.0);

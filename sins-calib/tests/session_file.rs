@@ -3,9 +3,9 @@
 mod common;
 
 use common::*;
-use sins_calib::SessionFile;
 use sins_calib::{LeverArms, Plan, TableGeometry};
 use sins_calib::{RunTruth, SimulationConfig, simulate_run};
+use sins_io::SessionFile;
 use sins_model::io::csv::write_increments_csv;
 use sins_model::reference::example_imu;
 use sins_model::{Celsius, SensorTemperature};
@@ -81,10 +81,10 @@ fn session_file_calibrates_points_from_means_and_from_csv() {
         );
     }
     // The output has the documented layout, and reads back to the same table, bit for bit.
-    let v: serde_json::Value = serde_json::from_str(&table.to_json()).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&sins_io::node_table_json(&table)).unwrap();
     assert_eq!(v["schema_version"], 1);
     assert_eq!(
-        sins_calib::CalibrationTable::from_json(&table.to_json()).unwrap(),
+        sins_io::parse_calibration_table(&sins_io::node_table_json(&table), "node table").unwrap(),
         table
     );
     for key in ["temperature_c", "gyro", "accel", "report"] {

@@ -5,10 +5,9 @@ mod common;
 
 use common::*;
 use proptest::prelude::*;
-use sins_calib::FerrarisSession;
-use sins_calib::SessionFile;
 use sins_calib::{CalibrationWarning, Error, LeverArms, Plan, TableGeometry};
 use sins_calib::{RunTruth, SimulationConfig, simulate_run};
+use sins_io::SessionFile;
 use sins_model::io::csv::write_increments_csv;
 use sins_model::reference::example_imu;
 use sins_model::{Celsius, IncrementSample, SensorTemperature};
@@ -126,12 +125,12 @@ fn overlapping_ferraris_sections_are_refused() {
     ))
     .unwrap();
     let sections = r#"{"x_p":{"start":540,"end":1700},"x_a":{"start":1620,"end":2361},"y_p":{"start":2814,"end":3298},"y_a":{"start":3740,"end":4152},"z_p":{"start":4522,"end":4975},"z_a":{"start":5376,"end":5983},"x_rot":{"start":6770,"end":7093},"y_rot":{"start":8081,"end":8405},"z_rot":{"start":9205,"end":9512}}"#;
-    let err = FerrarisSession::parse(&csv, sections, "ferraris.csv", 102.4).unwrap_err();
+    let err = sins_io::parse_ferraris_session(&csv, sections, "ferraris.csv", 102.4).unwrap_err();
     assert!(
-        matches!(&err, Error::InvalidRun { reason, .. } if reason.contains("overlap")),
+        matches!(&err, sins_io::Error::Calibration(Error::InvalidRun { reason, .. }) if reason.contains("overlap")),
         "{err}"
     );
-    let ok = FerrarisSession::parse(
+    let ok = sins_io::parse_ferraris_session(
         &csv,
         &sections.replace("1700", "1271"),
         "ferraris.csv",
@@ -139,8 +138,8 @@ fn overlapping_ferraris_sections_are_refused() {
     );
     assert!(ok.is_ok());
     assert!(matches!(
-        FerrarisSession::parse(&csv, &sections.replace("1700", "1271"), "f", f64::NAN),
-        Err(Error::InvalidRun { .. })
+        sins_io::parse_ferraris_session(&csv, &sections.replace("1700", "1271"), "f", f64::NAN),
+        Err(sins_io::Error::Calibration(Error::InvalidRun { .. }))
     ));
 }
 
@@ -157,9 +156,9 @@ fn impossible_node_temperatures_are_refused() {
     let json = |t: f64| {
         serde_json::json!({"schema_version": 1, "nodes": [node(20.0), node(t)]}).to_string()
     };
-    assert!(sins_calib::CalibrationTable::from_json(&json(30.0)).is_ok());
+    assert!(sins_io::parse_calibration_table(&json(30.0), "node table").is_ok());
     for t in [1e308, -500.0] {
-        let err = sins_calib::CalibrationTable::from_json(&json(t)).unwrap_err();
+        let err = sins_io::parse_calibration_table(&json(t), "node table").unwrap_err();
         assert!(
             err.to_string().contains("is not a temperature"),
             "{t}: {err}"
@@ -197,7 +196,7 @@ proptest! {
         if let Ok(s) = SessionFile::from_json(&text) {
             let _ = s.calibrate(std::path::Path::new("/nonexistent"));
         }
-        let _ = sins_calib::CalibrationTable::from_json(&text);
+        let _ = sins_io::parse_calibration_table(&text, "node table");
         let csv = "n_samples,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z\n0,1,2,3,4,5,6\n1,1,2,3,4,5,6\n";
         let mut csv = csv.as_bytes().to_vec();
         for (i, b) in &flips {
@@ -205,7 +204,7 @@ proptest! {
             csv[*i % n] = *b;
         }
         let sections = r#"{"x_p":{"start":0,"end":1},"x_a":{"start":1,"end":2},"y_p":{"start":0,"end":1},"y_a":{"start":0,"end":1},"z_p":{"start":0,"end":1},"z_a":{"start":0,"end":1},"x_rot":{"start":0,"end":1},"y_rot":{"start":0,"end":1},"z_rot":{"start":0,"end":1}}"#;
-        if let Ok(f) = FerrarisSession::parse(&String::from_utf8_lossy(&csv), sections, "fuzz", 100.0) {
+        if let Ok(f) = sins_io::parse_ferraris_session(&String::from_utf8_lossy(&csv), sections, "fuzz", 100.0) {
             let _ = f.calibrate(9.8);
         }
     }

@@ -5,16 +5,16 @@
 //! sins calibrate SESSION.json --out nodes.json
 //! ```
 //!
-//! The session format is documented in `sins_calib::session_file`; the output is
+//! The session format is documented in `sins_io::SessionFile`; the output is
 //! `{"schema_version": 1, "nodes": [{"temperature_c", "gyro": {"scale", "misalignment",
 //! "bias"}, "accel": {…}, "report": {…}}, …]}` in SI units, every float in its shortest
-//! round-trip form, read by `sins_tempcomp::NodeTable::read`. Warnings of the calibration (ill
+//! round-trip form, read by `sins_io::read_node_table` (and `sins compensate`). Warnings of the calibration (ill
 //! conditioning, accepted gaps) are also printed on stderr. Errors go to stderr with exit status
 //! 1 (2 for bad arguments); with `--out` nothing is written unless the whole calibration succeeds.
 
 use std::path::{Path, PathBuf};
 
-use sins_calib::SessionFile;
+use sins_io::SessionFile;
 use sins_model::io::output::{
     check_distinct, check_output_path, remove_partial_files_on_signal, write_atomically,
     write_stdout,
@@ -51,7 +51,7 @@ pub fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
             );
         }
     }
-    let json = table.to_json() + "\n";
+    let json = sins_io::node_table_json(&table) + "\n";
     match &args.out {
         Some(out) => {
             write_atomically(out, |w| std::io::Write::write_all(w, json.as_bytes()))?;

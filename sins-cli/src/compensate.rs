@@ -26,7 +26,7 @@ use sins_model::io::output::{
     check_distinct, check_output_path, remove_partial_files_on_signal, write_atomically,
 };
 use sins_model::{CompensationFlags, Compensator, IncrementSample};
-use sins_tempcomp::{CloseNodes, ModelSpec, NodeTable, OutOfRange, ParameterSet};
+use sins_tempcomp::{CloseNodes, ModelSpec, OutOfRange, ParameterSet};
 
 #[derive(Clone, Copy, ValueEnum)]
 enum ModelArg {
@@ -83,7 +83,7 @@ pub fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
         &[("--out", &args.out)],
     )?;
     check_output_path(&args.out)?;
-    let table = NodeTable::read(&args.nodes, ParameterSet::PAPER, CloseNodes::default())?;
+    let table = sins_io::read_node_table(&args.nodes, ParameterSet::PAPER, CloseNodes::default())?;
     let model = match args.model {
         ModelArg::Pwl => ModelSpec::PiecewiseLinear,
         ModelArg::Linear => ModelSpec::Linear,

@@ -12,7 +12,7 @@ use sins_model::io::cli::positive_f64;
 
 use sins_model::io::output::write_stdout;
 
-use sins_calib::{Consistency, FerrarisSession};
+use sins_calib::Consistency;
 use sins_model::ImuModel;
 use sins_model::units::{DEG, MICRO_G, STANDARD_GRAVITY};
 
@@ -65,7 +65,7 @@ fn print(out: &mut String, label: &str, c: &Consistency, g: f64) -> std::fmt::Re
 pub fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
     let (csv, sections) = (&args.csv, &args.sections);
     let (rate, g) = (args.rate_hz, args.gravity);
-    let session = FerrarisSession::read(csv, sections, rate)?;
+    let session = sins_io::read_ferraris_session(csv, sections, rate)?;
     let mut out = String::new();
     writeln!(
         out,

@@ -7,7 +7,7 @@ mod common;
 use common::{data, repo, run, scratch};
 use sins_model::Compensator;
 use sins_model::io::csv::{read_increments_csv, read_increments_csv_with};
-use sins_tempcomp::{CloseNodes, ModelSpec, NodeTable, OutOfRange, ParameterSet};
+use sins_tempcomp::{CloseNodes, ModelSpec, OutOfRange, ParameterSet};
 
 fn s(p: &std::path::Path) -> &str {
     p.to_str().unwrap()
@@ -27,7 +27,8 @@ fn compensate_equals_the_library_bit_for_bit() {
     );
     assert_eq!(r.status, 0, "{}", r.stderr);
     let written = read_increments_csv(&out).unwrap();
-    let table = NodeTable::read(&nodes, ParameterSet::PAPER, CloseNodes::default()).unwrap();
+    let table =
+        sins_io::read_node_table(&nodes, ParameterSet::PAPER, CloseNodes::default()).unwrap();
     let mut c = ModelSpec::PiecewiseLinear
         .compensator(&table, OutOfRange::default())
         .unwrap();

@@ -116,25 +116,6 @@ pub enum Error {
         /// The length of the first input.
         expected: usize,
     },
-    /// A node-table file of a schema version this library does not read.
-    #[error(
-        "unsupported node-table schema version {found}; this library reads version {supported}"
-    )]
-    UnsupportedSchemaVersion {
-        /// The version in the file.
-        found: u64,
-        /// The version this library reads.
-        supported: u64,
-    },
-    /// An error in a named file.
-    #[cfg(feature = "std")]
-    #[error("{path}: {source}")]
-    File {
-        /// The file.
-        path: std::string::String,
-        /// What is wrong with it.
-        source: std::boxed::Box<Error>,
-    },
     /// The node model at the constant (mean) parameters is not a valid IMU model.
     #[error(transparent)]
     Model(#[from] sins_model::Error),

@@ -4,7 +4,6 @@
 mod common;
 
 use common::*;
-use sins_model::ImuModel;
 use sins_model::reference::ThermalTruth;
 use sins_model::{Celsius, TemperatureNode};
 use sins_tempcomp::{
@@ -163,16 +162,7 @@ fn length_mismatch() {
 }
 
 #[test]
-fn model_and_json_errors() {
-    // Tabulating nothing keeps every parameter at its mean; a node set whose mean scale factor is
-    // invalid cannot be built from valid ImuModels, so produce it through a bad JSON instead.
-    let json = r#"{"schema_version": 1, "nodes": [{"temperature_c": 0, "gyro": {"scale": [1, 1, -1], "misalignment": [[0,0,0],[0,0,0],[0,0,0]], "bias": [0,0,0]},
-                              "accel": {"scale": [1, 1, 1], "misalignment": [[0,0,0],[0,0,0],[0,0,0]], "bias": [0,0,0]}}]}"#;
-    let err = NodeTable::from_json(json, ParameterSet::PAPER, CloseNodes::Merge).unwrap_err();
-    assert!(
-        matches!(err, Error::Model(sins_model::Error::Parse { line: 1, .. })),
-        "{err:?}"
-    );
+fn model_errors() {
     let err: Error = sins_model::Error::TooShort {
         what: "x",
         needed: 1,
@@ -180,47 +170,4 @@ fn model_and_json_errors() {
     }
     .into();
     assert!(matches!(err, Error::Model(_)));
-}
-
-#[test]
-fn json_node_table_from_sins_calib_loads() {
-    let truth = ThermalTruth::new(2.0);
-    let node = |t: f64| {
-        let m: ImuModel = truth.model_at(t).unwrap();
-        serde_json::json!({"temperature_c": t, "gyro": m.gyro, "accel": m.accel, "report": {"method": "four-direction", "anything": 1}})
-    };
-    let json = serde_json::json!({"schema_version": 1, "nodes": NODES_C.iter().rev().map(|&t| node(t)).collect::<Vec<_>>()})
-        .to_string();
-    let table = NodeTable::from_json(&json, ParameterSet::PAPER, CloseNodes::Refuse).unwrap();
-    assert_eq!(table.temperatures_c(), &NODES_C);
-    assert_eq!(table, truth_table());
-    // Another schema version is refused, naming both versions.
-    let other = json.replace("\"schema_version\":1", "\"schema_version\":2");
-    assert!(matches!(
-        NodeTable::from_json(&other, ParameterSet::PAPER, CloseNodes::Refuse),
-        Err(Error::UnsupportedSchemaVersion {
-            found: 2,
-            supported: 1
-        })
-    ));
-    // From a file: errors name it.
-    let dir = std::env::temp_dir().join(format!("sins-tempcomp-table-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join("nodes.json");
-    std::fs::write(&path, &json).unwrap();
-    assert_eq!(
-        NodeTable::read(&path, ParameterSet::PAPER, CloseNodes::Refuse).unwrap(),
-        table
-    );
-    std::fs::write(&path, &other).unwrap();
-    let err = NodeTable::read(&path, ParameterSet::PAPER, CloseNodes::Refuse).unwrap_err();
-    assert!(
-        matches!(err, Error::File { .. }) && err.to_string().contains("nodes.json"),
-        "{err}"
-    );
-    std::fs::remove_dir_all(&dir).ok();
-    assert!(matches!(
-        NodeTable::from_json("{\"nodes\": 3}", ParameterSet::PAPER, CloseNodes::Merge),
-        Err(Error::Model(sins_model::Error::Parse { .. }))
-    ));
 }

@@ -22,8 +22,9 @@ use std::process::ExitCode;
 
 use clap::Parser;
 
-use sins_calib::{Plan, SessionFile, Site, WindowSelection, means_from_increments};
+use sins_calib::{Plan, Site, WindowSelection, means_from_increments};
 use sins_calib::{RunTruth, SimulationConfig, derive_seed, simulate_run};
+use sins_io::SessionFile;
 use sins_model::io::cli::positive_f64;
 use sins_model::io::csv::write_increments_csv;
 use sins_model::io::output::write_atomically;
@@ -307,7 +308,10 @@ fn main() -> ExitCode {
         }
         let session_path = session(&calib, &truth)?;
         let table = SessionFile::read(&session_path)?.calibrate(&calib)?;
-        write_text(&tempcomp.join("nodes.json"), &(table.to_json() + "\n"))?;
+        write_text(
+            &tempcomp.join("nodes.json"),
+            &(sins_io::node_table_json(&table) + "\n"),
+        )?;
         drive(&nav, &truth, &args.drive)?;
         eprintln!(
             "make_examples: sample inputs written under {}",

@@ -1,4 +1,4 @@
-//! The session file read by the `calibrate` example: a contract for users' tooling.
+//! The turntable calibration session file read by `sins calibrate`: a contract for users' tooling.
 //!
 //! ```json
 //! {"site": {"latitude_deg": 40.0, "height_m": 0.0, "gravity_mps2": 9.8016968628},
@@ -29,16 +29,13 @@ use serde::Deserialize;
 use sins_model::io::csv::{CsvGaps, read_increments_csv_with};
 use sins_model::units::DEG;
 
-use crate::error::{Error, Result};
-use crate::means::{RunMeans, WindowSelection, means_from_increments_accepting_gaps};
-use crate::method::{CalibrationMethod, CalibrationWarning};
-use crate::observation::Observation;
-use crate::orientation::{Orientation, UpAxis};
-use crate::plans::Knowledge;
-use crate::run::{Run, RunKind};
-use crate::session::{CalibrationNode, CalibrationTable};
-use crate::site::Site;
-use crate::solver::{SolveOptions, calibrate};
+use sins_calib::{
+    CalibrationMethod, CalibrationNode, CalibrationTable, CalibrationWarning, Error as CalibError,
+    Knowledge, Observation, Orientation, Run, RunKind, RunMeans, Site, SolveOptions, UpAxis,
+    WindowSelection, calibrate, means_from_increments_accepting_gaps,
+};
+
+use crate::error::Result;
 
 /// Gaps accepted in a run's CSV: how many, and the missing time \[s\].
 type AcceptedGaps = (usize, f64);
@@ -140,10 +137,10 @@ impl SessionFile {
     /// The site, validated.
     pub fn site(&self) -> Result<Site> {
         let lat = self.site.latitude_deg * DEG;
-        match self.site.gravity_mps2 {
-            Some(g) => Site::with_gravity(lat, self.site.height_m, g),
-            None => Site::new(lat, self.site.height_m),
-        }
+        Ok(match self.site.gravity_mps2 {
+            Some(g) => Site::with_gravity(lat, self.site.height_m, g)?,
+            None => Site::new(lat, self.site.height_m)?,
+        })
     }
 
     /// Calibrates every point; `base_dir` resolves relative CSV paths.
@@ -193,9 +190,9 @@ impl SessionFile {
                 Some(t) if !t.is_empty() && t.iter().all(|x| x.is_finite()) => {
                     t.iter().sum::<f64>() / t.len() as f64
                 }
-                _ => return Err(Error::MissingTemperature { index }),
+                _ => return Err(CalibError::MissingTemperature { index }.into()),
             };
-            crate::session::check_node_temperature(temperature)?;
+            sins_calib::check_node_temperature(temperature)?;
             let mut calibration = calibrate(&observations, &SolveOptions::default())?;
             calibration.method = CalibrationMethod::LeastSquares;
             nodes.push(CalibrationNode::new(
@@ -219,7 +216,7 @@ impl RunSpec {
     ) -> Result<(Run, RunMeans, Option<AcceptedGaps>)> {
         let rate = self.table_rate_deg_s * DEG;
         let start = self.start_angle_deg.unwrap_or(0.0) * DEG;
-        let invalid = |reason: &str| Error::InvalidRun {
+        let invalid = |reason: &str| CalibError::InvalidRun {
             label: label.into(),
             reason: reason.into(),
         };
@@ -258,7 +255,8 @@ impl RunSpec {
             (None, Some(g), Some(a)) => {
                 let duration = self
                     .duration_s
-                    .ok_or_else(|| invalid("means need duration_s"))?;
+                    .ok_or_else(|| invalid("means need duration_s"))
+                    .map_err(crate::Error::from)?;
                 RunMeans {
                     gyro_mean_rad_s: g,
                     accel_mean_mps2: a,
@@ -269,7 +267,8 @@ impl RunSpec {
             _ => {
                 return Err(invalid(
                     "give either increments_csv or both gyro_mean_rad_s and accel_mean_mps2",
-                ));
+                )
+                .into());
             }
         };
         let run = Run::new(
