@@ -11,7 +11,7 @@
 //! `[w, x, y, z]` this is `[w, y, x, -z]`, exact in floating point.
 //!
 //! ```
-//! use sins_model::convention::{EnuRfu, LocalLevel, NedFrd};
+//! use sins_model::{EnuRfu, LocalLevel, NedFrd};
 //! use sins_model::EulerAngles;
 //! let e = EulerAngles::from_degrees(-3.0, 2.0, 30.0);
 //! let c_enu = EnuRfu::dcm_from_euler(&e);
@@ -23,8 +23,9 @@
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 
 use crate::euler::EulerAngles;
-use crate::frames::{BodyFrame, Enu, Frd, NavigationFrame, Ned, Rfu, Rotation, Vector};
-use crate::rotation::{quat_from_dcm, quat_wxyz};
+use crate::frames::{Enu, Frd, Ned, Rfu, Rotation, Vector};
+use crate::local_level::{EnuRfu, LocalLevel, NedFrd};
+use crate::rotation::quat_wxyz;
 
 /// The ENU <-> NED (and RFU <-> FRD) permutation `[[0,1,0],[1,0,0],[0,0,-1]]`.
 pub const P: Matrix3<f64> = Matrix3::new(0.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, -1.0);
@@ -62,105 +63,6 @@ pub fn permute_dcm(c: &Matrix3<f64>) -> Matrix3<f64> {
 #[inline]
 pub fn permute_quat(q: &UnitQuaternion<f64>) -> UnitQuaternion<f64> {
     quat_wxyz(q.w, q.j, q.i, -q.k)
-}
-
-/// A local-level convention: a navigation frame, a body frame, and their relation to ENU/RFU.
-///
-/// Generic navigation code is written once in ENU/RFU and converts at its edges with these
-/// functions; for [`EnuRfu`] they are the identity, for [`NedFrd`] the exact permutation `P`.
-pub trait LocalLevel: Copy + Default + core::fmt::Debug + 'static {
-    /// The navigation frame tag.
-    type Nav: NavigationFrame;
-    /// The body frame tag.
-    type Body: BodyFrame;
-    /// `"enu"` or `"ned"`.
-    const NAME: &'static str;
-
-    /// A vector of this convention (navigation or body axes) in ENU/RFU axes.
-    fn vector_to_enu(v: &Vector3<f64>) -> Vector3<f64>;
-    /// A vector in ENU/RFU axes in this convention's axes.
-    fn vector_from_enu(v: &Vector3<f64>) -> Vector3<f64>;
-    /// `q_b^n` of this convention as the ENU/RFU `q_b^n`.
-    fn quat_to_enu(q: &UnitQuaternion<f64>) -> UnitQuaternion<f64>;
-    /// The ENU/RFU `q_b^n` as `q_b^n` of this convention.
-    fn quat_from_enu(q: &UnitQuaternion<f64>) -> UnitQuaternion<f64>;
-    /// `C_b^n` of this convention from heading, pitch and roll.
-    fn dcm_from_euler(e: &EulerAngles) -> Matrix3<f64>;
-    /// Heading, pitch and roll from `C_b^n` of this convention.
-    fn euler_from_dcm(c: &Matrix3<f64>) -> EulerAngles;
-
-    /// The typed attitude `C_b^n` from heading, pitch and roll.
-    fn attitude_from_euler(e: &EulerAngles) -> Rotation<Self::Body, Self::Nav> {
-        Rotation::from_quaternion(quat_from_dcm(&Self::dcm_from_euler(e)))
-    }
-    /// Heading, pitch and roll of a typed attitude.
-    fn euler_of(attitude: &Rotation<Self::Body, Self::Nav>) -> EulerAngles {
-        Self::euler_from_dcm(&attitude.dcm())
-    }
-}
-
-/// East-North-Up navigation axes with Right-Forward-Up body axes (the workspace's default).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct EnuRfu;
-
-/// North-East-Down navigation axes with Forward-Right-Down body axes (Groves, Titterton).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct NedFrd;
-
-impl LocalLevel for EnuRfu {
-    type Nav = Enu;
-    type Body = Rfu;
-    const NAME: &'static str = "enu";
-    #[inline]
-    fn vector_to_enu(v: &Vector3<f64>) -> Vector3<f64> {
-        *v
-    }
-    #[inline]
-    fn vector_from_enu(v: &Vector3<f64>) -> Vector3<f64> {
-        *v
-    }
-    #[inline]
-    fn quat_to_enu(q: &UnitQuaternion<f64>) -> UnitQuaternion<f64> {
-        *q
-    }
-    #[inline]
-    fn quat_from_enu(q: &UnitQuaternion<f64>) -> UnitQuaternion<f64> {
-        *q
-    }
-    fn dcm_from_euler(e: &EulerAngles) -> Matrix3<f64> {
-        e.dcm_enu()
-    }
-    fn euler_from_dcm(c: &Matrix3<f64>) -> EulerAngles {
-        EulerAngles::from_dcm_enu(c)
-    }
-}
-
-impl LocalLevel for NedFrd {
-    type Nav = Ned;
-    type Body = Frd;
-    const NAME: &'static str = "ned";
-    #[inline]
-    fn vector_to_enu(v: &Vector3<f64>) -> Vector3<f64> {
-        permute(v)
-    }
-    #[inline]
-    fn vector_from_enu(v: &Vector3<f64>) -> Vector3<f64> {
-        permute(v)
-    }
-    #[inline]
-    fn quat_to_enu(q: &UnitQuaternion<f64>) -> UnitQuaternion<f64> {
-        permute_quat(q)
-    }
-    #[inline]
-    fn quat_from_enu(q: &UnitQuaternion<f64>) -> UnitQuaternion<f64> {
-        permute_quat(q)
-    }
-    fn dcm_from_euler(e: &EulerAngles) -> Matrix3<f64> {
-        e.dcm_ned()
-    }
-    fn euler_from_dcm(c: &Matrix3<f64>) -> EulerAngles {
-        EulerAngles::from_dcm_ned(c)
-    }
 }
 
 macro_rules! vector_conversion {

@@ -1,17 +1,4 @@
 //! Heading, pitch and roll (docs/navigation.md §4.1).
-//!
-//! Heading ψ is clockwise from North, pitch ϑ is nose-up, roll γ is right-side-down. The same
-//! three numbers describe the same physical attitude in both local-level conventions:
-//!
-//! | convention | body -> navigation DCM | extraction |
-//! |---|---|---|
-//! | ENU / RFU | `C = R_z(-ψ) R_x(ϑ) R_y(γ)` | `ϑ = asin C32`, `γ = atan2(-C31, C33)`, `ψ = atan2(C12, C22)` |
-//! | NED / FRD | `C = R_z(ψ) R_y(ϑ) R_x(γ)` | `ϑ = -asin C31`, `γ = atan2(C32, C33)`, `ψ = atan2(C21, C11)` |
-//!
-//! `R_x`, `R_y`, `R_z` are the right-handed elementary rotations of [`crate::rotation`]. PSINS
-//! stores yaw = -ψ (counter-clockwise); convert with [`EulerAngles::from_psins_deg`]. At pitch ±90°
-//! heading and roll are not separable; extraction then returns the heading-roll combination with
-//! roll set by the formula above.
 
 use nalgebra::Matrix3;
 use serde::{Deserialize, Serialize};
@@ -20,7 +7,22 @@ use crate::math;
 use crate::rotation::{rot_x, rot_y, rot_z};
 use crate::units::DEG;
 
-/// Roll, pitch and heading in radians (see the module docs for the definitions).
+/// Roll, pitch and heading in radians.
+///
+/// Heading, pitch and roll (docs/navigation.md §4.1).
+///
+/// Heading ψ is clockwise from North, pitch ϑ is nose-up, roll γ is right-side-down. The same
+/// three numbers describe the same physical attitude in both local-level conventions:
+///
+/// | convention | body -> navigation DCM | extraction |
+/// |---|---|---|
+/// | ENU / RFU | `C = R_z(-ψ) R_x(ϑ) R_y(γ)` | `ϑ = asin C32`, `γ = atan2(-C31, C33)`, `ψ = atan2(C12, C22)` |
+/// | NED / FRD | `C = R_z(ψ) R_y(ϑ) R_x(γ)` | `ϑ = -asin C31`, `γ = atan2(C32, C33)`, `ψ = atan2(C21, C11)` |
+///
+/// `R_x`, `R_y`, `R_z` are the right-handed elementary rotations of [`crate::rotation`]. PSINS
+/// stores yaw = -ψ (counter-clockwise); convert with [`EulerAngles::from_psins_deg`]. At pitch ±90°
+/// heading and roll are not separable; extraction then returns the heading-roll combination with
+/// roll set by the formula above.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct EulerAngles {
     /// Roll γ, right side down positive \[rad\].

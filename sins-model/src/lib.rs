@@ -21,7 +21,7 @@
 //! **Direction cosines.** `C_a^b` maps coordinates in frame `a` to frame `b`: `v^b = C_a^b v^a`.
 //! The attitude is `C_b^n`. `[v×]` is the skew matrix with `[v×] u = v × u`.
 //!
-//! **Euler angles** (module [`euler`]): heading ψ clockwise from North, pitch ϑ nose-up, roll γ
+//! **Euler angles** ([`EulerAngles`]): heading ψ clockwise from North, pitch ϑ nose-up, roll γ
 //! right-side-down; the same three numbers in both conventions:
 //! * ENU/RFU: `C_b^n = R_z(-ψ) R_x(ϑ) R_y(γ)`;
 //! * NED/FRD: `C_b^n = R_z(ψ) R_y(ϑ) R_x(γ)`;
@@ -84,7 +84,7 @@
 //! | part | items |
 //! |---|---|
 //! | samples and their streaming contract | [`ImuSample`], [`IncrementSample`], [`RateSample`], [`SensorTemperature`], [`BodySample`], [`Increments`], [`Rates`], [`SampleKind`] |
-//! | frames and conventions | [`frames`] (typed vectors and rotations), [`convention`] ([`EnuRfu`], [`NedFrd`], [`LocalLevel`], the exact permutations), [`rotation`], [`euler`] ([`EulerAngles`]) |
+//! | frames and conventions | [`frames`] (typed vectors and rotations), [`convention`] ([`EnuRfu`], [`NedFrd`], [`LocalLevel`], the exact permutations), [`rotation`], [`EulerAngles`] |
 //! | the error model | [`TriadModel`], [`ImuModel`], [`TriadRepr`], [`Corrected`], [`Inverse`], [`PulseQuantizer`], [`TemperatureNode`], [`Celsius`], [`TemperatureDelta`] |
 //! | traits of the real-time path | [`SensorModel`], [`Compensator`], [`Compensated`], [`CompensationFlags`], [`Mechanization`], [`NavStep`], [`NavFlags`] |
 //! | the Earth and units | [`earth`], [`units`], [`math`], [`mod@reference`] (the reference models of the worked example, docs/calibration.md §2.10) |
@@ -110,12 +110,13 @@ mod correction;
 pub mod display;
 pub mod earth;
 mod error;
-pub mod euler;
+mod euler;
 mod flags;
 pub mod frames;
 mod imu_model;
 #[cfg(feature = "std")]
 pub mod io;
+mod local_level;
 pub mod math;
 mod node;
 #[cfg(feature = "sim")]
@@ -132,12 +133,12 @@ mod triad;
 pub mod units;
 
 pub use body_sample::BodySample;
-pub use convention::{EnuRfu, LocalLevel, NedFrd};
 pub use correction::{Corrected, Inverse};
 pub use error::{Error, Result};
 pub use euler::EulerAngles;
 pub use flags::{CompensationFlags, NavFlags};
 pub use imu_model::{ImuModel, TriadRepr};
+pub use local_level::{EnuRfu, LocalLevel, NedFrd};
 pub use node::{NODE_TABLE_SCHEMA_VERSION, TemperatureNode};
 pub use quantizer::PulseQuantizer;
 pub use sample::{
