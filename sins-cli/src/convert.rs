@@ -24,7 +24,7 @@ use sins_model::io::output::{
     check_distinct, check_output_path, remove_partial_files_on_signal, write_atomically,
 };
 use sins_model::io::psins::read_psins_imu;
-use sins_model::units::DEG;
+use sins_nav::replay::InitialConditions;
 
 /// Converts between the supported IMU formats (PSINS text, increments CSV).
 #[derive(clap::Args)]
@@ -73,26 +73,8 @@ fn from_psins(path: &std::path::Path, args: &Args) -> Result<(), Box<dyn std::er
     check_output_path(&args.out)?;
     check_output_path(&init_path)?;
     let log = read_psins_imu(path)?;
-    let h = &log.header;
-    // The first row only marks the start (its increment precedes the initial time).
-    let first = log.samples[0];
-    let mut rows = Vec::with_capacity(log.samples.len() + 1);
-    rows.push(IncrementSample::new(
-        first.time_ns - first.interval_ns,
-        first.interval_ns,
-        first.gyro,
-        first.accel,
-        first.temperature,
-    ));
-    rows.extend_from_slice(&log.samples);
-    let e = &h.initial_attitude;
-    let init = serde_json::json!({
-        "time_s": (first.time_ns - first.interval_ns) as f64 * 1e-9,
-        "lat_deg": h.lat_rad / DEG, "lon_deg": h.lon_rad / DEG, "h_m": h.height_m,
-        "vel_mps": h.initial_velocity_enu_mps,
-        "roll_deg": e.roll_rad / DEG, "pitch_deg": e.pitch_rad / DEG,
-        "heading_deg": e.heading_rad / DEG,
-    });
+    let rows = with_start_row(&log.samples);
+    let init = InitialConditions::from_psins(&log.header);
     let init_text = serde_json::to_string_pretty(&init)? + "\n";
     write_atomically(&args.out, |w| write_increments_csv(w, &rows, false))?;
     write_atomically(&init_path, |w| {
@@ -105,6 +87,18 @@ fn from_psins(path: &std::path::Path, args: &Args) -> Result<(), Box<dyn std::er
         init_path.display()
     );
     Ok(())
+}
+
+/// A PSINS log's samples with the start row before them: a copy of the first sample ending at
+/// the header's start time, which a navigator started there does not integrate (the streaming
+/// contract of `sins_model::ImuSample`).
+pub(crate) fn with_start_row(samples: &[IncrementSample]) -> Vec<IncrementSample> {
+    let first = samples[0];
+    let mut rows = Vec::with_capacity(samples.len() + 1);
+    rows.push(first.with_values(first.gyro, first.accel));
+    rows[0].time_ns = first.time_ns - first.interval_ns;
+    rows.extend_from_slice(samples);
+    rows
 }
 
 fn from_csv(path: &std::path::Path, args: &Args) -> Result<(), Box<dyn std::error::Error>> {

@@ -163,13 +163,8 @@ pub fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
             }
             let log = read_psins_imu(log)?;
             // The header's t0 starts the first sample: prepend a start row (not integrated).
-            let first = log.samples[0];
-            let mut samples = Vec::with_capacity(log.samples.len() + 1);
-            samples.push(first.with_values(first.gyro, first.accel));
-            samples[0].time_ns = first.time_ns - first.interval_ns;
-            samples.extend_from_slice(&log.samples);
             (
-                Source::Psins(samples),
+                Source::Psins(crate::convert::with_start_row(&log.samples)),
                 Some(InitialConditions::from_psins(&log.header)),
             )
         }

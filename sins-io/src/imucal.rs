@@ -25,29 +25,14 @@ pub fn read_ferraris_session(
     sections: &Path,
     sample_rate_hz: f64,
 ) -> Result<FerrarisSession> {
-    let session = parse_ferraris_session(
+    parse(
         &read_text(csv)?,
         &read_text(sections)?,
         &csv.display().to_string(),
+        &sections.display().to_string(),
         sample_rate_hz,
-    );
-    // The sections' errors name their own file.
-    session.map_err(|e| match e {
-        crate::Error::Format(sins_model::Error::Parse {
-            source_name,
-            line,
-            message,
-        }) if source_name.ends_with(SECTIONS) => crate::Error::Format(sins_model::Error::Parse {
-            source_name: sections.display().to_string(),
-            line,
-            message,
-        }),
-        other => other,
-    })
+    )
 }
-
-/// What labels the sections' errors: `source_name` followed by this.
-const SECTIONS: &str = " (sections)";
 
 /// Parses a session's CSV text and sections JSON text; `source_name` labels errors (the
 /// sections' as `source_name (sections)`).
@@ -57,7 +42,24 @@ pub fn parse_ferraris_session(
     source_name: &str,
     sample_rate_hz: f64,
 ) -> Result<FerrarisSession> {
-    let csv_name = source_name;
+    let sections_name = format!("{source_name} (sections)");
+    parse(
+        csv,
+        sections_json,
+        source_name,
+        &sections_name,
+        sample_rate_hz,
+    )
+}
+
+/// [`parse_ferraris_session`] with the sections' own name for their errors.
+fn parse(
+    csv: &str,
+    sections_json: &str,
+    csv_name: &str,
+    sections_name: &str,
+    sample_rate_hz: f64,
+) -> Result<FerrarisSession> {
     let parse_err = |line: usize, message: String| sins_model::Error::Parse {
         source_name: csv_name.into(),
         line,
@@ -106,6 +108,6 @@ pub fn parse_ferraris_session(
         accel.push(Vector3::new(v[3], v[4], v[5]));
     }
     let sections: HashMap<String, Section> =
-        sins_model::io::parse_json(sections_json, &format!("{source_name}{SECTIONS}"))?;
+        sins_model::io::parse_json(sections_json, sections_name)?;
     Ok(FerrarisSession::new(sample_rate_hz, gyro, accel, sections)?)
 }

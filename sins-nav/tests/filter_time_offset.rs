@@ -95,9 +95,9 @@ fn the_offset_is_unobservable_at_rest_and_observable_in_motion() {
         out.rms_horizontal_m,
         out.rejected,
     );
-    // At rest the fix does not depend on when it was taken: nothing is learned.
-    assert!(parked.2 > 0.99 * prior, "{parked:?}");
-    assert!(parked.1.abs() < 0.01 * prior, "{parked:?}");
+    // At rest the fix does not depend on when it was taken: nothing is learned, to the bit
+    // (the offset's column is left out, and it has no dynamics and no noise).
+    assert_eq!((parked.1, parked.2), (0.0, prior), "{parked:?}");
     // In motion it is: the estimate converges to the truth within three sigma, the sigma to
     // milliseconds. Not to a fraction of one: on a straight road at constant speed the offset
     // is an along-track shift no different from a position error; speed changes and turns

@@ -57,11 +57,6 @@ pub struct GnssTimeOffset {
 }
 
 impl GnssTimeOffset {
-    /// The offset in whole nanoseconds (rounded to nearest).
-    pub fn offset_ns(&self) -> i64 {
-        offset_ns(self.offset_s)
-    }
-
     /// The spectral density of the offset's random walk \[s²/s\].
     pub fn psd(&self) -> f64 {
         self.random_walk_s_per_sqrt_s * self.random_walk_s_per_sqrt_s
