@@ -11,8 +11,8 @@ use std::io::{BufRead, Write};
 use std::time::Duration;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use sins_model::io::csv::{CsvGaps, parse_increments_csv_bytes, write_increments_csv};
-use sins_nav::replay::{Convention, TrajectoryRow, write_trajectory};
+use sins_io::{Convention, TrajectoryRow, write_trajectory};
+use sins_io::{CsvGaps, parse_increments_csv_bytes, write_increments_csv};
 use sins_nav::{Earth, MotionProfile, TrajectoryGenerator};
 
 fn bench(c: &mut Criterion) {

@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use sins_model::io::output::AtomicFile;
+use sins_io::AtomicFile;
 
 use plotters::prelude::*;
 use sins_model::reference::ThermalTruth;

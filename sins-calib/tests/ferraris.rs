@@ -78,10 +78,7 @@ fn malformed_sessions_are_refused() {
     let bad = "n_samples,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z\n0,0,0,zero,0,0,9.8\n";
     assert!(matches!(
         sins_io::parse_ferraris_session(bad, json, "mem", 100.0),
-        Err(sins_io::Error::Format(sins_model::Error::Parse {
-            line: 2,
-            ..
-        }))
+        Err(sins_io::Error::Parse { line: 2, .. })
     ));
     let skipped =
         "n_samples,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z\n0,0,0,0,0,0,9.8\n2,0,0,0,0,0,9.8\n";

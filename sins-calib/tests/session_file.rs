@@ -6,7 +6,7 @@ use common::*;
 use sins_calib::{LeverArms, Plan, TableGeometry};
 use sins_calib::{RunTruth, SimulationConfig, simulate_run};
 use sins_io::SessionFile;
-use sins_model::io::csv::write_increments_csv;
+use sins_io::write_increments_csv;
 use sins_model::reference::example_imu;
 use sins_model::{Celsius, SensorTemperature};
 

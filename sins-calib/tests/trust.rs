@@ -8,7 +8,7 @@ use proptest::prelude::*;
 use sins_calib::{CalibrationWarning, Error, LeverArms, Plan, TableGeometry};
 use sins_calib::{RunTruth, SimulationConfig, simulate_run};
 use sins_io::SessionFile;
-use sins_model::io::csv::write_increments_csv;
+use sins_io::write_increments_csv;
 use sins_model::reference::example_imu;
 use sins_model::{Celsius, IncrementSample, SensorTemperature};
 

@@ -14,9 +14,11 @@
 
 use std::path::PathBuf;
 
+use sins_io::write_stdout;
 use sins_model::frames::Rfu;
-use sins_model::io::output::write_stdout;
-use sins_model::io::psins::read_psins_imu;
+
+use sins_io::read_psins_imu;
+use sins_io::{non_negative_f64, positive_f64};
 use sins_model::units::{DEG, DEG_PER_H, MICRO_G, NAUTICAL_MILE};
 use sins_model::{BodySample, Mechanization};
 use sins_nav::{
@@ -30,10 +32,10 @@ pub struct Args {
     /// The PSINS text log (the repository ships one: sins-model/tests/data/lasergyro/lasergyro.imu).
     pub log: PathBuf,
     /// Length of the alignment window (s).
-    #[arg(long, default_value_t = 300.0)]
+    #[arg(long, default_value_t = 300.0, value_parser = positive_f64)]
     seconds: f64,
     /// Start of the window, from the start of the log (s).
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, value_parser = non_negative_f64)]
     start: f64,
 }
 
@@ -51,13 +53,6 @@ fn json(a: &Alignment) -> serde_json::Value {
 /// Runs the command.
 pub fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
     let path = &args.log;
-    if !(args.seconds.is_finite()
-        && args.seconds > 0.0
-        && args.start.is_finite()
-        && args.start >= 0.0)
-    {
-        return Err("--seconds must be positive and --start non-negative".into());
-    }
     let log = read_psins_imu(path)?;
     let h = &log.header;
     let earth = Earth::wgs84();

@@ -15,7 +15,7 @@
 use std::path::{Path, PathBuf};
 
 use sins_io::SessionFile;
-use sins_model::io::output::{
+use sins_io::{
     check_distinct, check_output_path, remove_partial_files_on_signal, write_atomically,
     write_stdout,
 };

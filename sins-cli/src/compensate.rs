@@ -21,8 +21,8 @@
 use std::path::PathBuf;
 
 use clap::ValueEnum;
-use sins_model::io::csv::{CsvGaps, read_increments_csv_with, write_increments_csv};
-use sins_model::io::output::{
+use sins_io::{CsvGaps, read_increments_csv_with, write_increments_csv};
+use sins_io::{
     check_distinct, check_output_path, remove_partial_files_on_signal, write_atomically,
 };
 use sins_model::{CompensationFlags, Compensator, IncrementSample};
@@ -118,7 +118,7 @@ pub fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
             return Err(format!(
                 "{}: the sample at {} s (data row {}) cannot be compensated ({}): nothing written",
                 args.imu.display(),
-                sins_model::io::csv::format_ns_as_seconds(s.time_ns),
+                sins_io::format_ns_as_seconds(s.time_ns),
                 k + 1,
                 c.flags
             )

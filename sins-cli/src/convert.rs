@@ -18,13 +18,13 @@
 
 use std::path::PathBuf;
 
-use sins_model::IncrementSample;
-use sins_model::io::csv::{CsvGaps, read_increments_csv_with, write_increments_csv};
-use sins_model::io::output::{
+use sins_io::InitialConditions;
+use sins_io::read_psins_imu;
+use sins_io::{CsvGaps, read_increments_csv_with, write_increments_csv};
+use sins_io::{
     check_distinct, check_output_path, remove_partial_files_on_signal, write_atomically,
 };
-use sins_model::io::psins::read_psins_imu;
-use sins_nav::replay::InitialConditions;
+use sins_model::IncrementSample;
 
 /// Converts between the supported IMU formats (PSINS text, increments CSV).
 #[derive(clap::Args)]

@@ -8,9 +8,9 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use sins_model::io::cli::positive_f64;
+use sins_io::positive_f64;
 
-use sins_model::io::output::write_stdout;
+use sins_io::write_stdout;
 
 use sins_calib::Consistency;
 use sins_model::ImuModel;

@@ -22,13 +22,13 @@
 //!   `estimate_scale_factors`, `estimate_lever_arm`, `gating_sigma`, `robust`,
 //!   `adaptive_gnss_noise`, `recovery`, `covariance_interval_s`, `smoother_interval_s`,
 //!   `zero_velocity`, `non_holonomic`), every key optional with a documented default
-//!   (`sins_nav::integrate::ConfigFile`, docs/filter.md §8.10), an unknown key or a value out of
+//!   (`sins_io::ConfigFile`, docs/filter.md §8.10), an unknown key or a value out of
 //!   range an error naming it.
 //! * `TRAJ.csv`: `navigate`'s columns then `sigma_p1_m,sigma_p2_m,sigma_p3_m,sigma_v1_mps,
 //!   sigma_v2_mps,sigma_v3_mps,sigma_roll_deg,sigma_pitch_deg,sigma_heading_deg` (axes of
 //!   `--frame`), one row per navigation update from the start; `STATES.csv`: biases and scale
 //!   factors with their sigmas in the body axes of `--frame`, one row per GNSS epoch;
-//!   `REPORT.json`: what the run did (`sins_nav::integrate::Report`, docs/filter.md §8.14).
+//!   `REPORT.json`: what the run did (`sins_io::IntegrationReport`, docs/filter.md §8.14).
 //!
 //! On stderr: how the start was found, every reset (sustained rejection, after an outage, after
 //! a long IMU gap, the heading alignment) with what it changed, the rest intervals, the counts
@@ -48,15 +48,11 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::ValueEnum;
-use sins_model::io::csv::CsvGaps;
-use sins_model::io::csv_stream::IncrementCsvStream;
-use sins_model::io::output::{
-    AtomicFile, check_distinct, check_output_path, remove_partial_files_on_signal,
-};
-use sins_nav::integrate::{
-    ConfigFile, IntegrateOptions, StartConditions, integrate, read_gnss_csv,
-};
-use sins_nav::replay::Convention;
+use sins_io::Convention;
+use sins_io::CsvGaps;
+use sins_io::IncrementCsvStream;
+use sins_io::{AtomicFile, check_distinct, check_output_path, remove_partial_files_on_signal};
+use sins_io::{ConfigFile, IntegrateOptions, StartConditions, integrate, read_gnss_csv};
 
 #[derive(Clone, Copy, ValueEnum)]
 enum FrameArg {
@@ -185,9 +181,7 @@ pub fn run(args: &Args) -> Result<ExitCode, Box<dyn std::error::Error>> {
     }
     if let Some(path) = &args.report {
         let text = summary.report().to_json() + "\n";
-        sins_model::io::output::write_atomically(path, |f| {
-            std::io::Write::write_all(f, text.as_bytes())
-        })?;
+        sins_io::write_atomically(path, |f| std::io::Write::write_all(f, text.as_bytes()))?;
     }
     eprintln!(
         "sins integrate: {} rows written to {} ({}) in {:.2} s; {} GNSS epochs applied, {} rejected by the gate; mean NIS {:.3}",

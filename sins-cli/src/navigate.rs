@@ -29,17 +29,15 @@ use std::path::PathBuf;
 use std::io::Write;
 
 use clap::ValueEnum;
-use sins_model::IncrementSample;
-use sins_model::io::csv::CsvGaps;
-use sins_model::io::csv_stream::IncrementCsvStream;
-use sins_model::io::output::{
-    AtomicFile, check_distinct, check_output_path, remove_partial_files_on_signal,
-};
-use sins_model::io::psins::read_psins_imu;
-use sins_nav::replay::{
+use sins_io::CsvGaps;
+use sins_io::IncrementCsvStream;
+use sins_io::read_psins_imu;
+use sins_io::{AtomicFile, check_distinct, check_output_path, remove_partial_files_on_signal};
+use sins_io::{
     Convention, InitialConditions, ReplayOptions, TRAJECTORY_COLUMNS, TrajectoryRow,
     push_trajectory_row, replay_each,
 };
+use sins_model::IncrementSample;
 use sins_nav::{Algorithm, GravityModel};
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -194,11 +192,11 @@ pub fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
     text.extend_from_slice(TRAJECTORY_COLUMNS.as_bytes());
     text.push(b'\n');
     let mut buffer = zmij::Buffer::new();
-    let output_error = |source| sins_nav::Error::Output {
-        what: "the trajectory",
+    let output_error = |source| sins_io::Error::Output {
+        path: "the trajectory".into(),
         source,
     };
-    let mut write_row = |row: &TrajectoryRow| -> sins_nav::Result<()> {
+    let mut write_row = |row: &TrajectoryRow| -> sins_io::Result<()> {
         push_trajectory_row(&mut text, row.time_ns, &row.state, frame, &mut buffer);
         text.push(b'\n');
         if text.len() >= OUTPUT_BLOCK {

@@ -5,8 +5,8 @@
 mod common;
 
 use common::{data, repo, run, scratch};
+use sins_io::{read_increments_csv, read_increments_csv_with};
 use sins_model::Compensator;
-use sins_model::io::csv::{read_increments_csv, read_increments_csv_with};
 use sins_tempcomp::{CloseNodes, ModelSpec, OutOfRange, ParameterSet};
 
 fn s(p: &std::path::Path) -> &str {
@@ -184,7 +184,7 @@ fn a_csv_is_rewritten_exactly_and_gaps_are_refused_unless_accepted() {
     );
     assert_eq!(r.status, 0, "{}", r.stderr);
     assert!(r.stderr.contains("accepted"), "{}", r.stderr);
-    let back = read_increments_csv_with(&out2, sins_model::io::csv::CsvGaps::Accept).unwrap();
+    let back = read_increments_csv_with(&out2, sins_io::CsvGaps::Accept).unwrap();
     assert_eq!(back.samples.len(), a.samples.len() - 1);
     // Neither input given, or both: bad arguments.
     assert_eq!(run("convert", &["--out", s(&out2)]).status, 2);

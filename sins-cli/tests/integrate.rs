@@ -10,7 +10,7 @@ mod walk;
 use std::path::{Path, PathBuf};
 
 use common::{data, run, scratch};
-use sins_model::io::csv::{read_increments_csv, write_increments_csv};
+use sins_io::{read_increments_csv, write_increments_csv};
 use sins_nav::{Earth, MotionProfile, TrajectoryGenerator};
 
 fn integrate(args: &[&str]) -> common::Run {
@@ -539,7 +539,7 @@ fn the_real_walk_from_the_command_line() {
         let v = e.velocity.unwrap();
         text.push_str(&format!(
             "{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
-            sins_model::io::csv::format_ns_as_seconds(e.time_ns),
+            sins_io::format_ns_as_seconds(e.time_ns),
             e.lat_rad.to_degrees(),
             e.lon_rad.to_degrees(),
             e.height_m,

@@ -259,6 +259,11 @@ fn align_arguments_and_a_closed_stdout() {
     let r = run("align", &["--seconds", "abc"]);
     assert_eq!(r.status, 2);
     assert!(r.stderr.contains("invalid value 'abc'"), "{}", r.stderr);
+    for (flag, bad) in [("--seconds", "0"), ("--seconds", "nan"), ("--start", "-1")] {
+        let r = run("align", &["x.imu", &format!("{flag}={bad}")]);
+        assert_eq!(r.status, 2, "{flag} {bad}: {}", r.stderr);
+        assert!(r.stderr.contains(flag), "{}", r.stderr);
+    }
     // The reader goes away after the first bytes: the program ends quietly, no panic.
     let log = repo("sins-model/tests/data/lasergyro/lasergyro.imu");
     let mut child = command("align")

@@ -25,8 +25,9 @@
 
 use std::path::{Path, PathBuf};
 
+use crate::increments_csv::read_increments_csv_with;
+use crate::time_steps::CsvGaps;
 use serde::Deserialize;
-use sins_model::io::csv::{CsvGaps, read_increments_csv_with};
 use sins_model::units::DEG;
 
 use sins_calib::{
@@ -109,12 +110,12 @@ pub struct SessionFile {
 impl SessionFile {
     /// Parses a session from JSON text.
     pub fn from_json(json: &str) -> Result<Self> {
-        Ok(sins_model::io::parse_json(json, "session")?)
+        crate::text::parse_json(json, "session")
     }
 
     /// Reads a session file; errors name the file, the line and the field.
     pub fn read(path: &Path) -> Result<Self> {
-        Ok(sins_model::io::read_json(path)?)
+        crate::text::read_json(path)
     }
 
     /// The increments CSV files the session reads, resolved against `base_dir` (so that a

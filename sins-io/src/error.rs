@@ -1,13 +1,93 @@
 //! The one error type of the file formats.
 
 /// What went wrong reading or writing a file. The `Display` form names the file, and for a
-/// format error the line and the field (the wrapped errors of the other crates keep theirs).
+/// format error the line and the column or key (`nodes.json:12: unknown field "bais"`,
+/// `gnss.csv:40: column 3 (lat_deg): "4x.1" is not a number`); the wrapped errors of the
+/// algorithm crates keep their own messages and get the file added by [`Error::InFile`].
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
-    /// A file or its format (the workspace's readers: file, line, column, key).
+    /// A file could not be opened or read.
+    #[error("cannot read {path}: {source}")]
+    Io {
+        /// The path or source name.
+        path: String,
+        /// The underlying error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A malformed line, field or key: the message names the column or the key, and echoes at
+    /// most a few dozen characters of the offending text.
+    #[error("{source_name}:{line}: {message}")]
+    Parse {
+        /// The file or source name.
+        source_name: String,
+        /// 1-based line number.
+        line: usize,
+        /// What is wrong, with the column or key.
+        message: String,
+    },
+    /// A time stamp that is not later than the previous one.
+    #[error(
+        "{source_name}:{line}: time stamp {time_ns} ns does not increase (previous {previous_ns} ns)"
+    )]
+    NonIncreasingTime {
+        /// The file or source name.
+        source_name: String,
+        /// 1-based line number.
+        line: usize,
+        /// The previous time stamp \[ns\].
+        previous_ns: i64,
+        /// The offending time stamp \[ns\].
+        time_ns: i64,
+    },
+    /// A file with too few rows (or no header) for what it must hold.
+    #[error("too little data in {what}: need at least {needed}, got {found}")]
+    TooShort {
+        /// What was being read.
+        what: &'static str,
+        /// How many are needed.
+        needed: usize,
+        /// How many there are.
+        found: usize,
+    },
+    /// A configuration file's value out of its range, named by its key.
+    #[error("CONFIG.json key `{key}` = {value} is outside {range}")]
+    InvalidConfig {
+        /// The key, with its section (`initial_sigma.position_m`).
+        key: &'static str,
+        /// The value.
+        value: f64,
+        /// The accepted range.
+        range: String,
+    },
+    /// An output file or stream that could not be created or written (an [`crate::AtomicFile`]
+    /// is then not left half-written).
+    #[error("cannot write {path}: {source}")]
+    Output {
+        /// The path, or which output.
+        path: String,
+        /// The underlying error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// An output path that must not be written: an input or another output of the same run, or
+    /// an existing file that is not a regular one (a device, a FIFO, a directory).
+    #[error("refusing to write {path}: {reason}")]
+    UnsafeOutput {
+        /// The path.
+        path: String,
+        /// Why.
+        reason: String,
+    },
+    /// The model refused what the file describes (a non-finite or absurd value, too few rows,
+    /// a schema version).
     #[error(transparent)]
-    Format(#[from] sins_model::Error),
+    Model(#[from] sins_model::Error),
+    /// The navigation refused what the file describes (a bad initial state, a filter setting,
+    /// a navigation update that failed during a run).
+    #[error(transparent)]
+    Nav(#[from] sins_nav::Error),
     /// A calibration refused what the file describes.
     #[error(transparent)]
     Calibration(#[from] sins_calib::Error),
@@ -27,11 +107,12 @@ pub enum Error {
 
 impl Error {
     /// The error with the file named, unless it names the file already (a read or format error
-    /// of the workspace's readers does).
+    /// does).
     pub(crate) fn in_file(self, path: &std::path::Path) -> Self {
         match self {
-            e @ (Error::Format(sins_model::Error::Io { .. })
-            | Error::Format(sins_model::Error::Parse { .. })
+            e @ (Error::Io { .. }
+            | Error::Parse { .. }
+            | Error::NonIncreasingTime { .. }
             | Error::InFile { .. }) => e,
             other => Error::InFile {
                 path: path.display().to_string(),
@@ -42,4 +123,4 @@ impl Error {
 }
 
 /// A result with [`Error`].
-pub type Result<T> = core::result::Result<T, Error>;
+pub type Result<T, E = Error> = core::result::Result<T, E>;

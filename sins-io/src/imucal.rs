@@ -13,7 +13,7 @@ use sins_calib::{FerrarisSession, Section};
 use sins_model::units::DEG;
 
 use crate::error::Result;
-use crate::node_table::read_text;
+use crate::text::read_text;
 
 /// The expected CSV header.
 const HEADER: &str = "n_samples,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z";
@@ -60,7 +60,7 @@ fn parse(
     sections_name: &str,
     sample_rate_hz: f64,
 ) -> Result<FerrarisSession> {
-    let parse_err = |line: usize, message: String| sins_model::Error::Parse {
+    let parse_err = |line: usize, message: String| crate::Error::Parse {
         source_name: csv_name.into(),
         line,
         message,
@@ -69,7 +69,7 @@ fn parse(
     let header = lines.next().map(|(_, l)| l.trim()).unwrap_or("");
     if header != HEADER {
         let shown: String = header.chars().take(80).collect();
-        return Err(parse_err(1, format!("unexpected header {shown:?}")).into());
+        return Err(parse_err(1, format!("unexpected header {shown:?}")));
     }
     let (mut gyro, mut accel) = (Vec::new(), Vec::new());
     for (index, line) in lines {
@@ -78,7 +78,10 @@ fn parse(
         }
         let count = line.bytes().filter(|&b| b == b',').count() + 1;
         if count != 7 {
-            return Err(parse_err(index + 1, format!("expected 7 fields, found {count}")).into());
+            return Err(parse_err(
+                index + 1,
+                format!("expected 7 fields, found {count}"),
+            ));
         }
         let fields: Vec<&str> = line.split(',').collect();
         let n: usize = fields[0]
@@ -89,8 +92,7 @@ fn parse(
             return Err(parse_err(
                 index + 1,
                 format!("sample index {n} out of sequence (expected {})", gyro.len()),
-            )
-            .into());
+            ));
         }
         let mut v = [0.0; 6];
         for (slot, f) in v.iter_mut().zip(&fields[1..]) {
@@ -107,7 +109,6 @@ fn parse(
         gyro.push(Vector3::new(v[0], v[1], v[2]) * DEG);
         accel.push(Vector3::new(v[3], v[4], v[5]));
     }
-    let sections: HashMap<String, Section> =
-        sins_model::io::parse_json(sections_json, sections_name)?;
+    let sections: HashMap<String, Section> = crate::text::parse_json(sections_json, sections_name)?;
     Ok(FerrarisSession::new(sample_rate_hz, gyro, accel, sections)?)
 }

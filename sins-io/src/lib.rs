@@ -1,27 +1,45 @@
 //! # sins-io
 //!
 //! The file formats of the workspace, above the algorithm crates: the algorithm crates take and
-//! give typed values; this crate reads and writes them.
+//! give typed values and touch no file; this crate reads and writes them, and runs recorded
+//! logs through the navigator ([`replay`], the engine of `sins navigate`) and the GNSS/INS
+//! filter ([`integrate`], the engine of `sins integrate`).
 //!
 //! ## Conventions
 //!
 //! * **Trust rules.** A reader refuses what it cannot read exactly: an error names the file, and
-//!   for a format error the line and the key or field ([`Error`]); nothing is guessed, nothing
-//!   is dropped silently. Every float written is in its shortest round-trip form, so that it
-//!   reads back to the same `f64`.
-//! * **Units** are SI unless the key names another (`temperature_c`, `latitude_deg`, …).
+//!   for a format error the line and the column or key ([`Error`]); nothing is guessed, nothing
+//!   is dropped silently. Time stamps must increase; gaps and irregular steps in an IMU log are
+//!   refused unless accepted ([`CsvGaps`]), and then reported row by row. Every float written
+//!   is in its shortest round-trip form, so that it reads back to the same `f64`; every output
+//!   file appears only when complete ([`AtomicFile`]).
+//! * **Units** are SI unless the key or column names another (`temperature_c`, `lat_deg`,
+//!   `sigma_n_m`, …). **Time** is read as an exact decimal into integer nanoseconds.
+//! * **Axes.** The IMU files are in the body axes, the trajectory's velocity in the navigation
+//!   axes, of the [`Convention`] chosen for the run (RFU/ENU or FRD/NED); the GNSS CSV's and
+//!   `CONFIG.json`'s sigmas are north/east/down whatever the convention (converted on reading).
 //!
 //! ## The parts
 //!
 //! | file | read | write | docs |
 //! |---|---|---|---|
+//! | increments CSV (`time,dtheta_x,…,dv_z[,temperature_c]`) | [`read_increments_csv`], [`read_increments_csv_with`], [`parse_increments_csv`], [`parse_increments_csv_bytes`] ([`IncrementCsv`]); streamed in passes: [`IncrementCsvStream`] ([`IncrementRows`], [`BackgroundRows`]); the time-step policy: [`CsvGaps`], [`Irregularity`], [`IrregularityKind`], [`INTERVAL_TOLERANCE`], [`RATE_CHANGE_STEPS`] | [`write_increments_csv`], [`push_f64`], [`push_ns_as_seconds`], [`format_ns_as_seconds`] | the format in [`read_increments_csv`] |
+//! | PSINS text IMU log | [`read_psins_imu`], [`parse_psins_imu`] ([`PsinsLog`], [`PsinsHeader`]) | — | — |
+//! | GNSS CSV | [`read_gnss_csv`], [`parse_gnss_csv`] ([`GnssFile`], [`GNSS_COLUMNS`], [`GNSS_VELOCITY_COLUMNS`]) | — | filter.md §8.10 |
+//! | `CONFIG.json` of `sins integrate` | [`ConfigFile`] ([`ImuSection`], [`InitialSigmaSection`], [`NonHolonomicSection`], [`ZeroVelocitySection`], [`RecoverySection`]); every default from the library's `Default`s | — | filter.md §8.10 |
+//! | `INIT.json` | [`InitialConditions`] (every key), [`StartConditions`] (each optional; [`level_from_specific_force`], [`LEVEL_S`]) | [`InitialConditions`] is `Serialize` | navigation.md §4.10, filter.md §8.13 |
+//! | the trajectory and states CSVs | — | [`write_trajectory`], [`push_trajectory_row`], [`TRAJECTORY_COLUMNS`], [`SIGMA_COLUMNS`], [`STATES_COLUMNS`] | filter.md §8.10 |
+//! | `REPORT.json` of `sins integrate` | — | [`IntegrationSummary::report`] ([`IntegrationReport`], [`StartJson`], [`KindReport`], [`ResetJson`], [`OutageReport`], [`MountingJson`], [`EndJson`]) | filter.md §8.14 |
+//! | the IMU model (24 parameters) | [`read_imu_model`], [`parse_imu_model`] | [`imu_model_json`] | error-model.md §1 |
 //! | the node table (calibration -> compensation) | [`read_node_table`], [`parse_node_table`], [`read_calibration_table`], [`parse_calibration_table`] | [`node_table_json`] | temperature.md §3.2 |
 //! | a turntable calibration session | [`SessionFile`] ([`SiteSpec`], [`PointSpec`], [`RunSpec`]) | — | the format in [`SessionFile`] |
 //! | a MEMS session by hand (imucal CSV and sections) | [`read_ferraris_session`], [`parse_ferraris_session`] | — | — |
+//! | JSON and text helpers | [`read_json`], [`parse_json`], [`excerpt`], [`parse_f64`] (decimal text, identical to `str::parse`, faster) | | |
+//! | outputs | — | [`AtomicFile`], [`write_atomically`], [`check_output_path`], [`check_distinct`], [`write_stdout`], [`remove_partial_files_on_signal`] | filter.md §8.17 |
+//! | command-line values | [`positive_f64`], [`non_negative_f64`] (clap value parsers) | | |
+//! | running a log through the navigator | [`replay`], [`replay_each`] ([`ReplayOptions`], [`Convention`], [`Replay`], [`TrajectoryRow`], [`ReplaySummary`]) | | navigation.md §4.10 |
+//! | running a log through the GNSS/INS filter | [`integrate`] ([`IntegrateOptions`], [`ImuSource`], [`IntegrationSummary`], [`StartReport`], [`MountingSource`], [`EndCheck`]) | | filter.md §8.10–§8.17 |
 //! | errors | [`Error`], [`Result`] | | |
-//!
-//! The IMU logs (increments CSV, PSINS text), the GNSS CSV, `CONFIG.json`, `INIT.json` and the
-//! trajectory writers are still in `sins_model::io` and `sins_nav::integrate`; they move here next.
 //!
 //! ```
 //! use sins_tempcomp::{CloseNodes, ParameterSet};
@@ -34,14 +52,57 @@
 //! ```
 
 mod calibration_session;
+mod decimal;
 mod error;
+mod imu_model;
 mod imucal;
+mod increments_csv;
+mod increments_stream;
+mod integrate;
 mod node_table;
+mod numbers;
+mod output;
+mod psins;
+mod replay;
+mod text;
+mod time_steps;
+mod values;
 
 pub use calibration_session::{PointSpec, RunSpec, SessionFile, SiteSpec};
+pub use decimal::parse_f64;
 pub use error::{Error, Result};
+pub use imu_model::{imu_model_json, parse_imu_model, read_imu_model};
 pub use imucal::{parse_ferraris_session, read_ferraris_session};
+pub use increments_csv::{
+    CSV_COLUMNS, CSV_TEMPERATURE_COLUMN, IncrementCsv, parse_increments_csv,
+    parse_increments_csv_bytes, read_increments_csv, read_increments_csv_with,
+    write_increments_csv,
+};
+pub use increments_stream::{BackgroundRows, IncrementCsvStream, IncrementRows};
+pub use integrate::{
+    ConfigFile, EndCheck, EndJson, GNSS_COLUMNS, GNSS_VELOCITY_COLUMNS, GnssFile, ImuSection,
+    ImuSource, InitialSigmaSection, IntegrateOptions, IntegrationReport, IntegrationSummary,
+    KindReport, LEVEL_S, MountingJson, MountingSource, NonHolonomicSection, OutageReport,
+    RecoverySection, ResetJson, SIGMA_COLUMNS, STATES_COLUMNS, StartConditions, StartJson,
+    StartReport, ZeroVelocitySection, integrate, level_from_specific_force, parse_gnss_csv,
+    read_gnss_csv,
+};
 pub use node_table::{
     node_table_json, parse_calibration_table, parse_node_table, read_calibration_table,
     read_node_table,
 };
+pub use numbers::{format_ns_as_seconds, parse_seconds_to_ns, push_f64, push_ns_as_seconds};
+pub use output::{
+    AtomicFile, check_distinct, check_output_path, remove_partial_files_on_signal,
+    write_atomically, write_stdout,
+};
+pub use psins::{PsinsHeader, PsinsLog, parse_psins_imu, read_psins_imu};
+pub use replay::{
+    Convention, InitialConditions, Replay, ReplayOptions, ReplaySummary, TRAJECTORY_COLUMNS,
+    TrajectoryRow, push_trajectory_row, replay, replay_each, write_trajectory,
+};
+pub use text::{excerpt, parse_json, read_json};
+pub use time_steps::{
+    CsvGaps, INTERVAL_TOLERANCE, Irregularity, IrregularityKind, RATE_CHANGE_STEPS,
+};
+pub use values::{non_negative_f64, positive_f64};

@@ -22,6 +22,7 @@ use sins_model::{Celsius, ImuModel, NODE_TABLE_SCHEMA_VERSION, TemperatureNode, 
 use sins_tempcomp::{CloseNodes, MAX_NODES, NodeTable, ParameterSet};
 
 use crate::error::Result;
+use crate::text::read_text;
 
 #[derive(Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -71,7 +72,7 @@ pub fn node_table_json(table: &CalibrationTable) -> String {
 /// A calibration's node table (nodes and reports) from the file's text; `source_name` labels
 /// errors.
 pub fn parse_calibration_table(text: &str, source_name: &str) -> Result<CalibrationTable> {
-    let repr: CalibrationRepr = sins_model::io::parse_json(text, source_name)?;
+    let repr: CalibrationRepr = crate::text::parse_json(text, source_name)?;
     check_version(repr.schema_version)?;
     Ok(CalibrationTable::new(repr.nodes))
 }
@@ -84,7 +85,7 @@ pub fn parse_node_table(
     varying: ParameterSet,
     close: CloseNodes,
 ) -> Result<NodeTable> {
-    let parsed: TableRepr = sins_model::io::parse_json(text, source_name)?;
+    let parsed: TableRepr = crate::text::parse_json(text, source_name)?;
     check_version(parsed.schema_version)?;
     if parsed.nodes.len() > MAX_NODES {
         return Err(sins_tempcomp::Error::TooManyNodes {
@@ -122,15 +123,4 @@ pub fn read_calibration_table(path: impl AsRef<Path>) -> Result<CalibrationTable
     let path = path.as_ref();
     parse_calibration_table(&read_text(path)?, &path.display().to_string())
         .map_err(|e| e.in_file(path))
-}
-
-/// A file's text; the error names the file.
-pub(crate) fn read_text(path: &Path) -> Result<String> {
-    std::fs::read_to_string(path).map_err(|source| {
-        sins_model::Error::Io {
-            path: path.display().to_string(),
-            source,
-        }
-        .into()
-    })
 }

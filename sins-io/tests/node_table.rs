@@ -66,7 +66,7 @@ fn a_table_from_sins_calib_loads_and_other_versions_are_refused() {
     assert!(
         matches!(
             err,
-            Error::Format(sins_model::Error::UnsupportedSchemaVersion {
+            Error::Model(sins_model::Error::UnsupportedSchemaVersion {
                 found: 2,
                 supported: 1
             })
@@ -103,7 +103,7 @@ fn a_table_from_sins_calib_loads_and_other_versions_are_refused() {
             ParameterSet::PAPER,
             CloseNodes::Merge
         ),
-        Err(Error::Format(sins_model::Error::Parse { .. }))
+        Err(Error::Parse { .. })
     ));
 }
 
@@ -114,10 +114,7 @@ fn an_invalid_model_and_too_many_nodes_are_refused() {
     let json = r#"{"schema_version": 1, "nodes": [{"temperature_c": 0, "gyro": {"scale": [1, 1, -1], "misalignment": [[0,0,0],[0,0,0],[0,0,0]], "bias": [0,0,0]},
                               "accel": {"scale": [1, 1, 1], "misalignment": [[0,0,0],[0,0,0],[0,0,0]], "bias": [0,0,0]}}]}"#;
     let err = parse_node_table(json, "mem", ParameterSet::PAPER, CloseNodes::Merge).unwrap_err();
-    assert!(
-        matches!(err, Error::Format(sins_model::Error::Parse { line: 1, .. })),
-        "{err:?}"
-    );
+    assert!(matches!(err, Error::Parse { line: 1, .. }), "{err:?}");
     // Seventeen nodes: more than a compensator holds.
     let truth = ThermalTruth::new(2.0);
     let nodes: Vec<_> = (0..17)

@@ -11,10 +11,10 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use nalgebra::Vector3;
+use sins_io::read_psins_imu;
+use sins_io::write_stdout;
 use sins_model::earth::{EARTH_RATE, GravityModel, normal_gravity};
 use sins_model::frames::{Rfu, Vector};
-use sins_model::io::output::write_stdout;
-use sins_model::io::psins::read_psins_imu;
 use sins_model::units::{DEG, DEG_PER_H};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

@@ -2,8 +2,8 @@
 //!
 //! | convention | navigation axes | body axes | gravity `g^n` | Earth rate `ω_ie^n` |
 //! |---|---|---|---|---|
-//! | [`EnuRfu`] | East, North, Up | Right, Forward, Up | `[0, 0, -γ]` | `[0, ω cos L, ω sin L]` |
-//! | [`NedFrd`] | North, East, Down | Forward, Right, Down | `[0, 0, +γ]` | `[ω cos L, 0, -ω sin L]` |
+//! | [`EnuRfu`](crate::EnuRfu) | East, North, Up | Right, Forward, Up | `[0, 0, -γ]` | `[0, ω cos L, ω sin L]` |
+//! | [`NedFrd`](crate::NedFrd) | North, East, Down | Forward, Right, Down | `[0, 0, +γ]` | `[ω cos L, 0, -ω sin L]` |
 //!
 //! The involutory matrix `P = [[0,1,0],[1,0,0],[0,0,-1]]` (`P = Pᵀ = P⁻¹`, det +1, the 180°
 //! rotation about `(1,1,0)/√2`) converts both the navigation and the body axes:
@@ -22,9 +22,7 @@
 
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 
-use crate::euler::EulerAngles;
-use crate::frames::{Enu, Frd, Ned, Rfu, Rotation, Vector};
-use crate::local_level::{EnuRfu, LocalLevel, NedFrd};
+use crate::frames::{Enu, Frd, Ned, Rfu, Vector};
 use crate::rotation::quat_wxyz;
 
 /// The ENU <-> NED (and RFU <-> FRD) permutation `[[0,1,0],[1,0,0],[0,0,-1]]`.
@@ -81,33 +79,3 @@ vector_conversion!(Enu, Ned, to_ned);
 vector_conversion!(Ned, Enu, to_enu);
 vector_conversion!(Rfu, Frd, to_frd);
 vector_conversion!(Frd, Rfu, to_rfu);
-
-impl Rotation<Rfu, Enu> {
-    /// The attitude `C_RFU^ENU` from heading, pitch and roll.
-    pub fn from_euler(e: EulerAngles) -> Self {
-        EnuRfu::attitude_from_euler(&e)
-    }
-    /// Heading, pitch and roll of this attitude.
-    pub fn euler(&self) -> EulerAngles {
-        EnuRfu::euler_of(self)
-    }
-    /// The same attitude in the NED/FRD convention, `P C P` (exact).
-    pub fn to_ned(&self) -> Rotation<Frd, Ned> {
-        Rotation::from_quaternion(permute_quat(self.quaternion()))
-    }
-}
-
-impl Rotation<Frd, Ned> {
-    /// The attitude `C_FRD^NED` from heading, pitch and roll.
-    pub fn from_euler(e: EulerAngles) -> Self {
-        NedFrd::attitude_from_euler(&e)
-    }
-    /// Heading, pitch and roll of this attitude.
-    pub fn euler(&self) -> EulerAngles {
-        NedFrd::euler_of(self)
-    }
-    /// The same attitude in the ENU/RFU convention, `P C P` (exact).
-    pub fn to_enu(&self) -> Rotation<Rfu, Enu> {
-        Rotation::from_quaternion(permute_quat(self.quaternion()))
-    }
-}

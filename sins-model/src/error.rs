@@ -1,8 +1,5 @@
 //! The crate's error type.
 
-#[cfg(feature = "std")]
-use std::string::String;
-
 /// Everything that can go wrong when building a model or reading data.
 ///
 /// Real-time conditions (a NaN sample, a temperature outside the table) are not errors: they are
@@ -75,76 +72,6 @@ pub enum Error {
         value: f64,
         /// What the valid range is.
         reason: &'static str,
-    },
-    /// Too few samples or rows for the requested operation.
-    #[error("too little data for {what}: need at least {needed}, got {found}")]
-    TooShort {
-        /// What was being done.
-        what: &'static str,
-        /// How many are needed.
-        needed: usize,
-        /// How many there are.
-        found: usize,
-    },
-    /// JSON that does not parse, or misses a field, or has a field of the wrong type.
-    #[cfg(feature = "std")]
-    #[error("JSON: {0}")]
-    Json(#[from] serde_json::Error),
-    /// A file could not be opened or read.
-    #[cfg(feature = "std")]
-    #[error("cannot read {path}: {source}")]
-    Io {
-        /// The path or source name.
-        path: String,
-        /// The underlying error.
-        #[source]
-        source: std::io::Error,
-    },
-    /// An output file that could not be created or written (nothing is left half-written).
-    #[cfg(feature = "std")]
-    #[error("cannot write {path}: {source}")]
-    Output {
-        /// The path.
-        path: String,
-        /// The underlying error.
-        #[source]
-        source: std::io::Error,
-    },
-    /// An output path that must not be written: an input or another output of the same run, or
-    /// an existing file that is not a regular one (a device, a FIFO, a directory).
-    #[cfg(feature = "std")]
-    #[error("refusing to write {path}: {reason}")]
-    UnsafeOutput {
-        /// The path.
-        path: String,
-        /// Why.
-        reason: String,
-    },
-    /// A malformed line in a text log.
-    #[cfg(feature = "std")]
-    #[error("{source_name}:{line}: {message}")]
-    Parse {
-        /// The file or source name.
-        source_name: String,
-        /// 1-based line number.
-        line: usize,
-        /// What is wrong.
-        message: String,
-    },
-    /// A time stamp that is not later than the previous one.
-    #[cfg(feature = "std")]
-    #[error(
-        "{source_name}:{line}: time stamp {time_ns} ns does not increase (previous {previous_ns} ns)"
-    )]
-    NonIncreasingTime {
-        /// The file or source name.
-        source_name: String,
-        /// 1-based line number.
-        line: usize,
-        /// The previous time stamp \[ns\].
-        previous_ns: i64,
-        /// The offending time stamp \[ns\].
-        time_ns: i64,
     },
 }
 

@@ -1,4 +1,5 @@
-//! The IMU error model: a gyro triad and an accelerometer triad, and its JSON form.
+//! The IMU error model: a gyro triad and an accelerometer triad, and its serialised form
+//! (the JSON file is read and written by `sins-io`).
 //!
 //! JSON layout (SI units; misalignment rows are sensors, diagonal zero):
 //!
@@ -57,19 +58,6 @@ impl ImuModel {
         p[..12].copy_from_slice(&self.gyro.params());
         p[12..].copy_from_slice(&self.accel.params());
         p
-    }
-
-    /// Reads a model from JSON, with typed errors for an unsupported version and invalid values.
-    #[cfg(feature = "std")]
-    pub fn from_json(json: &str) -> Result<Self> {
-        let repr: ImuModelRepr = serde_json::from_str(json)?;
-        Self::try_from(repr)
-    }
-
-    /// Writes the model as pretty-printed JSON.
-    #[cfg(feature = "std")]
-    pub fn to_json(&self) -> std::string::String {
-        serde_json::to_string_pretty(self).expect("an ImuModel always serialises")
     }
 }
 

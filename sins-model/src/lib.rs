@@ -88,7 +88,6 @@
 //! | the error model | [`TriadModel`], [`ImuModel`], [`TriadRepr`], [`Corrected`], [`Inverse`], [`PulseQuantizer`], [`TemperatureNode`], [`Celsius`], [`TemperatureDelta`] |
 //! | traits of the real-time path | [`SensorModel`], [`Compensator`], [`Compensated`], [`CompensationFlags`], [`Mechanization`], [`NavStep`], [`NavFlags`] |
 //! | the Earth and units | [`earth`], [`units`], [`math`], [`mod@reference`] (the reference models of the worked example, docs/calibration.md §2.10) |
-//! | files (`std`) | [`io`]: the increments CSV (in memory and streamed), PSINS text, safe outputs |
 //! | simulation and tests | `noise` (`sim`), `proptest_support` (`proptest-support`), [`display`] |
 //! | errors | [`Error`], [`Result`] |
 //!
@@ -96,7 +95,7 @@
 //!
 //! | feature | default | what it adds |
 //! |---|---|---|
-//! | `std` | yes | log readers ([`io`]), JSON helpers, `std::error::Error` |
+//! | `std` | yes | `std::error::Error` (the file formats are in the `sins-io` crate) |
 //! | `sim` | no | seeded noise ([`noise`]: ARW, VRW, Gauss-Markov, random walks) |
 //! | `proptest-support` | no | strategies bounded to physical magnitudes and conformance suites |
 //!
@@ -114,8 +113,6 @@ mod euler;
 mod flags;
 pub mod frames;
 mod imu_model;
-#[cfg(feature = "std")]
-pub mod io;
 mod local_level;
 pub mod math;
 mod node;

@@ -107,3 +107,33 @@ impl LocalLevel for NedFrd {
         EulerAngles::from_dcm_ned(c)
     }
 }
+
+impl Rotation<Rfu, Enu> {
+    /// The attitude `C_RFU^ENU` from heading, pitch and roll.
+    pub fn from_euler(e: EulerAngles) -> Self {
+        EnuRfu::attitude_from_euler(&e)
+    }
+    /// Heading, pitch and roll of this attitude.
+    pub fn euler(&self) -> EulerAngles {
+        EnuRfu::euler_of(self)
+    }
+    /// The same attitude in the NED/FRD convention, `P C P` (exact).
+    pub fn to_ned(&self) -> Rotation<Frd, Ned> {
+        Rotation::from_quaternion(permute_quat(self.quaternion()))
+    }
+}
+
+impl Rotation<Frd, Ned> {
+    /// The attitude `C_FRD^NED` from heading, pitch and roll.
+    pub fn from_euler(e: EulerAngles) -> Self {
+        NedFrd::attitude_from_euler(&e)
+    }
+    /// Heading, pitch and roll of this attitude.
+    pub fn euler(&self) -> EulerAngles {
+        NedFrd::euler_of(self)
+    }
+    /// The same attitude in the ENU/RFU convention, `P C P` (exact).
+    pub fn to_enu(&self) -> Rotation<Rfu, Enu> {
+        Rotation::from_quaternion(permute_quat(self.quaternion()))
+    }
+}

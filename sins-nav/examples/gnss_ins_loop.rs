@@ -6,11 +6,11 @@
 //! cargo run --release -p sins-nav --example gnss_ins_loop
 //! ```
 
+use sins_io::read_increments_csv;
+use sins_io::{ConfigFile, read_gnss_csv};
 use sins_model::frames::{Rfu, Vector};
-use sins_model::io::csv::read_increments_csv;
 use sins_model::{BodySample, Corrected, EnuRfu, EulerAngles, ImuModel};
 use sins_nav::filter::GnssIns;
-use sins_nav::integrate::{ConfigFile, read_gnss_csv};
 use sins_nav::{CompensatedNavigator, Config, NavState, Navigator};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

@@ -182,28 +182,7 @@ pub enum Error {
         /// Why.
         reason: &'static str,
     },
-    /// A configuration file's value out of its range, named by its key.
-    #[cfg(feature = "std")]
-    #[error("CONFIG.json key `{key}` = {value} is outside {range}")]
-    InvalidConfig {
-        /// The key, with its section (`initial_sigma.position_m`).
-        key: &'static str,
-        /// The value.
-        value: f64,
-        /// The accepted range.
-        range: std::string::String,
-    },
-    /// An output that could not be written.
-    #[cfg(feature = "std")]
-    #[error("cannot write {what}: {source}")]
-    Output {
-        /// Which output.
-        what: &'static str,
-        /// The underlying error.
-        #[source]
-        source: std::io::Error,
-    },
-    /// An error from the model crate (a reader, a JSON document).
+    /// An error from the model crate (a sample or a model refused).
     #[error(transparent)]
     Model(#[from] sins_model::Error),
 }

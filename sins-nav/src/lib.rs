@@ -9,9 +9,10 @@
 //! and the error metrics of the paper's Table 1 (§4.7). Beyond it, the POS core: the GNSS/INS
 //! error-state filter and its RTS smoother ([`filter`], docs/filter.md §8), robust to real logs
 //! (outliers, optimistic sigmas, wrong starts, outages and gaps: §8.11–§8.17), the stationary
-//! detector behind zero-velocity updates ([`stationary`]), the engine and file formats of the
-//! `sins integrate` tool ([`integrate`], with `std`), and the linear covariance analysis of the
-//! error budget ([`analysis`], docs/budget.md §9).
+//! detector behind zero-velocity updates ([`stationary`]), and the linear covariance analysis of
+//! the error budget ([`analysis`], docs/budget.md §9). The crate reads and writes no file: the
+//! log formats, and the engines that run a recorded log through the navigator or the filter
+//! (`sins navigate`, `sins integrate`), are in `sins-io`.
 //!
 //! ## Conventions
 //!
@@ -70,8 +71,6 @@
 //! | alignment | [`StaticAligner`], [`StaticAlignerConfig`], [`AlignmentTiming`], [`coarse_analytic`], [`coarse_inertial`], [`fine_alignment`], [`AnalyticAligner`], [`InertialAligner`], [`FineAligner`], [`FineAlignmentConfig`], [`Alignment`], [`AlignmentMethod`], [`MotionLimits`], [`MotionStatistics`], [`Position`], [`double_vector`], [`MAX_STEP_NS`] | §4.6 |
 //! | GNSS/INS filter and smoother | [`filter`]: `GnssIns`, `FilterConfig`, `GnssEpoch`, `Observation`, `Measurement`, `SmoothedTrajectory`, `FilterSnapshot`, … | filter.md §8 |
 //! | rest detection | [`stationary`] | §8.16 |
-//! | the `sins integrate` engine and its files (`std`) | [`integrate`] | §8.10, §8.13, §8.14 |
-//! | log replay for `sins navigate` (`std`) | [`replay`] | §4.10 |
 //! | linear covariance analysis | [`analysis`] | budget.md §9 |
 //! | trajectories and error metrics | [`TrajectoryGenerator`], [`MotionProfile`], [`Segment`], [`GeneratedSample`], [`NavErrors`], [`ErrorTrack`] | experiment.md §6.5, §4.7 |
 //! | errors | [`Error`], [`Result`] | — |
@@ -80,7 +79,7 @@
 //!
 //! | feature | default | what it adds |
 //! |---|---|---|
-//! | `std` | yes | file formats and log replay ([`replay`]), `std::error::Error` |
+//! | `std` | yes | `std::error::Error` |
 //! | `serde` | with `std` | serialization of the filter's settings, state and snapshots (docs/filter.md §8.20) |
 //!
 //! Without default features the crate is `no_std` with `alloc` (math through `libm`): the
@@ -99,12 +98,8 @@ mod earth;
 mod error;
 mod evaluation;
 pub mod filter;
-#[cfg(feature = "std")]
-pub mod integrate;
 mod mechanization;
 mod navigator;
-#[cfg(feature = "std")]
-pub mod replay;
 mod state;
 pub mod stationary;
 mod trajectory;

@@ -1,8 +1,8 @@
 //! Alignment: base sway (simulated) and the real RLG log of a parked vehicle.
 
 use nalgebra::Vector3;
+use sins_io::read_psins_imu;
 use sins_model::frames::Rotation;
-use sins_model::io::psins::read_psins_imu;
 use sins_model::rotation::{dcm_from_quat, quat_from_dcm, rotation_vector_from_quat};
 use sins_model::units::DEG;
 use sins_model::{EnuRfu, EulerAngles, IncrementSample};

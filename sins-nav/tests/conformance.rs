@@ -156,7 +156,7 @@ proptest! {
     fn replay_and_alignment_never_panic(
         samples in prop::collection::vec(hostile_sample(), 3..150)
     ) {
-        use sins_nav::replay::{Convention, InitialConditions, ReplayOptions, replay};
+        use sins_io::{Convention, InitialConditions, ReplayOptions, replay};
         let mut t: i64 = 0;
         let data: Vec<IncrementSample> = samples
             .iter()

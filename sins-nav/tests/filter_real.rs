@@ -7,8 +7,8 @@
 
 mod walk;
 
+use sins_io::StartConditions;
 use sins_nav::filter::ResetReason;
-use sins_nav::integrate::StartConditions;
 use walk::*;
 
 #[test]
@@ -184,7 +184,7 @@ fn the_walk_with_faults() {
 
 /// The walk's fixes with their tags moved by `dt_s` (time stamps then lag their validity by
 /// `-dt_s`).
-fn moved(gnss: &sins_nav::integrate::GnssFile, dt_s: f64) -> sins_nav::integrate::GnssFile {
+fn moved(gnss: &sins_io::GnssFile, dt_s: f64) -> sins_io::GnssFile {
     let mut out = gnss.clone();
     for f in &mut out.epochs {
         f.time_ns += (dt_s * 1e9).round() as i64;

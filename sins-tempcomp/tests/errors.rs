@@ -163,10 +163,10 @@ fn length_mismatch() {
 
 #[test]
 fn model_errors() {
-    let err: Error = sins_model::Error::TooShort {
+    let err: Error = sins_model::Error::NonFinite {
         what: "x",
-        needed: 1,
-        found: 0,
+        index: 0,
+        value: f64::NAN,
     }
     .into();
     assert!(matches!(err, Error::Model(_)));

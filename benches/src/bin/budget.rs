@@ -27,10 +27,8 @@ use sins_benches::budget::{Budget, Prediction, SOURCES, predict_all};
 use sins_benches::experiment::{
     CaseKey, Compensation, ExperimentConfig, PlanKind, ScenarioKind, run,
 };
-use sins_model::io::cli::{non_negative_f64, positive_f64};
-use sins_model::io::output::{
-    check_output_path, remove_partial_files_on_signal, write_atomically, write_stdout,
-};
+use sins_io::{check_output_path, remove_partial_files_on_signal, write_atomically, write_stdout};
+use sins_io::{non_negative_f64, positive_f64};
 use sins_model::units::NAUTICAL_MILE;
 use sins_tempcomp::ModelSpec;
 

@@ -17,10 +17,8 @@ use sins_benches::experiment::{
     ByScenario, CaseKey, Compensation, ExperimentConfig, ExperimentResult, PlanKind, RunErrors,
     ScenarioKind, run,
 };
-use sins_model::io::cli::{non_negative_f64, positive_f64};
-use sins_model::io::output::{
-    check_output_path, remove_partial_files_on_signal, write_atomically, write_stdout,
-};
+use sins_io::{check_output_path, remove_partial_files_on_signal, write_atomically, write_stdout};
+use sins_io::{non_negative_f64, positive_f64};
 use sins_tempcomp::ModelSpec;
 
 /// The paper's Table 1 in simulation: calibrate at six chamber temperatures (four-direction and

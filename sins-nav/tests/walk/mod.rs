@@ -3,13 +3,13 @@
 #![allow(dead_code)]
 
 use nalgebra::Vector3;
+use sins_io::Convention;
+use sins_io::{
+    ConfigFile, GnssFile, IntegrateOptions, IntegrationSummary, StartConditions, integrate,
+};
 use sins_model::IncrementSample;
 use sins_model::units::{DEG, STANDARD_GRAVITY as G};
 use sins_nav::filter::{GnssEpoch, GnssVelocity};
-use sins_nav::integrate::{
-    ConfigFile, GnssFile, IntegrateOptions, IntegrationSummary, StartConditions, integrate,
-};
-use sins_nav::replay::Convention;
 
 // Relative to the workspace, so that sins-cli's tests share the helper and the data.
 const DIR: &str = concat!(
@@ -166,7 +166,7 @@ pub fn run(
     start: &StartConditions,
     config: &ConfigFile,
     smooth: bool,
-) -> Result<WalkRun, sins_nav::Error> {
+) -> Result<WalkRun, sins_io::Error> {
     let mut out = Vec::new();
     let summary = integrate(
         walk.samples.as_slice(),

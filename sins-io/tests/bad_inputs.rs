@@ -2,8 +2,8 @@
 //! attitude angles, a bad initial-conditions file, and the CSV round trip (the command lines
 //! themselves are tested in `sins-cli`).
 
-use sins_model::io::csv::write_increments_csv;
-use sins_nav::replay::InitialConditions;
+use sins_io::InitialConditions;
+use sins_io::write_increments_csv;
 use sins_nav::{Earth, Error, MotionProfile, TrajectoryGenerator, coarse_inertial};
 
 #[test]
@@ -48,7 +48,7 @@ fn alignment_at_an_impossible_latitude_is_refused() {
     // A CSV made of the generator's samples round-trips to the same bits.
     let mut csv = Vec::new();
     write_increments_csv(&mut csv, &samples, false).unwrap();
-    let back = sins_model::io::csv::parse_increments_csv(csv.as_slice(), "mem").unwrap();
+    let back = sins_io::parse_increments_csv(csv.as_slice(), "mem").unwrap();
     for (a, b) in samples.iter().zip(&back.samples).skip(1) {
         assert_eq!(a.gyro, b.gyro);
         assert_eq!(a.accel, b.accel);

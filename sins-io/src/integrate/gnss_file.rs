@@ -1,23 +1,16 @@
 //! The GNSS CSV of `integrate` (docs/filter.md §8.10).
-//!
-//! `time,lat_deg,lon_deg,h_m,sigma_n_m,sigma_e_m,sigma_d_m`, optionally followed by
-//! `vn_mps,ve_mps,vd_mps,sigma_vn_mps,sigma_ve_mps,sigma_vd_mps`; sigmas always north/east/down;
-//! rows in strictly increasing time; a gap in the rows is an outage. Longitudes in
-//! `[-180, 360)` (the `lon + 360` form of western longitudes is read modulo 360, stored in
-//! `[-180, 180)`); sigmas in `(0, 1e7]` m and `(0, 1e4]` m/s. Every malformed value is an error
-//! naming the file, the line and the column.
 
 use std::string::{String, ToString};
 use std::vec::Vec;
 
+use crate::numbers::parse_seconds_to_ns;
+use crate::text::excerpt;
 use sins_model::convention::permute_sigmas;
-use sins_model::io::csv::parse_seconds_to_ns;
-use sins_model::io::excerpt;
 use sins_model::units::DEG;
 
 use crate::error::{Error, Result};
-use crate::filter::{GnssEpoch, GnssVelocity, MAX_POSITION_SIGMA_M, MAX_VELOCITY_SIGMA_MPS};
-use crate::state::{MAX_LATITUDE_RAD, wrap_longitude};
+use sins_nav::filter::{GnssEpoch, GnssVelocity, MAX_POSITION_SIGMA_M, MAX_VELOCITY_SIGMA_MPS};
+use sins_nav::{MAX_LATITUDE_RAD, wrap_longitude};
 
 /// The required GNSS columns, in order.
 pub const GNSS_COLUMNS: [&str; 7] = [
@@ -39,6 +32,15 @@ pub const GNSS_VELOCITY_COLUMNS: [&str; 6] = [
     "sigma_vd_mps",
 ];
 /// The GNSS fixes of a file, with the line of each.
+///
+/// The GNSS CSV of `integrate` (docs/filter.md §8.10).
+///
+/// `time,lat_deg,lon_deg,h_m,sigma_n_m,sigma_e_m,sigma_d_m`, optionally followed by
+/// `vn_mps,ve_mps,vd_mps,sigma_vn_mps,sigma_ve_mps,sigma_vd_mps`; sigmas always north/east/down;
+/// rows in strictly increasing time; a gap in the rows is an outage. Longitudes in
+/// `[-180, 360)` (the `lon + 360` form of western longitudes is read modulo 360, stored in
+/// `[-180, 180)`); sigmas in `(0, 1e7]` m and `(0, 1e4]` m/s. Every malformed value is an error
+/// naming the file, the line and the column.
 #[derive(Clone, Debug, PartialEq)]
 pub struct GnssFile {
     /// The file name (for errors).
@@ -50,21 +52,19 @@ pub struct GnssFile {
 }
 
 pub(crate) fn parse_error(source_name: &str, line: usize, message: String) -> Error {
-    Error::Model(sins_model::Error::Parse {
+    Error::Parse {
         source_name: source_name.to_string(),
         line,
         message,
-    })
+    }
 }
 
 /// Reads a GNSS CSV file (see the module docs).
 pub fn read_gnss_csv(path: impl AsRef<std::path::Path>) -> Result<GnssFile> {
     let path = path.as_ref();
-    let text = std::fs::read(path).map_err(|source| {
-        Error::Model(sins_model::Error::Io {
-            path: path.display().to_string(),
-            source,
-        })
+    let text = std::fs::read(path).map_err(|source| Error::Io {
+        path: path.display().to_string(),
+        source,
     })?;
     parse_gnss_csv(&text, &path.display().to_string())
 }
@@ -224,12 +224,12 @@ pub fn parse_gnss_csv(bytes: &[u8], source_name: &str) -> Result<GnssFile> {
         if let Some(p) = previous
             && time_ns <= p
         {
-            return Err(Error::Model(sins_model::Error::NonIncreasingTime {
+            return Err(Error::NonIncreasingTime {
                 source_name: source_name.to_string(),
                 line,
                 previous_ns: p,
                 time_ns,
-            }));
+            });
         }
         previous = Some(time_ns);
         out.epochs.push(GnssEpoch {

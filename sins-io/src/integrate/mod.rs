@@ -1,45 +1,20 @@
 //! GNSS/INS integration of recorded logs: the engine and file formats of the `integrate`
-//! example (docs/filter.md §8.10, §8.12–§8.17).
-//!
-//! * IMU: the increments CSV in the body axes of the chosen convention (the first row is not
-//!   integrated: it precedes the start).
-//! * `INIT.json` ([`StartConditions`]): `navigate`'s keys, each optional: a missing position is
-//!   taken from the first GNSS fix, missing roll and pitch are levelled from the accelerometers
-//!   at rest, a missing velocity is zero at rest, a missing heading is aligned in motion.
-//! * GNSS ([`read_gnss_csv`]): `time,lat_deg,lon_deg,h_m,sigma_n_m,sigma_e_m,sigma_d_m`,
-//!   optionally followed by `vn_mps,ve_mps,vd_mps,sigma_vn_mps,sigma_ve_mps,sigma_vd_mps`;
-//!   sigmas always north/east/down; rows in strictly increasing time; a gap in the rows is an
-//!   outage; fixes outside the IMU's span are ignored and counted. Every malformed value is an
-//!   error naming the file, the line and the column.
-//! * Configuration ([`ConfigFile`]): every key optional with the documented default, an
-//!   unknown key or a value out of range an error naming it.
-//! * Output: the trajectory (`navigate`'s columns, then
-//!   `sigma_p1_m,sigma_p2_m,sigma_p3_m,sigma_v1_mps,sigma_v2_mps,sigma_v3_mps,sigma_roll_deg,
-//!   sigma_pitch_deg,sigma_heading_deg`, axes of the convention) one row per navigation update
-//!   from the start, forward or smoothed; the sensor-error states ([`STATES_COLUMNS`]) one row
-//!   per GNSS epoch; and what the run did ([`IntegrationSummary`]: its messages for stderr and
-//!   its JSON report). Every float in its shortest round-trip form.
-//!
-//! What the engine does besides the filter: the stationary detector and the zero-velocity and
-//! zero-angular-rate updates at rest, the non-holonomic constraint in the vehicle's axes (the
-//! mounting given or estimated), and a restart (not a stop) after an IMU gap too long to bridge.
-//! A covariance that fails its check, a navigation update refused, or a malformed row stops the
-//! run with the time or the line named.
 
 mod config_file;
 mod engine;
 mod gnss_file;
 mod report;
+mod rows;
 mod start;
 
 use std::vec::Vec;
 
+use crate::increments_stream::{BackgroundRows, IncrementCsvStream};
 use sins_model::IncrementSample;
-use sins_model::io::csv_stream::{BackgroundRows, IncrementCsvStream};
 
 use crate::error::Result;
-use crate::filter::{FilterStatistics, MountingEstimate, ResetReport, VehicleMounting};
 use crate::replay::Convention;
+use sins_nav::filter::{FilterStatistics, MountingEstimate, ResetReport, VehicleMounting};
 
 pub use config_file::{
     ConfigFile, ImuSection, InitialSigmaSection, NonHolonomicSection, RecoverySection,
@@ -47,7 +22,9 @@ pub use config_file::{
 };
 pub use engine::integrate;
 pub use gnss_file::{GNSS_COLUMNS, GNSS_VELOCITY_COLUMNS, GnssFile, parse_gnss_csv, read_gnss_csv};
-pub use report::Report;
+pub use report::{
+    EndJson, IntegrationReport, KindReport, MountingJson, OutageReport, ResetJson, StartJson,
+};
 pub use start::{LEVEL_S, StartConditions, level_from_specific_force};
 
 /// The sigma columns appended to the trajectory.
@@ -114,7 +91,7 @@ impl EndCheck {
     }
 }
 
-/// What a run did (see [`Self::messages`] and [`Report`]).
+/// What a run did (see [`Self::messages`] and [`IntegrationReport`]).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct IntegrationSummary {
     /// Trajectory rows written.
@@ -164,7 +141,7 @@ pub struct IntegrationSummary {
 /// log).
 pub trait ImuSource {
     /// One pass over the rows.
-    type Rows<'a>: Iterator<Item = sins_model::Result<IncrementSample>>
+    type Rows<'a>: Iterator<Item = Result<IncrementSample>>
     where
         Self: 'a;
     /// A new pass over the rows, the first (start) row included.
@@ -180,7 +157,7 @@ pub trait ImuSource {
 impl ImuSource for [IncrementSample] {
     type Rows<'a> = core::iter::Map<
         core::iter::Copied<core::slice::Iter<'a, IncrementSample>>,
-        fn(IncrementSample) -> sins_model::Result<IncrementSample>,
+        fn(IncrementSample) -> Result<IncrementSample>,
     >;
     fn rows(&self) -> Result<Self::Rows<'_>> {
         Ok(self.iter().copied().map(Ok as fn(_) -> _))
@@ -204,7 +181,7 @@ impl ImuSource for [IncrementSample] {
 impl ImuSource for IncrementCsvStream {
     type Rows<'a> = BackgroundRows;
     fn rows(&self) -> Result<BackgroundRows> {
-        Ok(self.samples_in_background()?)
+        self.samples_in_background()
     }
     fn row_count(&self) -> usize {
         self.len()

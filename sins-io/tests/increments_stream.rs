@@ -3,8 +3,8 @@
 
 use std::path::PathBuf;
 
-use sins_model::io::csv::{CsvGaps, read_increments_csv_with};
-use sins_model::io::csv_stream::IncrementCsvStream;
+use sins_io::IncrementCsvStream;
+use sins_io::{CsvGaps, read_increments_csv_with};
 
 fn scratch(name: &str, text: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("sins-csv-stream-{}", std::process::id()));

@@ -3,12 +3,12 @@
 
 use nalgebra::Vector3;
 use proptest::prelude::*;
-use sins_model::io::csv::{
+use sins_io::{
     CsvGaps, IrregularityKind, parse_increments_csv, parse_increments_csv_bytes,
     write_increments_csv,
 };
-use sins_model::io::psins::parse_psins_imu;
-use sins_model::{Celsius, Error, ImuModel, IncrementSample, SensorTemperature};
+use sins_io::{Error, parse_psins_imu};
+use sins_model::{Celsius, ImuModel, IncrementSample, SensorTemperature};
 
 fn csv_rows(n: usize, dt_ns: i64, skip: &[usize]) -> String {
     let mut text = String::from("time,dtheta_x,dtheta_y,dtheta_z,dv_x,dv_y,dv_z\n");
@@ -16,7 +16,7 @@ fn csv_rows(n: usize, dt_ns: i64, skip: &[usize]) -> String {
         if skip.contains(&k) {
             continue;
         }
-        let t = sins_model::io::csv::format_ns_as_seconds(k as i64 * dt_ns);
+        let t = sins_io::format_ns_as_seconds(k as i64 * dt_ns);
         text.push_str(&format!("{t},1e-6,2e-6,3e-6,0.0,0.0,0.098\n"));
     }
     text
@@ -102,7 +102,7 @@ fn a_rate_change_is_one_change_not_a_gap_per_row() {
         if k == 450 {
             continue;
         }
-        let ts = sins_model::io::csv::format_ns_as_seconds(t);
+        let ts = sins_io::format_ns_as_seconds(t);
         text.push_str(&format!("{ts},1e-6,2e-6,3e-6,0.0,0.0,0.098\n"));
     }
     let err = parse_increments_csv(text.as_bytes(), "rate.csv").unwrap_err();
@@ -140,12 +140,11 @@ fn a_rate_change_is_one_change_not_a_gap_per_row() {
     // The streamed reader says the same.
     let path = std::env::temp_dir().join(format!("sins-rate-{}.csv", std::process::id()));
     std::fs::write(&path, &text).unwrap();
-    let stream =
-        sins_model::io::csv_stream::IncrementCsvStream::open(&path, CsvGaps::Accept).unwrap();
+    let stream = sins_io::IncrementCsvStream::open(&path, CsvGaps::Accept).unwrap();
     assert_eq!(stream.irregularities(), read.irregularities.as_slice());
     let streamed: Vec<IncrementSample> = stream.samples().unwrap().map(|s| s.unwrap()).collect();
     assert_eq!(streamed, read.samples);
-    let refused = sins_model::io::csv_stream::IncrementCsvStream::open(&path, CsvGaps::Refuse);
+    let refused = sins_io::IncrementCsvStream::open(&path, CsvGaps::Refuse);
     assert!(refused.unwrap_err().to_string().contains(":302:"));
     std::fs::remove_file(&path).ok();
     // Jitter of a millisecond counter (6 to 9 ms steps) is never taken for a rate change.
@@ -153,7 +152,7 @@ fn a_rate_change_is_one_change_not_a_gap_per_row() {
     let mut t = 0i64;
     for k in 0..2000u64 {
         t += [6, 6, 7, 6, 8, 6, 9, 6, 6, 8][(k * 7 % 10) as usize] * 1_000_000;
-        let ts = sins_model::io::csv::format_ns_as_seconds(t);
+        let ts = sins_io::format_ns_as_seconds(t);
         jitter.push_str(&format!("{ts},1e-6,2e-6,3e-6,0.0,0.0,0.098\n"));
     }
     let read = parse_increments_csv_bytes(jitter.as_bytes(), "j.csv", CsvGaps::Accept).unwrap();
@@ -286,7 +285,7 @@ proptest! {
     ) {
         let _ = parse_increments_csv_bytes(&bytes, "fuzz", CsvGaps::Accept);
         let _ = parse_psins_imu(bytes.as_slice(), "fuzz");
-        let _ = ImuModel::from_json(&String::from_utf8_lossy(&bytes));
+        let _ = sins_io::parse_imu_model(&String::from_utf8_lossy(&bytes), "model.json");
         let mut valid = csv_rows(20, 10_000_000, &[]).into_bytes();
         for (i, b) in &flip {
             let n = valid.len();
@@ -301,12 +300,12 @@ proptest! {
             psins[*i % n] = *b;
         }
         let _ = parse_psins_imu(psins.as_slice(), "fuzz");
-        let model = ImuModel::ideal().to_json();
+        let model = sins_io::imu_model_json(&ImuModel::ideal());
         let mut json = model.into_bytes();
         for (i, b) in &flip {
             let n = json.len();
             json[*i % n] = *b;
         }
-        let _ = ImuModel::from_json(&String::from_utf8_lossy(&json));
+        let _ = sins_io::parse_imu_model(&String::from_utf8_lossy(&json), "model.json");
     }
 }

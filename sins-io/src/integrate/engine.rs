@@ -5,37 +5,64 @@ use std::io::Write;
 use std::vec::Vec;
 
 use nalgebra::Vector3;
-use sins_model::frames::{BodyFrame, Rfu, Vector};
-use sins_model::io::csv::{push_f64, push_ns_as_seconds};
-use sins_model::units::{DEG, DEG_PER_H, MICRO_G, PPM};
+use sins_model::frames::{Rfu, Vector};
+use sins_model::units::DEG;
 use sins_model::{
     BodySample, EnuRfu, EulerAngles, IncrementSample, LocalLevel, Mechanization, NavFlags, NedFrd,
 };
 
 use super::config_file::ConfigFile;
 use super::gnss_file::{GnssFile, parse_error};
+use super::rows::RowWriter;
 use super::start::{LEVEL_S, StartConditions, level_from_specific_force};
 use super::{
-    EndCheck, ImuSource, IntegrateOptions, IntegrationSummary, MountingSource, SIGMA_COLUMNS,
-    STATES_COLUMNS, StartReport,
+    EndCheck, ImuSource, IntegrateOptions, IntegrationSummary, MountingSource, StartReport,
 };
-use crate::config::Config;
-use crate::earth::Earth;
 use crate::error::{Error, Result};
-use crate::filter::recovery::offset_by_m;
-use crate::filter::{
-    GnssIns, MeasurementReport, MountingEstimator, NavSigmas, SensorErrors, SmootherLog,
-    StatisticKind, StraightDriving, VehicleMounting,
+use crate::replay::Convention;
+use sins_nav::Config;
+use sins_nav::Earth;
+use sins_nav::Error as NavError;
+use sins_nav::NavState;
+use sins_nav::Navigator;
+use sins_nav::filter::{
+    GnssIns, MeasurementReport, MountingEstimator, SmootherLog, StatisticKind, StraightDriving,
+    VehicleMounting,
 };
-use crate::navigator::Navigator;
-use crate::replay::{Convention, push_trajectory_row};
-use crate::state::NavState;
-use crate::stationary::{StationaryConfig, StationaryDetector, WindowStatistics};
+use sins_nav::stationary::{StationaryConfig, StationaryDetector, WindowStatistics};
 
 /// Integrates the IMU rows (body axes of `options.frame`) with `gnss` from `start`, writing the
 /// trajectory to `traj` and, when given, the states to `states` (headers included). An error
-/// leaves the writers half-filled: write into [`sins_model::io::output::AtomicFile`]s and
+/// leaves the writers half-filled: write into [`crate::AtomicFile`]s and
 /// commit only on success.
+///
+/// GNSS/INS integration of recorded logs: the engine of `sins integrate`
+/// (docs/filter.md §8.10, §8.12–§8.17).
+///
+/// * IMU: the increments CSV in the body axes of the chosen convention (the first row is not
+///   integrated: it precedes the start).
+/// * `INIT.json` ([`StartConditions`]): `navigate`'s keys, each optional: a missing position is
+///   taken from the first GNSS fix, missing roll and pitch are levelled from the accelerometers
+///   at rest, a missing velocity is zero at rest, a missing heading is aligned in motion.
+/// * GNSS ([`read_gnss_csv`](crate::read_gnss_csv)): `time,lat_deg,lon_deg,h_m,sigma_n_m,sigma_e_m,sigma_d_m`,
+///   optionally followed by `vn_mps,ve_mps,vd_mps,sigma_vn_mps,sigma_ve_mps,sigma_vd_mps`;
+///   sigmas always north/east/down; rows in strictly increasing time; a gap in the rows is an
+///   outage; fixes outside the IMU's span are ignored and counted. Every malformed value is an
+///   error naming the file, the line and the column.
+/// * Configuration ([`ConfigFile`]): every key optional with the documented default, an
+///   unknown key or a value out of range an error naming it.
+/// * Output: the trajectory (`navigate`'s columns, then
+///   `sigma_p1_m,sigma_p2_m,sigma_p3_m,sigma_v1_mps,sigma_v2_mps,sigma_v3_mps,sigma_roll_deg,
+///   sigma_pitch_deg,sigma_heading_deg`, axes of the convention) one row per navigation update
+///   from the start, forward or smoothed; the sensor-error states ([`STATES_COLUMNS`](crate::STATES_COLUMNS)) one row
+///   per GNSS epoch; and what the run did ([`IntegrationSummary`]: its messages for stderr and
+///   its JSON report). Every float in its shortest round-trip form.
+///
+/// What the engine does besides the filter: the stationary detector and the zero-velocity and
+/// zero-angular-rate updates at rest, the non-holonomic constraint in the vehicle's axes (the
+/// mounting given or estimated), and a restart (not a stop) after an IMU gap too long to bridge.
+/// A covariance that fails its check, a navigation update refused, or a malformed row stops the
+/// run with the time or the line named.
 pub fn integrate<S: ImuSource + ?Sized>(
     imu: &S,
     gnss: &GnssFile,
@@ -53,10 +80,6 @@ pub fn integrate<S: ImuSource + ?Sized>(
             integrate_in::<EnuRfu, S>(imu, gnss, start, config, options, traj, states)
         }
     }
-}
-
-fn io_error(what: &'static str) -> impl Fn(std::io::Error) -> Error {
-    move |source| Error::Output { what, source }
 }
 
 /// What the start is still waiting for, and what it has collected.
@@ -132,14 +155,14 @@ fn integrate_in<C: LocalLevel, S: ImuSource + ?Sized>(
     config_file: &ConfigFile,
     options: &IntegrateOptions,
     traj: &mut dyn Write,
-    mut states: Option<&mut dyn Write>,
+    states: Option<&mut dyn Write>,
 ) -> Result<IntegrationSummary> {
     if imu.row_count() < 3 {
-        return Err(Error::TooFewSamples {
+        return Err(Error::from(NavError::TooFewSamples {
             what: "an integration",
             needed: 3,
             found: imu.row_count(),
-        });
+        }));
     }
     let (first, last) = imu.span_ns();
     start.check_time(first)?;
@@ -166,11 +189,11 @@ fn integrate_in<C: LocalLevel, S: ImuSource + ?Sized>(
         (Some(p), _) => (p[0], p[2]),
         (None, Some(&k)) => (gnss.epochs[k].lat_rad, gnss.epochs[k].height_m),
         (None, None) => {
-            return Err(Error::InvalidParameter {
+            return Err(Error::from(NavError::InvalidParameter {
                 what: "INIT.json position",
                 value: f64::NAN,
                 reason: "absent, and no GNSS fix inside the IMU's span to take it from",
-            });
+            }));
         }
     };
     let zupt = config_file.zero_velocity.as_ref();
@@ -178,19 +201,7 @@ fn integrate_in<C: LocalLevel, S: ImuSource + ?Sized>(
     let mut detector =
         StationaryDetector::new(detector_config, nominal, earth.gravity_magnitude(lat0, h0));
 
-    traj.write_all(crate::replay::TRAJECTORY_COLUMNS.as_bytes())
-        .and_then(|()| traj.write_all(b","))
-        .and_then(|()| traj.write_all(SIGMA_COLUMNS.as_bytes()))
-        .and_then(|()| traj.write_all(b"\n"))
-        .map_err(io_error("the trajectory"))?;
-    if let Some(w) = states.as_deref_mut() {
-        w.write_all(STATES_COLUMNS.as_bytes())
-            .and_then(|()| w.write_all(b"\n"))
-            .map_err(io_error("the states"))?;
-    }
-
-    let mut buffer = zmij::Buffer::new();
-    let mut line: Vec<u8> = Vec::with_capacity(512);
+    let mut out = RowWriter::<C>::new(traj, states, options.frame)?;
     let mut nav: Option<Navigator<C, GnssIns>> = None;
     let mut pending = Pending {
         level_sum: Vector3::zeros(),
@@ -277,11 +288,11 @@ fn integrate_in<C: LocalLevel, S: ImuSource + ?Sized>(
         if step.flags.contains(NavFlags::ESTIMATE_INVALID) {
             let failure = navigator.inner().failure().copied();
             return Err(failure.map_or(
-                Error::StateLost {
+                Error::from(NavError::StateLost {
                     time_ns: s.time_ns,
                     flags: step.flags,
-                },
-                Error::from,
+                }),
+                |failure| Error::from(NavError::from(failure)),
             ));
         }
         if step.flags.contains(NavFlags::GAP_TOO_LONG) {
@@ -295,18 +306,18 @@ fn integrate_in<C: LocalLevel, S: ImuSource + ?Sized>(
             }
             navigation.record(&step, s.time_ns)?;
         }
-        let now = navigator.state().time_ns;
+        let now = navigator.state().time_ns();
         while next_fix < inside.len() && gnss.epochs[inside[next_fix]].time_ns <= now {
             let k = inside[next_fix];
             let report = match navigator.inner_mut().push_gnss(&gnss.epochs[k]) {
                 Ok(r) => r,
-                Err(Error::MeasurementTooOld { .. }) => {
+                Err(NavError::MeasurementTooOld { .. }) => {
                     // Inside an IMU gap: no navigation state to compare it with.
                     summary.fixes_in_gaps += 1;
                     next_fix += 1;
                     continue;
                 }
-                Err(e @ Error::CovarianceInvalid { .. }) => return Err(e),
+                Err(e @ NavError::CovarianceInvalid { .. }) => return Err(Error::from(e)),
                 Err(other) => {
                     return Err(parse_error(
                         &gnss.source_name,
@@ -319,20 +330,9 @@ fn integrate_in<C: LocalLevel, S: ImuSource + ?Sized>(
                 summary.resets.push(r);
             }
             last_report = Some(report);
-            if !options.smooth
-                && let Some(w) = states.as_deref_mut()
-            {
+            if !options.smooth && out.has_states() {
                 let f = navigator.inner();
-                line.clear();
-                push_states_row::<C::Body>(
-                    &mut line,
-                    report.time_ns,
-                    f.sensor_errors(),
-                    &f.sensor_sigmas(),
-                    &mut buffer,
-                );
-                line.push(b'\n');
-                w.write_all(&line).map_err(io_error("the states"))?;
+                out.states(report.time_ns, f.sensor_errors(), &f.sensor_sigmas())?;
             }
             next_fix += 1;
         }
@@ -398,9 +398,7 @@ fn integrate_in<C: LocalLevel, S: ImuSource + ?Sized>(
             }
         }
         if step.advanced && !options.smooth {
-            write_row::<C>(&mut line, navigator, options.frame, &mut buffer);
-            traj.write_all(&line).map_err(io_error("the trajectory"))?;
-            summary.rows += 1;
+            out.trajectory(navigator.state(), &navigator.inner().sigmas())?;
         }
     }
     if let Some(r) = rest {
@@ -434,28 +432,29 @@ fn integrate_in<C: LocalLevel, S: ImuSource + ?Sized>(
         };
     }
     if options.smooth {
-        let log = filter.take_smoother_log().ok_or(Error::Smoother {
+        let log = filter.take_smoother_log().ok_or(NavError::Smoother {
             reason: "smoothing was not recorded",
         })?;
-        summary.rows = smoothed_output::<C, S>(imu, log, options.frame, traj, states)?;
+        smoothed_output::<C, S>(imu, log, &mut out)?;
     }
+    summary.rows = out.rows();
     Ok(summary)
 }
 
 /// The error when the run ended before it could start.
 fn not_started(start: &StartConditions, pending: &Pending) -> Error {
     if start.level().is_none() && pending.level_s < LEVEL_S {
-        Error::InvalidParameter {
+        Error::from(NavError::InvalidParameter {
             what: "INIT.json roll_deg and pitch_deg",
             value: pending.level_s,
             reason: "absent, and the IMU is never at rest for the 1 s levelling needs: give roll_deg and pitch_deg",
-        }
+        })
     } else {
-        Error::InvalidParameter {
+        Error::from(NavError::InvalidParameter {
             what: "INIT.json position or velocity",
             value: f64::NAN,
             reason: "absent, and no usable GNSS fix (with velocity when the IMU is moving) came to take it from",
-        }
+        })
     }
 }
 
@@ -465,7 +464,7 @@ fn try_start<C: LocalLevel>(
     start: &StartConditions,
     pending: &Pending,
     gnss: &GnssFile,
-    filter_config: &crate::filter::FilterConfig,
+    filter_config: &sins_nav::filter::FilterConfig,
     nav_config: Config,
     time_ns: i64,
     report: &mut StartReport,
@@ -551,110 +550,49 @@ fn try_start<C: LocalLevel>(
     Ok(Some(GnssIns::new(nav_config, state, config)?))
 }
 
-/// One forward trajectory row with its sigmas.
-fn write_row<C: LocalLevel>(
-    line: &mut Vec<u8>,
-    nav: &Navigator<C, GnssIns>,
-    frame: Convention,
-    buffer: &mut zmij::Buffer,
-) {
-    line.clear();
-    let s = nav.state();
-    push_trajectory_row(line, s.time_ns(), s, frame, buffer);
-    push_sigmas::<C>(line, &nav.inner().sigmas(), buffer);
-    line.push(b'\n');
-}
-
 /// The smoother's backward pass and output pass over a second reading of the IMU rows.
 fn smoothed_output<C: LocalLevel, S: ImuSource + ?Sized>(
     imu: &S,
     log: SmootherLog,
-    frame: Convention,
-    traj: &mut dyn Write,
-    states: Option<&mut dyn Write>,
-) -> Result<usize> {
+    out: &mut RowWriter<'_, '_, C>,
+) -> Result<()> {
     let run = log.smooth()?;
-    let mut buffer = zmij::Buffer::new();
-    let mut line: Vec<u8> = Vec::with_capacity(512);
-    let mut failure: Option<std::io::Error> = None;
-    let mut read_failure: Option<sins_model::Error> = None;
+    let mut failure: Option<Error> = None;
     let mut rows = imu.rows()?;
     rows.next().transpose()?;
     let samples = rows.map_while(|r| match r {
         Ok(s) => Some(BodySample::<C::Body>::new(s)),
         Err(e) => {
-            read_failure = Some(e);
+            failure = Some(e);
             None
         }
     });
-    let rows = run.replay(samples, |row| {
-        if failure.is_some() {
-            return;
-        }
-        line.clear();
-        push_trajectory_row(&mut line, row.state.time_ns, &row.state, frame, &mut buffer);
-        push_sigmas::<C>(&mut line, &row.sigmas, &mut buffer);
-        line.push(b'\n');
-        if let Err(e) = traj.write_all(&line) {
-            failure = Some(e);
+    let mut write_failure: Option<Error> = None;
+    run.replay(samples, |row| {
+        if write_failure.is_none()
+            && let Err(e) = out.trajectory(&row.state, &row.sigmas)
+        {
+            write_failure = Some(e);
         }
     })?;
-    if let Some(e) = read_failure {
-        return Err(e.into());
+    if let Some(e) = failure.or(write_failure) {
+        return Err(e);
     }
-    if let Some(e) = failure {
-        return Err(io_error("the trajectory")(e));
+    for e in run.epochs().iter().filter(|e| e.gnss) {
+        out.states(e.time_ns, &e.sensor, &e.sensor_sigma)?;
     }
-    if let Some(w) = states {
-        for e in run.epochs().iter().filter(|e| e.gnss) {
-            line.clear();
-            push_states_row::<C::Body>(
-                &mut line,
-                e.time_ns,
-                &e.sensor,
-                &e.sensor_sigma,
-                &mut buffer,
-            );
-            line.push(b'\n');
-            w.write_all(&line).map_err(io_error("the states"))?;
-        }
-    }
-    Ok(rows)
+    Ok(())
 }
 
-/// Appends the nine sigma columns (with a leading comma) in convention `C`.
-fn push_sigmas<C: LocalLevel>(out: &mut Vec<u8>, s: &NavSigmas, buffer: &mut zmij::Buffer) {
-    let p = s.position::<C>();
-    let v = s.velocity::<C>();
-    for x in p
-        .iter()
-        .chain(v.iter())
-        .copied()
-        .chain(s.attitude_rad.iter().map(|a| a / DEG))
-    {
-        out.push(b',');
-        push_f64(out, x, buffer);
-    }
-}
-
-/// Appends one states row (without the newline) in the body axes of `B`.
-fn push_states_row<B: BodyFrame>(
-    out: &mut Vec<u8>,
-    time_ns: i64,
-    estimate: &SensorErrors,
-    sigma: &SensorErrors,
-    buffer: &mut zmij::Buffer,
-) {
-    push_ns_as_seconds(out, time_ns);
-    let units = [DEG_PER_H, MICRO_G, PPM, PPM];
-    for values in [estimate.in_body::<B>(false), sigma.in_body::<B>(true)] {
-        for (v, unit) in values.iter().zip(units) {
-            for x in v {
-                out.push(b',');
-                push_f64(out, x / unit, buffer);
-            }
-        }
-    }
+/// `[lat, lon, h]` of the point `d` local metres (east, north, up) from `origin`, with the
+/// meridian radius `rm` and the parallel's radius `rn_cos` (`(R_N + h) cos L`), the longitude
+/// wrapped.
+fn offset_by_m(origin: &[f64; 3], d: &Vector3<f64>, rm: f64, rn_cos: f64) -> [f64; 3] {
+    [
+        origin[0] + d.y / rm,
+        sins_nav::wrap_longitude(origin[1] + d.x / rn_cos),
+        origin[2] + d.z,
+    ]
 }
 
 #[cfg(test)]

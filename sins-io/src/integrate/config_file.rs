@@ -1,6 +1,4 @@
 //! `CONFIG.json` of `integrate` (docs/filter.md §8.10): every key optional with its documented
-//! default, an unknown key an error naming it, every value checked against its range with the
-//! key named.
 
 use std::format;
 use std::vec;
@@ -9,16 +7,17 @@ use std::vec::Vec;
 use serde::Deserialize;
 use sins_model::convention::permute_sigmas;
 use sins_model::frames::BodyFrame;
-use sins_model::units::{DEG, DEG_PER_H, DEG_PER_SQRT_H, MICRO_G, PPM, s_to_ns};
+use sins_model::units::{DEG, DEG_PER_H, DEG_PER_SQRT_H, MICRO_G, PPM, ns_to_s, s_to_ns};
 
 use crate::error::{Error, Result};
-use crate::filter::{
+use sins_nav::Error as NavError;
+use sins_nav::filter::{
     ErrorProcess, FilterConfig, GnssTimeOffset, ImuErrorModel, InitialUncertainty, MAX_ACCEL_VRW,
     MAX_GYRO_ARW, MAX_RATE_SIGMA_RAD_S, MAX_TIME_OFFSET_RANDOM_WALK, MAX_TIME_OFFSET_S,
     MAX_VELOCITY_SIGMA_MPS, RecoveryConfig, RobustWeighting, StateBlock, body_sigmas_to_rfu,
     max_sigma,
 };
-use crate::stationary::StationaryConfig;
+use sins_nav::stationary::StationaryConfig;
 
 /// The `imu` section of the configuration file (units in the key names).
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize, serde::Serialize)]
@@ -48,19 +47,42 @@ pub struct ImuSection {
 }
 
 impl Default for ImuSection {
+    /// The library's [`ImuErrorModel::default`] in the file's units; the sigma of a random
+    /// constant is its prior, [`InitialUncertainty::default`]'s.
     fn default() -> Self {
+        let model = ImuErrorModel::default();
+        let prior = InitialUncertainty::default();
+        let (gyro_bias, gyro_bias_tau_s) = sigma_and_tau(model.gyro_bias, prior.gyro_bias_rfu[0]);
+        let (accel_bias, accel_bias_tau_s) =
+            sigma_and_tau(model.accel_bias, prior.accel_bias_rfu[0]);
+        let (gyro_scale, gyro_scale_tau_s) =
+            sigma_and_tau(model.gyro_scale, prior.gyro_scale_rfu[0]);
+        let (accel_scale, accel_scale_tau_s) =
+            sigma_and_tau(model.accel_scale, prior.accel_scale_rfu[0]);
         Self {
-            arw_deg_per_sqrt_h: 0.003,
-            vrw_mps_per_sqrt_h: 0.03,
-            gyro_bias_sigma_deg_per_h: 0.027,
-            gyro_bias_tau_s: Some(3600.0),
-            accel_bias_sigma_ug: 15.0,
-            accel_bias_tau_s: Some(3600.0),
-            gyro_scale_sigma_ppm: 300.0,
-            gyro_scale_tau_s: None,
-            accel_scale_sigma_ppm: 300.0,
-            accel_scale_tau_s: None,
+            arw_deg_per_sqrt_h: model.gyro_arw / DEG_PER_SQRT_H,
+            vrw_mps_per_sqrt_h: model.accel_vrw * 60.0,
+            gyro_bias_sigma_deg_per_h: gyro_bias / DEG_PER_H,
+            gyro_bias_tau_s,
+            accel_bias_sigma_ug: accel_bias / MICRO_G,
+            accel_bias_tau_s,
+            gyro_scale_sigma_ppm: gyro_scale / PPM,
+            gyro_scale_tau_s,
+            accel_scale_sigma_ppm: accel_scale / PPM,
+            accel_scale_tau_s,
         }
+    }
+}
+
+/// The sigma and correlation time of a process (`None`: a random constant, whose sigma is
+/// `prior`).
+fn sigma_and_tau(process: ErrorProcess, prior: f64) -> (f64, Option<f64>) {
+    match process {
+        ErrorProcess::GaussMarkov {
+            sigma,
+            correlation_time_s,
+        } => (sigma, Some(correlation_time_s)),
+        ErrorProcess::RandomConstant => (prior, None),
     }
 }
 
@@ -90,17 +112,21 @@ pub struct InitialSigmaSection {
 }
 
 impl Default for InitialSigmaSection {
+    /// The library's [`InitialUncertainty::default`] in the file's units and axes (its body-axis
+    /// sigmas are the same on every axis, so the convention does not matter).
     fn default() -> Self {
+        let u = InitialUncertainty::default();
+        let scaled = |v: [f64; 3], unit: f64| v.map(|x| x / unit);
         Self {
-            position_m: [1.0, 1.0, 2.0],
-            velocity_mps: [0.1; 3],
-            attitude_deg: [0.1, 0.1, 1.0],
-            gyro_bias_deg_per_h: [1.0; 3],
-            accel_bias_ug: [300.0; 3],
+            position_m: permute_sigmas(&u.position_enu_m),
+            velocity_mps: permute_sigmas(&u.velocity_enu_mps),
+            attitude_deg: scaled(u.attitude_rad, DEG),
+            gyro_bias_deg_per_h: scaled(u.gyro_bias_rfu, DEG_PER_H),
+            accel_bias_ug: scaled(u.accel_bias_rfu, MICRO_G),
             gyro_scale_ppm: None,
             accel_scale_ppm: None,
-            lever_arm_m: [0.1; 3],
-            time_offset_s: InitialUncertainty::default().time_offset_s,
+            lever_arm_m: u.lever_arm_rfu_m,
+            time_offset_s: u.time_offset_s,
         }
     }
 }
@@ -146,7 +172,7 @@ fn default_nhc_estimate_s() -> f64 {
 #[derive(Clone, Debug, PartialEq, Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ZeroVelocitySection {
-    /// Detect rest from the IMU ([`crate::stationary`]). Default true.
+    /// Detect rest from the IMU ([`stationary`](sins_nav::stationary)). Default true.
     pub detect: bool,
     /// The detector's window \[s\]. Default 0.5.
     pub window_s: f64,
@@ -256,6 +282,10 @@ impl RecoverySection {
 }
 
 /// The integration configuration file (`CONFIG.json`; see the module docs).
+///
+/// `CONFIG.json` of `integrate` (docs/filter.md §8.10): every key optional with its documented
+/// default, an unknown key an error naming it, every value checked against its range with the
+/// key named.
 #[derive(Clone, Debug, PartialEq, Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ConfigFile {
@@ -298,27 +328,28 @@ pub struct ConfigFile {
 }
 
 impl Default for ConfigFile {
+    /// The library's [`FilterConfig::default`] in the file's units (nothing repeated here), the
+    /// zero-velocity updates on, the non-holonomic constraint off.
     fn default() -> Self {
+        let f = FilterConfig::default();
         Self {
             imu: ImuSection::default(),
             initial_sigma: InitialSigmaSection::default(),
-            lever_arm_m: [0.0; 3],
-            estimate_scale_factors: true,
-            estimate_lever_arm: false,
-            gating_sigma: Some(5.0),
-            covariance_interval_s: 0.1,
-            smoother_interval_s: 1.0,
+            lever_arm_m: f.lever_arm_rfu_m.into(),
+            estimate_scale_factors: f.states.contains(StateBlock::GyroScale),
+            estimate_lever_arm: f.states.contains(StateBlock::LeverArm),
+            gating_sigma: f.gating_sigma,
+            covariance_interval_s: ns_to_s(f.covariance_interval_ns),
+            smoother_interval_s: ns_to_s(f.smoother_interval_ns),
             non_holonomic: None,
             zero_velocity: Some(ZeroVelocitySection::default()),
-            robust: RobustWeighting::default(),
+            robust: f.robust,
             recovery: RecoverySection::default(),
-            adaptive_gnss_noise: FilterConfig::default().adaptive_noise,
-            history_s: FilterConfig::default().history_s,
-            gnss_time_offset_s: FilterConfig::default().gnss_time.offset_s,
-            estimate_time_offset: false,
-            time_offset_random_walk_s_per_sqrt_s: FilterConfig::default()
-                .gnss_time
-                .random_walk_s_per_sqrt_s,
+            adaptive_gnss_noise: f.adaptive_noise,
+            history_s: f.history_s,
+            gnss_time_offset_s: f.gnss_time.offset_s,
+            estimate_time_offset: f.states.contains(StateBlock::TimeOffset),
+            time_offset_random_walk_s_per_sqrt_s: f.gnss_time.random_walk_s_per_sqrt_s,
         }
     }
 }
@@ -326,12 +357,12 @@ impl Default for ConfigFile {
 impl ConfigFile {
     /// Parses `CONFIG.json` text; errors name `source_name`, the line and the key.
     pub fn from_json(text: &str, source_name: &str) -> Result<Self> {
-        Ok(sins_model::io::parse_json(text, source_name)?)
+        crate::text::parse_json(text, source_name)
     }
 
     /// Reads a `CONFIG.json` file.
     pub fn read(path: impl AsRef<std::path::Path>) -> Result<Self> {
-        Ok(sins_model::io::read_json(path.as_ref())?)
+        crate::text::read_json(path.as_ref())
     }
 
     /// Refuses any value out of its range, naming its key (`initial_sigma.position_m`, …).
@@ -344,7 +375,7 @@ impl ConfigFile {
                 "history_s",
                 self.history_s,
                 0.0,
-                crate::filter::MAX_HISTORY_S,
+                sins_nav::filter::MAX_HISTORY_S,
                 false,
             ),
             (
@@ -606,11 +637,11 @@ impl ConfigFile {
                     checks.push(("zero_velocity.intervals", *x, -1e12, 1e12, true));
                 }
                 if !(iv[1] >= iv[0]) {
-                    return Err(Error::InvalidParameter {
+                    return Err(Error::from(NavError::InvalidParameter {
                         what: "CONFIG.json key `zero_velocity.intervals`",
                         value: iv[1],
                         reason: "each interval is [start, end] with end >= start",
-                    });
+                    }));
                 }
             }
         }
@@ -674,7 +705,7 @@ impl ConfigFile {
         let s = &self.initial_sigma;
         let scaled = |v: [f64; 3], unit: f64| [v[0] * unit, v[1] * unit, v[2] * unit];
         let body = |v: [f64; 3], unit: f64| body_sigmas_to_rfu::<B>(scaled(v, unit));
-        let states = crate::filter::ActiveStates::core()
+        let states = sins_nav::filter::ActiveStates::core()
             .with(StateBlock::GyroScale, self.estimate_scale_factors)
             .with(StateBlock::AccelScale, self.estimate_scale_factors)
             .with(StateBlock::LeverArm, self.estimate_lever_arm)
@@ -682,11 +713,11 @@ impl ConfigFile {
         let interval = |what: &'static str, seconds: f64| -> Result<i64> {
             s_to_ns(seconds)
                 .filter(|&ns| ns > 0)
-                .ok_or(Error::InvalidParameter {
+                .ok_or(Error::from(NavError::InvalidParameter {
                     what,
                     value: seconds,
                     reason: "must be a positive time in seconds",
-                })
+                }))
         };
         let config = FilterConfig {
             imu: ImuErrorModel {

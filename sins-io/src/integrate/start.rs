@@ -1,19 +1,4 @@
 //! The start of an integration: `INIT.json` with optional keys and self-initialisation
-//! (docs/filter.md §8.13).
-//!
-//! `INIT.json` of `integrate` takes `navigate`'s keys, each optional:
-//!
-//! | keys | absent |
-//! |---|---|
-//! | `time_s` | the first IMU row's time |
-//! | `lat_deg`, `lon_deg`, `h_m` (all or none) | the first GNSS fix, through the lever arm |
-//! | `vel_mps` | zero when the IMU is at rest at the start; else the first fix's GNSS velocity |
-//! | `roll_deg`, `pitch_deg` (both or none) | levelled from the mean specific force over the first [`LEVEL_S`] at rest |
-//! | `heading_deg` | unknown: aligned in motion from the GNSS track ([`crate::filter::RecoveryConfig`]) |
-//!
-//! Levelling: at rest the accelerometers measure `f^b = C_n^b [0, 0, g]`, so in RFU axes
-//! `θ = atan2(f_F, √(f_R² + f_U²))`, `φ = atan2(−f_R, f_U)`; its error is the horizontal
-//! accelerometer bias over `g` (the filter starts with that sigma at least).
 
 use nalgebra::Vector3;
 use serde::Deserialize;
@@ -22,12 +7,30 @@ use sins_model::units::{DEG, s_to_ns};
 
 use crate::error::{Error, Result};
 use crate::replay::InitialConditions;
-use crate::state::MAX_LATITUDE_RAD;
+use sins_nav::Error as NavError;
+use sins_nav::MAX_LATITUDE_RAD;
 
 /// The levelling window at the start \[s\].
 pub const LEVEL_S: f64 = 1.0;
 
 /// `INIT.json` with every key optional (see the module docs).
+///
+/// The start of an integration: `INIT.json` with optional keys and self-initialisation
+/// (docs/filter.md §8.13).
+///
+/// `INIT.json` of `integrate` takes `navigate`'s keys, each optional:
+///
+/// | keys | absent |
+/// |---|---|
+/// | `time_s` | the first IMU row's time |
+/// | `lat_deg`, `lon_deg`, `h_m` (all or none) | the first GNSS fix, through the lever arm |
+/// | `vel_mps` | zero when the IMU is at rest at the start; else the first fix's GNSS velocity |
+/// | `roll_deg`, `pitch_deg` (both or none) | levelled from the mean specific force over the first [`LEVEL_S`] at rest |
+/// | `heading_deg` | unknown: aligned in motion from the GNSS track ([`sins_nav::filter::RecoveryConfig`]) |
+///
+/// Levelling: at rest the accelerometers measure `f^b = C_n^b [0, 0, g]`, so in RFU axes
+/// `θ = atan2(f_F, √(f_R² + f_U²))`, `φ = atan2(−f_R, f_U)`; its error is the horizontal
+/// accelerometer bias over `g` (the filter starts with that sigma at least).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct StartConditions {
@@ -65,24 +68,24 @@ impl From<InitialConditions> for StartConditions {
 }
 
 fn invalid(what: &'static str, value: f64, reason: &'static str) -> Error {
-    Error::InvalidParameter {
+    Error::from(NavError::InvalidParameter {
         what,
         value,
         reason,
-    }
+    })
 }
 
 impl StartConditions {
     /// Parses `INIT.json` text; errors name `source_name`, the line and the key.
     pub fn from_json(text: &str, source_name: &str) -> Result<Self> {
-        let s: Self = sins_model::io::parse_json(text, source_name)?;
+        let s: Self = crate::text::parse_json(text, source_name)?;
         s.validate()?;
         Ok(s)
     }
 
     /// Reads an `INIT.json` file.
     pub fn read(path: impl AsRef<std::path::Path>) -> Result<Self> {
-        let s: Self = sins_model::io::read_json(path.as_ref())?;
+        let s: Self = crate::text::read_json(path.as_ref())?;
         s.validate()?;
         Ok(s)
     }

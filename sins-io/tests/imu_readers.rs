@@ -1,16 +1,16 @@
 //! The PSINS reader on the real lasergyro log, and the increments CSV.
 
 use nalgebra::Vector3;
-use sins_model::io::csv::{
+use sins_io::read_psins_imu;
+use sins_io::{
     format_ns_as_seconds, parse_increments_csv, parse_seconds_to_ns, write_increments_csv,
 };
-use sins_model::io::psins::read_psins_imu;
 use sins_model::units::{ARCSEC, DEG};
 use sins_model::{Celsius, IncrementSample, SensorTemperature};
 
 const LASERGYRO: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
-    "/tests/data/lasergyro/lasergyro.imu"
+    "/../sins-model/tests/data/lasergyro/lasergyro.imu"
 );
 
 #[test]

@@ -1,26 +1,4 @@
 //! Decimal text to `f64`, correctly rounded, for the plain numbers of the project's CSV files.
-//!
-//! [`parse_f64`] returns exactly what `str::parse::<f64>` returns for every input: it handles the
-//! common shape itself (`[+-]digits[.digits][(e|E)[+-]digits]`, at most 19 significant digits,
-//! a decimal exponent `q` of the digit string inside `[-54, 55]`) and hands everything else to
-//! the standard library (more digits, far exponents, `inf`, `nan`, malformed text, and the rare
-//! products it cannot round with certainty).
-//!
-//! # The method (Clinger, then Eisel and Lemire)
-//! The text is `w · 10^q` with an integer `w < 10^19`.
-//! * If `w ≤ 2^53` and `|q| ≤ 22`, both `w` and `10^|q|` are exact doubles and one IEEE
-//!   multiplication or division rounds correctly.
-//! * Otherwise `w` is normalised to `2^63 ≤ w' < 2^64` and multiplied by `t_q`, the 128-bit
-//!   truncation of `5^q` scaled into `[2^127, 2^128)` (exact for `q ≥ 0`, `5^q < 2^128`; the floor
-//!   of `2^(b)/5^|q|` for `q < 0`). The true product `P = w'·5^q·2^s` satisfies
-//!   `p ≤ P < p + 2^64` for the computed 192-bit `p = w'·t_q`, so the top 128 bits of `P` are those
-//!   of `p` or one more. When the second 64-bit word of `p` is not all ones, that carry cannot reach
-//!   the top word, whose bits fix the 53-bit mantissa and the rounding bit. Round-half-up is then
-//!   exact except on an exact halfway point, which needs `5^|q|` to divide `w` or the mantissa
-//!   (`-4 ≤ q ≤ 23`); there, and when the second word is all ones, the standard library decides.
-//!   The binary exponent is `⌊q·log₂10⌋ + 63 − lz + u` (`lz` the normalising shift, `u` the top
-//!   bit of the product), with `⌊q·log₂10⌋ = (217706·q) >> 16` over the range used.
-//!   Subnormal and overflowing results go to the standard library too.
 
 /// The smallest and largest decimal exponent handled here.
 const Q_MIN: i32 = -54;
@@ -84,6 +62,30 @@ const fn floor_scaled_reciprocal(d: u128) -> u128 {
 }
 
 /// Parses `text` exactly as `text.parse::<f64>()` does.
+///
+/// Decimal text to `f64`, correctly rounded, for the plain numbers of the project's CSV files.
+///
+/// [`parse_f64`] returns exactly what `str::parse::<f64>` returns for every input: it handles the
+/// common shape itself (`[+-]digits[.digits][(e|E)[+-]digits]`, at most 19 significant digits,
+/// a decimal exponent `q` of the digit string inside `[-54, 55]`) and hands everything else to
+/// the standard library (more digits, far exponents, `inf`, `nan`, malformed text, and the rare
+/// products it cannot round with certainty).
+///
+/// # The method (Clinger, then Eisel and Lemire)
+/// The text is `w · 10^q` with an integer `w < 10^19`.
+/// * If `w ≤ 2^53` and `|q| ≤ 22`, both `w` and `10^|q|` are exact doubles and one IEEE
+///   multiplication or division rounds correctly.
+/// * Otherwise `w` is normalised to `2^63 ≤ w' < 2^64` and multiplied by `t_q`, the 128-bit
+///   truncation of `5^q` scaled into `[2^127, 2^128)` (exact for `q ≥ 0`, `5^q < 2^128`; the floor
+///   of `2^(b)/5^|q|` for `q < 0`). The true product `P = w'·5^q·2^s` satisfies
+///   `p ≤ P < p + 2^64` for the computed 192-bit `p = w'·t_q`, so the top 128 bits of `P` are those
+///   of `p` or one more. When the second 64-bit word of `p` is not all ones, that carry cannot reach
+///   the top word, whose bits fix the 53-bit mantissa and the rounding bit. Round-half-up is then
+///   exact except on an exact halfway point, which needs `5^|q|` to divide `w` or the mantissa
+///   (`-4 ≤ q ≤ 23`); there, and when the second word is all ones, the standard library decides.
+///   The binary exponent is `⌊q·log₂10⌋ + 63 − lz + u` (`lz` the normalising shift, `u` the top
+///   bit of the product), with `⌊q·log₂10⌋ = (217706·q) >> 16` over the range used.
+///   Subnormal and overflowing results go to the standard library too.
 #[inline]
 pub fn parse_f64(text: &str) -> Option<f64> {
     match fast(text.as_bytes()) {

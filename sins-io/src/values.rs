@@ -1,10 +1,8 @@
-//! Value parsers of the workspace's command lines: a number that is not one, not finite or out
+//! Value parsers of the command lines (`sins` and the benches' programs, through clap's
+//! `value_parser`): a number that is not one, not finite or out
 //! of its range is refused by the argument parser (exit status 2, the flag named, for example
 //! `invalid value 'nan' for '--rate-hz <RATE_HZ>': must be a finite number > 0`), never later
 //! as a failure of the run.
-
-use std::format;
-use std::string::String;
 
 fn number(s: &str) -> Result<f64, String> {
     s.trim()
@@ -32,16 +30,6 @@ pub fn non_negative_f64(s: &str) -> Result<f64, String> {
     }
 }
 
-/// A finite number.
-pub fn finite_f64(s: &str) -> Result<f64, String> {
-    let v = number(s)?;
-    if v.is_finite() {
-        Ok(v)
-    } else {
-        Err("must be a finite number".into())
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -54,7 +42,5 @@ mod tests {
         }
         assert_eq!(non_negative_f64("0"), Ok(0.0));
         assert!(non_negative_f64("-0.1").is_err());
-        assert_eq!(finite_f64("-3"), Ok(-3.0));
-        assert!(finite_f64("NaN").is_err());
     }
 }

@@ -1,17 +1,4 @@
 //! The PSINS text IMU log (as in the PSINS toolbox's `lasergyro.imu`).
-//!
-//! Format:
-//! * lines starting with `%` are comments (blank lines are ignored too);
-//! * three header rows of six numbers:
-//!   1. `pitch0 roll0 yaw0` \[deg\] and `VE0 VN0 VU0` [m/s] (PSINS yaw = -heading),
-//!   2. `lat0 lon0` \[deg\], `h0` \[m\], `t0` \[s\], sampling interval \[ms\], `g` [m/s²],
-//!   3. pulse weights: gyro [arcsec/count] x, y, z, accelerometer [µg·s/count] x, y, z;
-//! * one row per sample: six integers `gx gy gz ax ay az`, the pulse counts over the interval.
-//!
-//! Angle increment \[rad\] = count × gyro weight × π/648000; velocity increment [m/s] = count ×
-//! accelerometer weight × 1e-6 × `g` (the header's `g`, as PSINS does). Sample `k = 1, 2, …` ends
-//! at `t0 + k·interval`, computed in integer nanoseconds. Body axes are right-forward-up (RFU), and
-//! the header's navigation frame is ENU.
 
 use std::io::BufRead;
 use std::path::Path;
@@ -20,11 +7,11 @@ use std::vec::Vec;
 
 use nalgebra::Vector3;
 
-use super::{open, parse_error};
 use crate::error::{Error, Result};
-use crate::euler::EulerAngles;
-use crate::sample::{IncrementSample, SensorTemperature};
-use crate::units::{ARCSEC, DEG, s_to_ns};
+use crate::text::{open, parse_error};
+use sins_model::EulerAngles;
+use sins_model::units::{ARCSEC, DEG, s_to_ns};
+use sins_model::{IncrementSample, SensorTemperature};
 
 /// The three header rows of a PSINS log, in SI.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -63,6 +50,21 @@ impl PsinsHeader {
 }
 
 /// A decoded PSINS log: header, raw counts and increments.
+///
+/// The PSINS text IMU log (as in the PSINS toolbox's `lasergyro.imu`).
+///
+/// Format:
+/// * lines starting with `%` are comments (blank lines are ignored too);
+/// * three header rows of six numbers:
+///   1. `pitch0 roll0 yaw0` \[deg\] and `VE0 VN0 VU0` [m/s] (PSINS yaw = -heading),
+///   2. `lat0 lon0` \[deg\], `h0` \[m\], `t0` \[s\], sampling interval \[ms\], `g` [m/s²],
+///   3. pulse weights: gyro [arcsec/count] x, y, z, accelerometer [µg·s/count] x, y, z;
+/// * one row per sample: six integers `gx gy gz ax ay az`, the pulse counts over the interval.
+///
+/// Angle increment \[rad\] = count × gyro weight × π/648000; velocity increment [m/s] = count ×
+/// accelerometer weight × 1e-6 × `g` (the header's `g`, as PSINS does). Sample `k = 1, 2, …` ends
+/// at `t0 + k·interval`, computed in integer nanoseconds. Body axes are right-forward-up (RFU), and
+/// the header's navigation frame is ENU.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PsinsLog {
     /// The header.
@@ -76,7 +78,7 @@ pub struct PsinsLog {
 impl PsinsLog {
     /// The sampling interval in seconds.
     pub fn interval_s(&self) -> f64 {
-        crate::units::ns_to_s(self.header.interval_ns)
+        sins_model::units::ns_to_s(self.header.interval_ns)
     }
 }
 

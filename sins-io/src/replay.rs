@@ -1,29 +1,23 @@
 //! Navigating a recorded log: the engine of `sins navigate`.
-//!
-//! Input: the `sins-model` increments CSV (`time,dtheta_x,…,dv_z`, body axes of the chosen
-//! convention) and the initial conditions at the first row's time (the first row's increment is
-//! not integrated: it precedes the start; the one-sample algorithm uses it for its first
-//! corrections). Output: one row per update,
-//! `time,lat_deg,lon_deg,h_m,v1_mps,v2_mps,v3_mps,roll_deg,pitch_deg,heading_deg`, velocity in the
-//! navigation axes of the convention, heading in `[0, 360)`.
 
 use std::io::Write;
 use std::vec::Vec;
 
+use crate::numbers::{push_f64, push_ns_as_seconds};
 use serde::Deserialize;
 use sins_model::frames::Vector;
-use sins_model::io::csv::{push_f64, push_ns_as_seconds};
 use sins_model::units::{DEG, s_to_ns};
 use sins_model::{
     BodySample, EnuRfu, EulerAngles, IncrementSample, LocalLevel, NavFlags, NavStep, NedFrd,
 };
 
-use crate::config::{Algorithm, Config, VerticalChannel};
-use crate::earth::{Earth, GravityModel};
 use crate::error::{Error, Result};
-use crate::mechanization::Strapdown;
-use crate::navigator::Navigator;
-use crate::state::NavState;
+use sins_nav::Error as NavError;
+use sins_nav::NavState;
+use sins_nav::Navigator;
+use sins_nav::Strapdown;
+use sins_nav::{Algorithm, Config, VerticalChannel};
+use sins_nav::{Earth, GravityModel};
 
 /// The initial conditions file (`INIT.json`): every key required, no other key accepted.
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize, serde::Serialize)]
@@ -50,27 +44,27 @@ pub struct InitialConditions {
 impl InitialConditions {
     /// Parses `INIT.json` text; errors name `source_name`.
     pub fn from_json(text: &str, source_name: &str) -> Result<Self> {
-        Ok(sins_model::io::parse_json(text, source_name)?)
+        crate::text::parse_json(text, source_name)
     }
 
     /// Reads an `INIT.json` file; errors name the file, the line and the field.
     pub fn read(path: impl AsRef<std::path::Path>) -> Result<Self> {
-        Ok(sins_model::io::read_json(path.as_ref())?)
+        crate::text::read_json(path.as_ref())
     }
 
     /// Refuses initial conditions that are not at the first row's time `first_ns` (within 1 µs).
     pub(crate) fn check_time(&self, first_ns: i64) -> Result<()> {
-        let t0 = s_to_ns(self.time_s).ok_or(Error::InvalidParameter {
+        let t0 = s_to_ns(self.time_s).ok_or(NavError::InvalidParameter {
             what: "initial time",
             value: self.time_s,
             reason: "must be finite",
         })?;
         if t0.checked_sub(first_ns).is_none_or(|d| d.abs() > 1_000) {
-            return Err(Error::InvalidParameter {
+            return Err(Error::from(NavError::InvalidParameter {
                 what: "initial time",
                 value: self.time_s,
                 reason: "must be the first row's time (within 1 µs)",
-            });
+            }));
         }
         Ok(())
     }
@@ -78,19 +72,19 @@ impl InitialConditions {
     /// The navigation state at `time_ns` (velocity in the navigation axes of `C`).
     pub(crate) fn state<C: LocalLevel>(&self, time_ns: i64) -> Result<NavState> {
         let euler = EulerAngles::from_degrees(self.roll_deg, self.pitch_deg, self.heading_deg);
-        NavState::from_euler::<C>(
+        Ok(NavState::from_euler::<C>(
             time_ns,
             self.lat_deg * DEG,
             self.lon_deg * DEG,
             self.h_m,
             Vector::from_raw(self.vel_mps.into()),
             euler,
-        )
+        )?)
     }
 
     /// The initial conditions of a PSINS log's header: its position, velocity and (possibly
     /// inaccurate, the format says) attitude at `t0`, in ENU.
-    pub fn from_psins(header: &sins_model::io::psins::PsinsHeader) -> Self {
+    pub fn from_psins(header: &crate::psins::PsinsHeader) -> Self {
         Self {
             time_s: header.t0_ns as f64 * 1e-9,
             lat_deg: header.lat_rad / DEG,
@@ -166,10 +160,10 @@ impl ReplaySummary {
     /// lost state is an error naming that time (a replay never continues silently wrong).
     pub(crate) fn record(&mut self, step: &NavStep, time_ns: i64) -> Result<()> {
         if step.flags.is_rejected() || step.flags.state_lost() {
-            return Err(Error::StateLost {
+            return Err(Error::from(NavError::StateLost {
                 time_ns,
                 flags: step.flags,
-            });
+            }));
         }
         self.bridged_gaps += step.flags.contains(NavFlags::GAP_BRIDGED) as usize;
         self.replaced_samples += step.flags.contains(NavFlags::SAMPLE_REPLACED) as usize;
@@ -182,17 +176,26 @@ impl ReplaySummary {
 /// bridged and counted; a sample the navigator had to reject or a state it lost (time going
 /// backwards, a gap too long to bridge, an update leaving the valid domain) is an error naming
 /// its time, never a trajectory that continues silently wrong.
+///
+/// Navigating a recorded log: the engine of `sins navigate`.
+///
+/// Input: the `sins-model` increments CSV (`time,dtheta_x,…,dv_z`, body axes of the chosen
+/// convention) and the initial conditions at the first row's time (the first row's increment is
+/// not integrated: it precedes the start; the one-sample algorithm uses it for its first
+/// corrections). Output: one row per update,
+/// `time,lat_deg,lon_deg,h_m,v1_mps,v2_mps,v3_mps,roll_deg,pitch_deg,heading_deg`, velocity in the
+/// navigation axes of the convention, heading in `[0, 360)`.
 pub fn replay(
     samples: &[IncrementSample],
     init: &InitialConditions,
     options: &ReplayOptions,
 ) -> Result<Replay> {
     if samples.len() < 3 {
-        return Err(Error::TooFewSamples {
+        return Err(Error::from(NavError::TooFewSamples {
             what: "a replay",
             needed: 3,
             found: samples.len(),
-        });
+        }));
     }
     let mut rows = Vec::with_capacity(samples.len() / 2 + 1);
     let summary = replay_each(samples.iter().copied().map(Ok), init, options, |row| {
@@ -208,13 +211,13 @@ pub fn replay(
 }
 
 /// [`replay`] over a stream of samples (a reader's pass, for example
-/// [`sins_model::io::csv_stream::IncrementCsvStream::samples`]), handing each row to `row` as it
+/// [`crate::increments_stream::IncrementCsvStream::samples`]), handing each row to `row` as it
 /// is produced: memory does not grow with the log. The first error of the stream, of the
 /// navigator or of `row` ends the replay and is returned (rows already handed out stay with the
 /// caller, who discards them: `sins navigate` writes into a file that appears only on
 /// success).
 pub fn replay_each(
-    samples: impl IntoIterator<Item = sins_model::Result<IncrementSample>>,
+    samples: impl IntoIterator<Item = Result<IncrementSample>>,
     init: &InitialConditions,
     options: &ReplayOptions,
     row: impl FnMut(&TrajectoryRow) -> Result<()>,
@@ -226,12 +229,12 @@ pub fn replay_each(
 }
 
 fn replay_in<C: LocalLevel>(
-    mut samples: impl Iterator<Item = sins_model::Result<IncrementSample>>,
+    mut samples: impl Iterator<Item = Result<IncrementSample>>,
     init: &InitialConditions,
     options: &ReplayOptions,
     mut row: impl FnMut(&TrajectoryRow) -> Result<()>,
 ) -> Result<ReplaySummary> {
-    let too_few = |found| Error::TooFewSamples {
+    let too_few = |found| NavError::TooFewSamples {
         what: "a replay",
         needed: 3,
         found,
@@ -272,7 +275,7 @@ fn replay_in<C: LocalLevel>(
         }
     }
     if pushed < 2 {
-        return Err(too_few(pushed + 1));
+        return Err(Error::from(too_few(pushed + 1)));
     }
     Ok(summary)
 }
@@ -293,14 +296,14 @@ pub fn push_trajectory_row(
 ) {
     let v = match frame {
         Convention::Ned => *state.velocity::<NedFrd>().raw(),
-        Convention::Enu => state.vel_enu_mps,
+        Convention::Enu => *state.velocity::<EnuRfu>().raw(),
     };
     let e = state.euler();
     push_ns_as_seconds(out, time_ns);
     for x in [
-        state.lat_rad / DEG,
-        state.lon_rad / DEG,
-        state.height_m,
+        state.lat_rad() / DEG,
+        state.lon_rad() / DEG,
+        state.height_m(),
         v.x,
         v.y,
         v.z,

@@ -1,28 +1,9 @@
-//! Readers and writers of IMU logs (feature `std`).
-//!
-//! * [`psins`]: the PSINS text IMU log (header, pulse weights, integer counts), RFU body axes.
-//! * [`csv`]: a plain CSV of increments, `time,dtheta_x,dtheta_y,dtheta_z,dv_x,dv_y,dv_z`;
-//!   [`csv_stream`] reads the same format in passes, for logs too large to hold in memory.
-//!
-//! * [`decimal`]: decimal text to `f64`, identical to `str::parse`, faster on the CSV fields.
-//! * [`output`]: atomic output files, output-path checks, standard output that a closed pipe
-//!   ends quietly.
-//!
-//! Every reader names the offending line in its error and refuses time stamps that do not
-//! increase; nothing is skipped silently. Every writer uses the shortest representation of each
-//! float that reads back to the same `f64`.
-
-pub mod cli;
-pub mod csv;
-pub mod csv_stream;
-pub mod decimal;
-pub mod output;
-pub mod psins;
+//! Text helpers of the readers: opening a file with its name in the error, echoing a field
+//! safely, JSON with the line and column in the error.
 
 use std::fs::File;
 use std::io::BufReader;
 use std::path::Path;
-use std::string::{String, ToString};
 
 use crate::error::{Error, Result};
 
@@ -59,14 +40,17 @@ pub fn parse_json<T: serde::de::DeserializeOwned>(text: &str, source_name: &str)
     })
 }
 
+/// Reads a whole text file, with the path in the error.
+pub(crate) fn read_text(path: &Path) -> Result<String> {
+    std::fs::read_to_string(path).map_err(|source| Error::Io {
+        path: path.display().to_string(),
+        source,
+    })
+}
+
 /// Reads and parses a JSON file (see [`parse_json`]).
 pub fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
-    let name = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-        path: name.clone(),
-        source,
-    })?;
-    parse_json(&text, &name)
+    parse_json(&read_text(path)?, &path.display().to_string())
 }
 
 /// A parse error at a 1-based line.

@@ -1,13 +1,4 @@
-//! The increments CSV of [`super::csv`] read in passes, for logs too large to hold in memory.
-//!
-//! [`IncrementCsvStream::open`] reads the file once for its time stamps only: it checks that they
-//! increase, finds the nominal interval (the median step) and classifies every gap and irregular
-//! step exactly as [`super::csv::read_increments_csv_with`] does, refusing them or recording them
-//! by the same [`CsvGaps`] policy. [`IncrementCsvStream::samples`] then yields the samples, with
-//! the same intervals and the same errors for malformed rows (naming the line), as often as a
-//! caller needs a pass (a smoother needs two). Each pass reads blocks of whole lines (about
-//! 1 MiB) and parses a block's rows with the in-memory reader's row parser. Memory: eight bytes
-//! per row for the median, and one block.
+//! The increments CSV of [`crate::read_increments_csv`] read in passes, for logs too large to hold in memory.
 
 use std::fs::File;
 use std::io::{BufRead, BufReader, Read, Seek, SeekFrom};
@@ -15,18 +6,28 @@ use std::path::{Path, PathBuf};
 use std::string::{String, ToString};
 use std::vec::Vec;
 
-use super::csv::{
-    CsvGaps, Irregularity, classify_in, data_line, describe, parse_chunk, parse_header,
-    parse_seconds_to_ns, rate_segments,
-};
-use super::{excerpt, parse_error};
 use crate::error::{Error, Result};
-use crate::sample::IncrementSample;
+use crate::increments_csv::{data_line, parse_chunk, parse_header};
+use crate::numbers::parse_seconds_to_ns;
+use crate::text::{excerpt, parse_error};
+use crate::time_steps::{CsvGaps, Irregularity, RateSegments, SegmentCursor, TimeSteps, admit};
+use sins_model::IncrementSample;
 
 /// Bytes read per block of lines.
 const BLOCK_BYTES: usize = 1 << 20;
 
 /// A large increments CSV, read in passes (see the module docs).
+///
+/// The increments CSV of [`crate::read_increments_csv`] read in passes, for logs too large to hold in memory.
+///
+/// [`IncrementCsvStream::open`] reads the file once for its time stamps only: it checks that they
+/// increase, finds the nominal interval (the median step) and classifies every gap and irregular
+/// step exactly as [`crate::read_increments_csv_with`] does, refusing them or recording them
+/// by the same [`CsvGaps`] policy. [`IncrementCsvStream::samples`] then yields the samples, with
+/// the same intervals and the same errors for malformed rows (naming the line), as often as a
+/// caller needs a pass (a smoother needs two). Each pass reads blocks of whole lines (about
+/// 1 MiB) and parses a block's rows with the in-memory reader's row parser. Memory: eight bytes
+/// per row for the median, and one block.
 #[derive(Clone, Debug, PartialEq)]
 pub struct IncrementCsvStream {
     path: PathBuf,
@@ -39,7 +40,7 @@ pub struct IncrementCsvStream {
     block_bytes: usize,
     nominal_interval_ns: i64,
     /// The rate segments `(first step index, interval)`.
-    segments: Vec<(usize, i64)>,
+    segments: RateSegments,
     irregularities: Vec<Irregularity>,
     rows: usize,
     first_ns: i64,
@@ -183,90 +184,49 @@ impl IncrementCsvStream {
             data_offset,
             block_bytes,
             nominal_interval_ns: 0,
-            segments: Vec::new(),
+            segments: RateSegments::default(),
             irregularities: Vec::new(),
             rows: 0,
             first_ns: 0,
             last_ns: 0,
         };
-        let (mut first_ns, mut last_ns): (Option<i64>, i64) = (None, 0);
-        let mut steps: Vec<i64> = Vec::new();
-        stream.for_each_time(|t, line| {
-            if first_ns.is_some() {
-                if t <= last_ns {
-                    return Err(Error::NonIncreasingTime {
-                        source_name: stream.name.clone(),
-                        line,
-                        previous_ns: last_ns,
-                        time_ns: t,
-                    });
-                }
-                steps.push(t.checked_sub(last_ns).ok_or_else(|| {
-                    parse_error(&stream.name, line, "time step overflows i64 nanoseconds")
-                })?);
-            } else {
-                first_ns = Some(t);
-            }
-            last_ns = t;
-            Ok(())
-        })?;
-        let rows = steps.len() + usize::from(first_ns.is_some());
-        if rows < 2 {
-            return Err(Error::TooShort {
-                what: "increments CSV rows",
-                needed: 2,
-                found: rows,
-            });
-        }
-        let nominal = {
-            let mut sorted = steps.clone();
-            let mid = sorted.len() / 2;
-            *sorted.select_nth_unstable(mid).1
-        };
-        stream.nominal_interval_ns = nominal;
-        stream.rows = rows;
-        stream.first_ns = first_ns.unwrap_or(0);
-        stream.last_ns = last_ns;
-        let segments = rate_segments(&steps, nominal);
+        let mut times = TimeSteps::default();
+        stream.for_each_time(|t, line| times.push(t, || line, &stream.name))?;
+        let plan = times.plan()?;
+        stream.nominal_interval_ns = plan.nominal_ns;
+        stream.rows = plan.rows();
+        stream.first_ns = plan.first_ns;
+        stream.last_ns = plan.last_ns;
         // The lines of the irregular steps (rare): one more pass over the times, only then.
-        let irregular = |k: usize, segment: &mut usize| {
-            while *segment + 1 < segments.len() && segments[*segment + 1].0 <= k {
-                *segment += 1;
-            }
-            classify_in(steps[k], k, &segments, *segment).0
-        };
-        let mut segment = 0;
-        if (0..steps.len()).any(|k| irregular(k, &mut segment).is_some()) {
+        if plan.any_irregular() {
             let mut irregularities = Vec::new();
-            let (mut k, mut segment) = (0usize, 0usize);
+            let mut cursor = SegmentCursor::default();
+            let mut k = 0usize;
             let mut first = true;
             stream.for_each_time(|t, line| {
                 if first {
                     first = false;
                     return Ok(());
                 }
-                if let Some(kind) = irregular(k, &mut segment) {
-                    let step = steps[k];
-                    if gaps == CsvGaps::Refuse {
-                        return Err(parse_error(
-                            &stream.name,
-                            line,
-                            describe(step, segments[segment].1, &kind),
-                        ));
-                    }
-                    irregularities.push(Irregularity {
-                        line,
-                        time_ns: t,
-                        step_ns: step,
+                let step = plan.steps[k];
+                if let (Some(kind), _, nominal) = cursor.classify(&plan.segments, k, step) {
+                    admit(
+                        gaps,
                         kind,
-                    });
+                        step,
+                        nominal,
+                        t,
+                        line,
+                        &stream.name,
+                        &mut irregularities,
+                    )?;
                 }
                 k += 1;
                 Ok(())
             })?;
             stream.irregularities = irregularities;
         }
-        stream.segments = segments;
+        stream.segments = plan.segments;
         Ok(stream)
     }
 
@@ -322,7 +282,7 @@ impl IncrementCsvStream {
             expected: 7 + self.has_temperature as usize,
             has_temperature: self.has_temperature,
             segments: self.segments.clone(),
-            segment: 0,
+            cursor: SegmentCursor::default(),
             step: 0,
             previous: None,
             pending: None,
@@ -472,9 +432,9 @@ pub struct IncrementRows {
     name: String,
     expected: usize,
     has_temperature: bool,
-    /// The rate segments, the current one, and the index of the next step.
-    segments: Vec<(usize, i64)>,
-    segment: usize,
+    /// The rate segments, the walk over them, and the index of the next step.
+    segments: RateSegments,
+    cursor: SegmentCursor,
     step: usize,
     previous: Option<i64>,
     /// The error of a malformed row, handed out after the rows before it.
@@ -508,7 +468,7 @@ impl IncrementRows {
             for k in 0..self.block.len() {
                 let time_ns = self.block[k].time_ns;
                 self.block[k].interval_ns = match self.previous {
-                    None => self.segments[0].1,
+                    None => self.segments.first_interval_ns(),
                     Some(p) if time_ns <= p => {
                         return Err(Error::NonIncreasingTime {
                             source_name: self.name.clone(),
@@ -521,12 +481,7 @@ impl IncrementRows {
                         let step = time_ns - p;
                         let k = self.step;
                         self.step += 1;
-                        while self.segment + 1 < self.segments.len()
-                            && self.segments[self.segment + 1].0 <= k
-                        {
-                            self.segment += 1;
-                        }
-                        classify_in(step, k, &self.segments, self.segment).1
+                        self.cursor.classify(&self.segments, k, step).1
                     }
                 };
                 self.previous = Some(time_ns);
@@ -574,7 +529,7 @@ mod tests {
     //! Block boundaries anywhere: the stream with tiny blocks reads what the in-memory reader
     //! reads, errors and lines included.
     use super::*;
-    use crate::io::csv::read_increments_csv_with;
+    use crate::increments_csv::read_increments_csv_with;
     use std::format;
 
     fn compare(name: &str, text: &[u8], gaps: CsvGaps) {
@@ -757,7 +712,7 @@ mod fuzz {
     //! Mutated files: the stream never panics, never accepts what the in-memory reader refuses,
     //! and never refuses what it accepts (then reading the same samples), for any block size.
     use super::*;
-    use crate::io::csv::read_increments_csv_with;
+    use crate::increments_csv::read_increments_csv_with;
     use proptest::prelude::*;
     use std::format;
 

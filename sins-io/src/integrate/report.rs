@@ -1,5 +1,5 @@
 //! What an integration did, in words for stderr ([`IntegrationSummary::messages`],
-//! [`IntegrationSummary::warnings`]) and as JSON ([`Report`], the `--report` file;
+//! [`IntegrationSummary::warnings`]) and as JSON ([`IntegrationReport`], the `--report` file;
 //! docs/filter.md §8.14).
 
 use std::format;
@@ -10,7 +10,7 @@ use serde::Serialize;
 use sins_model::units::DEG;
 
 use super::{IntegrationSummary, MountingSource};
-use crate::filter::{Consistency, ResetReason, StatisticKind};
+use sins_nav::filter::{Consistency, ResetReason, StatisticKind};
 
 fn s(ns: i64) -> f64 {
     ns as f64 * 1e-9
@@ -180,13 +180,13 @@ impl IntegrationSummary {
                     Consistency::NoiseTooSmall { ratio, share } => out.push(format!(
                         "{}: the mean NIS of a {}-epoch window is above its 99% band in {:.0}% of the windows (up to {ratio:.1} times its expected value): the noise settings (the measurement sigmas or the IMU noise) are too small for this data",
                         kind.name(),
-                        crate::filter::NIS_WINDOW,
+                        sins_nav::filter::NIS_WINDOW,
                         share * 100.0
                     )),
                     Consistency::NoiseTooLarge { ratio, share } => out.push(format!(
                         "{}: the mean NIS of a {}-epoch window is below its 99% band in {:.0}% of the windows (down to {ratio:.2} times its expected value): the noise settings are too large for this data",
                         kind.name(),
-                        crate::filter::NIS_WINDOW,
+                        sins_nav::filter::NIS_WINDOW,
                         share * 100.0
                     )),
                     _ => {}
@@ -231,7 +231,7 @@ impl IntegrationSummary {
     }
 
     /// The JSON report of the run.
-    pub fn report(&self) -> Report {
+    pub fn report(&self) -> IntegrationReport {
         let kinds = self
             .statistics
             .as_ref()
@@ -279,7 +279,7 @@ impl IntegrationSummary {
             chi_square_tail: st.outages.tail(),
             noise_too_small: st.outages.too_large(),
         });
-        Report {
+        IntegrationReport {
             schema_version: 1,
             rows: self.rows,
             start: StartJson {
@@ -377,7 +377,7 @@ impl IntegrationSummary {
 /// The JSON report of an integration (`integrate --report REPORT.json`): field names are a
 /// contract (docs/filter.md §8.14). NaN values are written as `null`.
 #[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Report {
+pub struct IntegrationReport {
     /// 1.
     pub schema_version: u32,
     /// Trajectory rows written.
@@ -418,7 +418,7 @@ pub struct Report {
     pub warnings: Vec<String>,
 }
 
-/// See [`Report::start`].
+/// See [`IntegrationReport::start`].
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct StartJson {
     /// \[s\].
@@ -437,7 +437,7 @@ pub struct StartJson {
     pub heading_unknown: bool,
 }
 
-/// See [`Report::kinds`].
+/// See [`IntegrationReport::kinds`].
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct KindReport {
     /// `gnss_position`, `gnss_velocity`, `zero_velocity`, `zero_angular_rate`, `non_holonomic`.
@@ -474,7 +474,7 @@ pub struct KindReport {
     pub verdict_share: f64,
 }
 
-/// See [`Report::resets`].
+/// See [`IntegrationReport::resets`].
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ResetJson {
     /// \[s\].
@@ -495,7 +495,7 @@ pub struct ResetJson {
     pub heading_sigma_deg: f64,
 }
 
-/// See [`Report::outages`].
+/// See [`IntegrationReport::outages`].
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct OutageReport {
     /// Fixes that ended an outage of at least 5 s.
@@ -510,7 +510,7 @@ pub struct OutageReport {
     pub noise_too_small: bool,
 }
 
-/// See [`Report::mounting`].
+/// See [`IntegrationReport::mounting`].
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct MountingJson {
     /// `given` or `estimated`.
@@ -527,7 +527,7 @@ pub struct MountingJson {
     pub used_s: Option<f64>,
 }
 
-/// See [`Report::end`].
+/// See [`IntegrationReport::end`].
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct EndJson {
     /// \[s\].
@@ -546,7 +546,7 @@ pub struct EndJson {
     pub unconfirmed: bool,
 }
 
-impl Report {
+impl IntegrationReport {
     /// The report as JSON text.
     pub fn to_json(&self) -> String {
         serde_json::to_string_pretty(self).unwrap_or_else(|e| e.to_string())

@@ -1,8 +1,10 @@
-//! JSON round trips of the parameter types, bit for bit, and the errors of bad JSON.
+//! The IMU model file and the serde forms of the parameter types: round trips bit for bit,
+//! and the errors of bad JSON.
 
 use proptest::prelude::*;
+use sins_io::Error;
 use sins_model::proptest_support::imu_model;
-use sins_model::{Celsius, Error, EulerAngles, ImuModel, SensorTemperature, TriadModel};
+use sins_model::{Celsius, EulerAngles, ImuModel, SensorTemperature, TriadModel};
 
 fn bits(m: &ImuModel) -> Vec<u64> {
     m.params().iter().map(|x| x.to_bits()).collect()
@@ -13,8 +15,8 @@ proptest! {
 
     #[test]
     fn imu_model_round_trips_exactly(m in imu_model()) {
-        let json = m.to_json();
-        let back = ImuModel::from_json(&json).unwrap();
+        let json = sins_io::imu_model_json(&m);
+        let back = sins_io::parse_imu_model(&json, "model.json").unwrap();
         prop_assert_eq!(bits(&back), bits(&m));
         // Also through plain serde (as when embedded in another document).
         let back: ImuModel = serde_json::from_str(&serde_json::to_string(&m).unwrap()).unwrap();
@@ -36,7 +38,7 @@ proptest! {
 
 #[test]
 fn saved_model_has_a_schema_version() {
-    let json = ImuModel::ideal().to_json();
+    let json = sins_io::imu_model_json(&ImuModel::ideal());
     let v: serde_json::Value = serde_json::from_str(&json).unwrap();
     assert_eq!(v["schema_version"], 1);
     assert_eq!(v["gyro"]["misalignment"][0].as_array().unwrap().len(), 3);
@@ -44,14 +46,19 @@ fn saved_model_has_a_schema_version() {
 
 #[test]
 fn unknown_schema_version_is_refused() {
-    let json = ImuModel::ideal()
-        .to_json()
+    let json = sins_io::imu_model_json(&ImuModel::ideal())
         .replace("\"schema_version\": 1", "\"schema_version\": 7");
-    match ImuModel::from_json(&json) {
-        Err(Error::UnsupportedSchemaVersion {
-            found: 7,
-            supported: 1,
-        }) => {}
+    match sins_io::parse_imu_model(&json, "model.json") {
+        Err(Error::InFile { path, source }) if path == "model.json" => assert!(
+            matches!(
+                *source,
+                Error::Model(sins_model::Error::UnsupportedSchemaVersion {
+                    found: 7,
+                    supported: 1,
+                })
+            ),
+            "{source:?}"
+        ),
         other => panic!("expected UnsupportedSchemaVersion, got {other:?}"),
     }
     // Through plain serde the same condition is an error whose message says so.
@@ -63,24 +70,28 @@ fn unknown_schema_version_is_refused() {
 fn missing_field_is_refused_by_name() {
     let json = r#"{"schema_version": 1, "gyro": {"scale": [1,1,1], "misalignment": [[0,0,0],[0,0,0],[0,0,0]]},
                    "accel": {"scale": [1,1,1], "misalignment": [[0,0,0],[0,0,0],[0,0,0]], "bias": [0,0,0]}}"#;
-    match ImuModel::from_json(json) {
-        Err(Error::Json(e)) => assert!(e.to_string().contains("missing field `bias`"), "{e}"),
+    match sins_io::parse_imu_model(json, "model.json") {
+        Err(e @ Error::Parse { .. }) => {
+            let text = e.to_string();
+            assert!(text.starts_with("model.json:"), "{text}");
+            assert!(text.contains("missing field `bias`"), "{text}");
+        }
         other => panic!("expected a JSON error, got {other:?}"),
     }
     let no_version = r#"{"gyro": {}, "accel": {}}"#;
     assert!(matches!(
-        ImuModel::from_json(no_version),
-        Err(Error::Json(_))
+        sins_io::parse_imu_model(no_version, "model.json"),
+        Err(Error::Parse { .. })
     ));
 }
 
 #[test]
 fn invalid_values_in_json_are_refused() {
-    let json = ImuModel::ideal().to_json();
+    let json = sins_io::imu_model_json(&ImuModel::ideal());
     let v: serde_json::Value = serde_json::from_str(&json).unwrap();
     let mut bad = v.clone();
     bad["accel"]["scale"][1] = serde_json::json!(-1.0);
-    let err = ImuModel::from_json(&bad.to_string()).unwrap_err();
+    let err = sins_io::parse_imu_model(&bad.to_string(), "model.json").unwrap_err();
     assert!(
         err.to_string()
             .contains("scale factor of axis 1 must be positive"),
@@ -89,7 +100,7 @@ fn invalid_values_in_json_are_refused() {
     let mut bad = v;
     bad["gyro"]["extra"] = serde_json::json!(0);
     assert!(
-        ImuModel::from_json(&bad.to_string()).is_err(),
+        sins_io::parse_imu_model(&bad.to_string(), "model.json").is_err(),
         "unknown fields are refused"
     );
 }

@@ -1,33 +1,4 @@
 //! Writing outputs that are never left half-written, and standard output that a closed pipe
-//! ends quietly.
-//!
-//! * [`AtomicFile`]: writes go to a temporary file beside the destination, which replaces the
-//!   destination only on [`AtomicFile::commit`] (a rename, atomic on one file system). An error,
-//!   a full disk, a panic, or (once [`remove_partial_files_on_signal`] is installed) SIGINT,
-//!   SIGTERM or SIGHUP before the commit leaves the destination as it was and removes the
-//!   temporary file. A destination that is a symbolic link is written **through** it: the
-//!   temporary file goes beside the link's target, which the commit replaces, so the link keeps
-//!   pointing at the new content. An existing destination that is not a regular file (a device,
-//!   a FIFO, a socket, a directory) is refused, never replaced.
-//! * [`check_output_path`]: refuses, before a long run, an output whose directory does not exist
-//!   or is not writable, or that exists and is not a regular file.
-//! * [`check_distinct`]: refuses outputs that are one of the run's inputs or each other (compared
-//!   by canonical path, and by device and inode where both exist), before anything is read.
-//! * [`write_stdout`]: writes to standard output; when the reader has gone (`| head`) the program
-//!   exits quietly with status 0 instead of panicking with "failed printing to stdout".
-//!
-//! ```
-//! use std::io::Write;
-//! use sins_model::io::output::AtomicFile;
-//! let path = std::env::temp_dir().join(format!("sins-atomic-doc-{}.txt", std::process::id()));
-//! let mut file = AtomicFile::create(&path)?;
-//! writeln!(file, "hello").map_err(|e| sins_model::Error::Io { path: path.display().to_string(), source: e })?;
-//! assert!(!path.exists()); // nothing at the destination until the commit
-//! file.commit()?;
-//! assert_eq!(std::fs::read_to_string(&path).unwrap(), "hello\n");
-//! # std::fs::remove_file(&path).unwrap();
-//! # Ok::<(), sins_model::Error>(())
-//! ```
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -39,6 +10,37 @@ use std::vec::Vec;
 use crate::error::{Error, Result};
 
 /// A file that appears at its destination only when complete (see the module docs).
+///
+/// Writing outputs that are never left half-written, and standard output that a closed pipe
+/// ends quietly.
+///
+/// * [`AtomicFile`]: writes go to a temporary file beside the destination, which replaces the
+///   destination only on [`AtomicFile::commit`] (a rename, atomic on one file system). An error,
+///   a full disk, a panic, or (once [`remove_partial_files_on_signal`] is installed) SIGINT,
+///   SIGTERM or SIGHUP before the commit leaves the destination as it was and removes the
+///   temporary file. A destination that is a symbolic link is written **through** it: the
+///   temporary file goes beside the link's target, which the commit replaces, so the link keeps
+///   pointing at the new content. An existing destination that is not a regular file (a device,
+///   a FIFO, a socket, a directory) is refused, never replaced.
+/// * [`check_output_path`]: refuses, before a long run, an output whose directory does not exist
+///   or is not writable, or that exists and is not a regular file.
+/// * [`check_distinct`]: refuses outputs that are one of the run's inputs or each other (compared
+///   by canonical path, and by device and inode where both exist), before anything is read.
+/// * [`write_stdout`]: writes to standard output; when the reader has gone (`| head`) the program
+///   exits quietly with status 0 instead of panicking with "failed printing to stdout".
+///
+/// ```
+/// use std::io::Write;
+/// use sins_io::AtomicFile;
+/// let path = std::env::temp_dir().join(format!("sins-atomic-doc-{}.txt", std::process::id()));
+/// let mut file = AtomicFile::create(&path)?;
+/// writeln!(file, "hello").map_err(|e| sins_io::Error::Output { path: path.display().to_string(), source: e })?;
+/// assert!(!path.exists()); // nothing at the destination until the commit
+/// file.commit()?;
+/// assert_eq!(std::fs::read_to_string(&path).unwrap(), "hello\n");
+/// # std::fs::remove_file(&path).unwrap();
+/// # Ok::<(), sins_io::Error>(())
+/// ```
 #[derive(Debug)]
 pub struct AtomicFile {
     destination: PathBuf,

@@ -1,0 +1,125 @@
+//! The trajectory and states files of an integration, written row by row in one format
+//! whichever pass produces the rows (the forward filter or the smoother's output pass).
+
+use std::io::Write;
+use std::marker::PhantomData;
+
+use sins_model::LocalLevel;
+use sins_model::units::{DEG, DEG_PER_H, MICRO_G, PPM};
+use sins_nav::NavState;
+use sins_nav::filter::{NavSigmas, SensorErrors};
+
+use super::{SIGMA_COLUMNS, STATES_COLUMNS};
+use crate::error::{Error, Result};
+use crate::numbers::{push_f64, push_ns_as_seconds};
+use crate::replay::{Convention, TRAJECTORY_COLUMNS, push_trajectory_row};
+
+/// Writes the trajectory (the navigation columns and their sigmas, axes of convention `C`) and,
+/// when given, the sensor-error states (body axes of `C`), headers first.
+pub(super) struct RowWriter<'t, 's, C> {
+    trajectory: &'t mut dyn Write,
+    states: Option<&'s mut dyn Write>,
+    frame: Convention,
+    line: Vec<u8>,
+    buffer: zmij::Buffer,
+    rows: usize,
+    convention: PhantomData<C>,
+}
+
+fn output_error(what: &str) -> impl Fn(std::io::Error) -> Error + '_ {
+    move |source| Error::Output {
+        path: what.to_string(),
+        source,
+    }
+}
+
+impl<'t, 's, C: LocalLevel> RowWriter<'t, 's, C> {
+    /// Writes the headers.
+    pub(super) fn new(
+        trajectory: &'t mut dyn Write,
+        mut states: Option<&'s mut dyn Write>,
+        frame: Convention,
+    ) -> Result<Self> {
+        let header = format!("{TRAJECTORY_COLUMNS},{SIGMA_COLUMNS}\n");
+        trajectory
+            .write_all(header.as_bytes())
+            .map_err(output_error("the trajectory"))?;
+        if let Some(w) = states.as_deref_mut() {
+            w.write_all(format!("{STATES_COLUMNS}\n").as_bytes())
+                .map_err(output_error("the states"))?;
+        }
+        Ok(Self {
+            trajectory,
+            states,
+            frame,
+            line: Vec::with_capacity(512),
+            buffer: zmij::Buffer::new(),
+            rows: 0,
+            convention: PhantomData,
+        })
+    }
+
+    /// One trajectory row: the state at its own time and its sigmas.
+    pub(super) fn trajectory(&mut self, state: &NavState, sigmas: &NavSigmas) -> Result<()> {
+        self.line.clear();
+        let (line, buffer) = (&mut self.line, &mut self.buffer);
+        push_trajectory_row(line, state.time_ns(), state, self.frame, buffer);
+        let p = sigmas.position::<C>();
+        let v = sigmas.velocity::<C>();
+        for x in p
+            .iter()
+            .chain(v.iter())
+            .copied()
+            .chain(sigmas.attitude_rad.iter().map(|a| a / DEG))
+        {
+            line.push(b',');
+            push_f64(line, x, buffer);
+        }
+        line.push(b'\n');
+        self.trajectory
+            .write_all(line)
+            .map_err(output_error("the trajectory"))?;
+        self.rows += 1;
+        Ok(())
+    }
+
+    /// True when the states file is written.
+    pub(super) fn has_states(&self) -> bool {
+        self.states.is_some()
+    }
+
+    /// One states row (nothing without a states file): the estimates and their sigmas at
+    /// `time_ns`, in °/h, µg and ppm.
+    pub(super) fn states(
+        &mut self,
+        time_ns: i64,
+        estimate: &SensorErrors,
+        sigma: &SensorErrors,
+    ) -> Result<()> {
+        let Some(w) = self.states.as_deref_mut() else {
+            return Ok(());
+        };
+        let (line, buffer) = (&mut self.line, &mut self.buffer);
+        line.clear();
+        push_ns_as_seconds(line, time_ns);
+        let units = [DEG_PER_H, MICRO_G, PPM, PPM];
+        for values in [
+            estimate.in_body::<C::Body>(false),
+            sigma.in_body::<C::Body>(true),
+        ] {
+            for (v, unit) in values.iter().zip(units) {
+                for x in v {
+                    line.push(b',');
+                    push_f64(line, x / unit, buffer);
+                }
+            }
+        }
+        line.push(b'\n');
+        w.write_all(line).map_err(output_error("the states"))
+    }
+
+    /// Trajectory rows written.
+    pub(super) fn rows(&self) -> usize {
+        self.rows
+    }
+}
