@@ -38,7 +38,8 @@ use sins_io::{
     push_trajectory_row, replay_each,
 };
 use sins_model::IncrementSample;
-use sins_nav::{Algorithm, GravityModel};
+use sins_model::earth::GravityModel;
+use sins_nav::Algorithm;
 
 #[derive(Clone, Copy, ValueEnum)]
 enum FrameArg {

@@ -232,27 +232,27 @@ fn bad_inputs_name_the_file_line_and_field_and_leave_no_output() {
         (
             "NaN",
             with(&|l| l[3] = l[3].replacen(",0.05,", ",NaN,", 1)),
-            ":4: field `sigma_n_m`: not finite",
+            ":4: field `sigma_n_m` (column 5): not finite",
         ),
         (
             "zero sigma",
             with(&|l| l[3] = l[3].replace(",0.1", ",0")),
-            ":4: field `sigma_d_m`: a sigma must be > 0",
+            ":4: field `sigma_d_m` (column 7): a sigma must be > 0",
         ),
         (
             "negative sigma",
             with(&|l| l[8] = l[8].replacen(",0.05,", ",-0.05,", 1)),
-            ":9: field `sigma_n_m`: a sigma must be > 0",
+            ":9: field `sigma_n_m` (column 5): a sigma must be > 0",
         ),
         (
             "a longitude beyond 360",
             with(&|l| l[4] = l[4].replacen(",116.", ",376.", 1)),
-            ":5: field `lon_deg`: 376.",
+            ":5: field `lon_deg` (column 3): 376.",
         ),
         (
             "a sigma whose square overflows",
             with(&|l| l[3] = l[3].replacen(",0.05,", ",1e200,", 1)),
-            ":4: field `sigma_n_m`: a sigma of 1e200 is beyond the largest accepted",
+            ":4: field `sigma_n_m` (column 5): a sigma of 1e200 is beyond the largest accepted",
         ),
         (
             "missing column",
@@ -277,7 +277,7 @@ fn bad_inputs_name_the_file_line_and_field_and_leave_no_output() {
         (
             "not a number",
             with(&|l| l[2] = l[2].replacen(",40.", ",4O.", 1)),
-            ":3: field `lat_deg`: not a number: \"4O.",
+            ":3: field `lat_deg` (column 2): not a number: \"4O.",
         ),
     ];
     for (what, text, expected) in &cases {

@@ -16,15 +16,21 @@ pub enum Error {
         #[source]
         source: std::io::Error,
     },
-    /// A malformed line, field or key: the message names the column or the key, and echoes at
-    /// most a few dozen characters of the offending text.
-    #[error("{source_name}:{line}: {message}")]
+    /// A malformed line, field or key, at its line and, when it is one field's, its column
+    /// and field name (`gnss.csv:4: field \`lon_deg\` (column 3): 400 is outside [-180, 360)`);
+    /// a JSON error's key is named in the message. Echoes at most a few dozen characters of the
+    /// offending text.
+    #[error("{source_name}:{line}: {}{message}", place(field.as_deref(), *column))]
     Parse {
         /// The file or source name.
         source_name: String,
         /// 1-based line number.
         line: usize,
-        /// What is wrong, with the column or key.
+        /// 1-based column: the field's position in a CSV row, the character in a JSON line.
+        column: Option<usize>,
+        /// The CSV field's name (its header column).
+        field: Option<String>,
+        /// What is wrong.
         message: String,
     },
     /// A time stamp that is not later than the previous one.
@@ -119,6 +125,16 @@ impl Error {
                 source: Box::new(other),
             },
         }
+    }
+}
+
+/// `field `name` (column c): ` or `column c: ` before a parse error's message.
+fn place(field: Option<&str>, column: Option<usize>) -> String {
+    match (field, column) {
+        (Some(f), Some(c)) => format!("field `{f}` (column {c}): "),
+        (Some(f), None) => format!("field `{f}`: "),
+        (None, Some(c)) => format!("column {c}: "),
+        (None, None) => String::new(),
     }
 }
 

@@ -60,11 +60,8 @@ fn parse(
     sections_name: &str,
     sample_rate_hz: f64,
 ) -> Result<FerrarisSession> {
-    let parse_err = |line: usize, message: String| crate::Error::Parse {
-        source_name: csv_name.into(),
-        line,
-        message,
-    };
+    let parse_err =
+        |line: usize, message: String| crate::text::parse_error(csv_name, line, message);
     let mut lines = csv.lines().enumerate();
     let header = lines.next().map(|(_, l)| l.trim()).unwrap_or("");
     if header != HEADER {

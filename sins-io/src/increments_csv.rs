@@ -10,7 +10,7 @@ use nalgebra::Vector3;
 use crate::decimal::parse_f64;
 use crate::error::{Error, Result};
 use crate::numbers::{parse_seconds_to_ns, push_f64, push_ns_as_seconds};
-use crate::text::{excerpt, parse_error};
+use crate::text::{excerpt, field_error, parse_error};
 use crate::time_steps::{CsvGaps, Irregularity, SegmentCursor, TimeSteps, admit};
 use sins_model::Celsius;
 use sins_model::{IncrementSample, SensorTemperature};
@@ -230,10 +230,14 @@ fn parse_rows(
             Error::Parse {
                 source_name,
                 line,
+                column,
+                field,
                 message,
             } => Error::Parse {
                 source_name,
                 line: line + second_line(),
+                column,
+                field,
                 message,
             },
             other => other,
@@ -425,22 +429,22 @@ pub(crate) fn parse_row(
         let field = field.trim_ascii();
         if n == 0 {
             time_ns = parse_seconds_to_ns(field).ok_or_else(|| {
-                parse_error(
+                field_error(
                     source_name,
                     line,
-                    format!("time {} is not a finite number of seconds", excerpt(field)),
+                    0,
+                    "time",
+                    format!("{} is not a finite number of seconds", excerpt(field)),
                 )
             })?;
         } else {
             values[n - 1] = parse_f64(field).filter(|x| x.is_finite()).ok_or_else(|| {
-                parse_error(
+                field_error(
                     source_name,
                     line,
-                    format!(
-                        "{} = {} is not a finite number",
-                        column_name(n),
-                        excerpt(field)
-                    ),
+                    n,
+                    column_name(n),
+                    format!("{} is not a finite number", excerpt(field)),
                 )
             })?;
         }

@@ -12,12 +12,13 @@ use sins_model::{
 };
 
 use crate::error::{Error, Result};
+use sins_model::earth::GravityModel;
+use sins_nav::Earth;
 use sins_nav::Error as NavError;
 use sins_nav::NavState;
 use sins_nav::Navigator;
 use sins_nav::Strapdown;
 use sins_nav::{Algorithm, Config, VerticalChannel};
-use sins_nav::{Earth, GravityModel};
 
 /// The initial conditions file (`INIT.json`): every key required, no other key accepted.
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize, serde::Serialize)]

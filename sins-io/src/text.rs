@@ -33,10 +33,16 @@ pub fn excerpt(text: &str) -> String {
 /// Parses JSON text into `T`; a syntax error, a missing or unknown field, or a value of the
 /// wrong type is an [`Error::Parse`] naming `source_name`, the line and the column.
 pub fn parse_json<T: serde::de::DeserializeOwned>(text: &str, source_name: &str) -> Result<T> {
-    serde_json::from_str(text).map_err(|e| Error::Parse {
-        source_name: source_name.to_string(),
-        line: e.line(),
-        message: format!("{e}"),
+    serde_json::from_str(text).map_err(|e| {
+        let text = e.to_string();
+        let at = format!(" at line {} column {}", e.line(), e.column());
+        Error::Parse {
+            source_name: source_name.to_string(),
+            line: e.line(),
+            column: (e.column() > 0).then_some(e.column()),
+            field: None,
+            message: text.strip_suffix(&at).unwrap_or(&text).to_string(),
+        }
     })
 }
 
@@ -58,6 +64,25 @@ pub(crate) fn parse_error(source_name: &str, line: usize, message: impl Into<Str
     Error::Parse {
         source_name: source_name.to_string(),
         line,
+        column: None,
+        field: None,
+        message: message.into(),
+    }
+}
+
+/// A parse error of one CSV field: `index` is 0-based, `field` its header name.
+pub(crate) fn field_error(
+    source_name: &str,
+    line: usize,
+    index: usize,
+    field: &str,
+    message: impl Into<String>,
+) -> Error {
+    Error::Parse {
+        source_name: source_name.to_string(),
+        line,
+        column: Some(index + 1),
+        field: Some(field.to_string()),
         message: message.into(),
     }
 }

@@ -90,14 +90,39 @@ fn io() {
 fn parse_names_the_line() {
     let csv = format!("{HEADER}0.01,0,0,0,0,0,0.098\n0.02,0,zero,0,0,0,0.098\n");
     match parse_increments_csv(csv.as_bytes(), "bad.csv").unwrap_err() {
-        Error::Parse {
-            source_name,
-            line,
-            message,
-        } => {
+        e @ Error::Parse { .. } => {
+            let text = e.to_string();
+            let Error::Parse {
+                source_name,
+                line,
+                column,
+                field,
+                message,
+            } = e
+            else {
+                unreachable!()
+            };
             assert_eq!((source_name.as_str(), line), ("bad.csv", 3));
-            assert!(message.contains("dtheta_y"), "{message}");
+            assert_eq!((column, field.as_deref()), (Some(3), Some("dtheta_y")));
+            assert!(message.contains("\"zero\""), "{message}");
+            assert_eq!(
+                text,
+                "bad.csv:3: field `dtheta_y` (column 3): \"zero\" is not a finite number"
+            );
         }
+        other => panic!("{other:?}"),
+    }
+    // A JSON error carries the line and the column of the character.
+    match parse_imu_model("{\n  \"schema_version\": 1,\n  \"gyro\": 7\n}", "m.json").unwrap_err() {
+        Error::Parse {
+            line,
+            column,
+            field,
+            ..
+        } => assert!(
+            line == 3 && column.is_some() && field.is_none(),
+            "{line} {column:?}"
+        ),
         other => panic!("{other:?}"),
     }
     let csv = format!("{HEADER}0.01,0,0,0,0,0\n");

@@ -2,10 +2,9 @@
 
 use sins_io::{Convention, InitialConditions, ReplayOptions, replay, write_trajectory};
 use sins_io::{parse_increments_csv, write_increments_csv};
+use sins_model::earth::GravityModel;
 use sins_model::{EnuRfu, IncrementSample, LocalLevel, NedFrd};
-use sins_nav::{
-    Algorithm, Earth, Error, GravityModel, MotionProfile, NavState, TrajectoryGenerator,
-};
+use sins_nav::{Algorithm, Earth, Error, MotionProfile, NavState, TrajectoryGenerator};
 
 #[test]
 fn replay_refuses_a_lost_state() {

@@ -2,7 +2,7 @@
 
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
-pub use sins_model::earth::GravityModel;
+use sins_model::earth::GravityModel;
 use sins_model::earth::{EARTH_RATE, WGS84_A, WGS84_E2, normal_gravity, normal_gravity_from_sin2};
 use sins_model::math;
 

@@ -184,7 +184,7 @@ proptest! {
         for frame in [Convention::Enu, Convention::Ned] {
             let options = ReplayOptions {
                 frame,
-                gravity: sins_nav::GravityModel::Somigliana,
+                gravity: sins_model::earth::GravityModel::Somigliana,
                 hold_height: false,
                 algorithm: Algorithm::OneSample,
             };

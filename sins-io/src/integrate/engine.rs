@@ -12,7 +12,7 @@ use sins_model::{
 };
 
 use super::config_file::ConfigFile;
-use super::gnss_file::{GnssFile, parse_error};
+use super::gnss_file::GnssFile;
 use super::rows::RowWriter;
 use super::start::{LEVEL_S, StartConditions, level_from_specific_force};
 use super::{
@@ -20,6 +20,7 @@ use super::{
 };
 use crate::error::{Error, Result};
 use crate::replay::Convention;
+use crate::text::parse_error;
 use sins_nav::Config;
 use sins_nav::Earth;
 use sins_nav::Error as NavError;

@@ -4,7 +4,7 @@ use std::string::{String, ToString};
 use std::vec::Vec;
 
 use crate::numbers::parse_seconds_to_ns;
-use crate::text::excerpt;
+use crate::text::{excerpt, field_error, parse_error};
 use sins_model::convention::permute_sigmas;
 use sins_model::units::DEG;
 
@@ -51,14 +51,6 @@ pub struct GnssFile {
     pub lines: Vec<usize>,
 }
 
-pub(crate) fn parse_error(source_name: &str, line: usize, message: String) -> Error {
-    Error::Parse {
-        source_name: source_name.to_string(),
-        line,
-        message,
-    }
-}
-
 /// Reads a GNSS CSV file (see the module docs).
 pub fn read_gnss_csv(path: impl AsRef<std::path::Path>) -> Result<GnssFile> {
     let path = path.as_ref();
@@ -76,7 +68,7 @@ pub fn parse_gnss_csv(bytes: &[u8], source_name: &str) -> Result<GnssFile> {
             .iter()
             .filter(|&&b| b == b'\n')
             .count();
-        parse_error(source_name, line, "not UTF-8 text".into())
+        parse_error(source_name, line, "not UTF-8 text")
     })?;
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut lines = text
@@ -85,7 +77,7 @@ pub fn parse_gnss_csv(bytes: &[u8], source_name: &str) -> Result<GnssFile> {
         .map(|(k, l)| (k + 1, l.trim_end_matches('\r')))
         .filter(|(_, l)| !l.trim().is_empty());
     let Some((header_line, header)) = lines.next() else {
-        return Err(parse_error(source_name, 1, "empty file: no header".into()));
+        return Err(parse_error(source_name, 1, "empty file: no header"));
     };
     let names: Vec<&str> = header.split(',').map(str::trim).collect();
     let with_velocity = names.len() > GNSS_COLUMNS.len();
@@ -150,41 +142,42 @@ pub fn parse_gnss_csv(bytes: &[u8], source_name: &str) -> Result<GnssFile> {
         }
         let fields: Vec<&str> = row.split(',').map(str::trim).collect();
         let time_ns = parse_seconds_to_ns(fields[0]).ok_or_else(|| {
-            parse_error(
+            field_error(
                 source_name,
                 line,
-                format!(
-                    "field `time`: not a time in seconds: {}",
-                    excerpt(fields[0])
-                ),
+                0,
+                "time",
+                format!("not a time in seconds: {}", excerpt(fields[0])),
             )
         })?;
         let mut values = [0.0; 13];
         for k in 1..expected.len() {
             let v: f64 = fields[k].parse().map_err(|_| {
-                parse_error(
+                field_error(
                     source_name,
                     line,
-                    format!(
-                        "field `{}`: not a number: {}",
-                        expected[k],
-                        excerpt(fields[k])
-                    ),
+                    k,
+                    expected[k],
+                    format!("not a number: {}", excerpt(fields[k])),
                 )
             })?;
             if !v.is_finite() {
-                return Err(parse_error(
+                return Err(field_error(
                     source_name,
                     line,
-                    format!("field `{}`: not finite ({v})", expected[k]),
+                    k,
+                    expected[k],
+                    format!("not finite ({v})"),
                 ));
             }
             let is_sigma = expected[k].starts_with("sigma_");
             if is_sigma && !(v > 0.0) {
-                return Err(parse_error(
+                return Err(field_error(
                     source_name,
                     line,
-                    format!("field `{}`: a sigma must be > 0, got {v}", expected[k]),
+                    k,
+                    expected[k],
+                    format!("a sigma must be > 0, got {v}"),
                 ));
             }
             let largest = if expected[k].ends_with("_mps") {
@@ -193,30 +186,33 @@ pub fn parse_gnss_csv(bytes: &[u8], source_name: &str) -> Result<GnssFile> {
                 MAX_POSITION_SIGMA_M
             };
             if is_sigma && v > largest {
-                return Err(parse_error(
+                return Err(field_error(
                     source_name,
                     line,
-                    format!(
-                        "field `{}`: a sigma of {v:e} is beyond the largest accepted ({largest:e})",
-                        expected[k]
-                    ),
+                    k,
+                    expected[k],
+                    format!("a sigma of {v:e} is beyond the largest accepted ({largest:e})"),
                 ));
             }
             values[k] = v;
         }
         if values[1].abs() > MAX_LATITUDE_RAD / DEG {
-            return Err(parse_error(
+            return Err(field_error(
                 source_name,
                 line,
-                format!("field `lat_deg`: {} is beyond ±89.5°", values[1]),
+                1,
+                "lat_deg",
+                format!("{} is beyond ±89.5°", values[1]),
             ));
         }
         if !(-180.0..360.0).contains(&values[2]) {
-            return Err(parse_error(
+            return Err(field_error(
                 source_name,
                 line,
+                2,
+                "lon_deg",
                 format!(
-                    "field `lon_deg`: {} is outside [-180, 360) (longitudes east of Greenwich up to 360 are read modulo 360)",
+                    "{} is outside [-180, 360) (longitudes east of Greenwich up to 360 are read modulo 360)",
                     values[2]
                 ),
             ));
@@ -251,7 +247,7 @@ pub fn parse_gnss_csv(bytes: &[u8], source_name: &str) -> Result<GnssFile> {
         return Err(parse_error(
             source_name,
             header_line,
-            "no GNSS rows after the header".into(),
+            "no GNSS rows after the header",
         ));
     }
     Ok(out)
