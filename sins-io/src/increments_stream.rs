@@ -670,7 +670,7 @@ mod tests {
                     }
                     let error = got[bad_row].as_ref().unwrap_err().to_string();
                     assert!(
-                        error.contains(&format!(":{}: dtheta_y", bad_row + 2)),
+                        error.contains(&format!(":{}: field `dtheta_y` (column 3)", bad_row + 2)),
                         "{context}: {error}"
                     );
                 }

@@ -209,15 +209,15 @@ fn long_csv_parses_field_by_field_and_names_lines_in_both_halves() {
             ),
             (
                 with_field(lines[k + 1], 2, "NaN"),
-                "dtheta_y = \"NaN\" is not a finite number",
+                "field `dtheta_y` (column 3): \"NaN\" is not a finite number",
             ),
             (
                 with_field(lines[k + 1], 6, "1e999"),
-                "dv_z = \"1e999\" is not a finite number",
+                "field `dv_z` (column 7): \"1e999\" is not a finite number",
             ),
             (
                 with_field(lines[k + 1], 4, "0.1.2"),
-                "dv_x = \"0.1.2\" is not a finite number",
+                "field `dv_x` (column 5): \"0.1.2\" is not a finite number",
             ),
             (format!("x{}", lines[k + 1]), "time"),
         ] {
