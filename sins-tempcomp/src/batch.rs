@@ -13,6 +13,7 @@
 
 use sins_model::CompensationFlags;
 
+use crate::arithmetic::{Arithmetic, FusedOps, Ops, SeparateOps};
 use crate::compensator::{ThermalCompensator, fast_kernel, sample_flags};
 use crate::error::{Error, Result};
 use crate::model::{CHUNK, ChunkKernel, LocalPolynomial, MAX_DEGREE, TemperatureModel};
@@ -166,8 +167,9 @@ impl<M: ChunkKernel<P>, const P: usize> ThermalCompensator<M, P> {
             check("bias weight", w.len(), n)?;
         }
         // Runtime dispatch (pulp) to an AVX2/FMA-enabled copy of the loops where the CPU has them;
-        // the code is the same safe Rust, vectorised by the compiler for the wider registers. No
-        // FMA contraction happens (Rust never fuses a*b+c), so every path gives the same bits.
+        // the code is the same safe Rust, vectorised by the compiler for the wider registers. Rust
+        // never contracts `a*b+c` on its own: the kernel fuses exactly where the compensator's
+        // `Arithmetic` says, the same as the per-sample path, so the two give the same bits.
         Ok(pulp::Arch::new().dispatch(BatchOp {
             comp: self,
             scratch,
@@ -180,7 +182,7 @@ impl<M: ChunkKernel<P>, const P: usize> ThermalCompensator<M, P> {
     /// The common case over a block: every temperature inside the nodes and one polynomial for
     /// the whole block (one segment, or a global fit): a single fused loop, no scratch.
     #[inline(always)]
-    fn try_fused(
+    fn try_fused<O: Ops>(
         &mut self,
         input: &BatchInput<'_, M::Scalar>,
         output: &mut BatchOutput<'_, M::Scalar>,
@@ -203,9 +205,9 @@ impl<M: ChunkKernel<P>, const P: usize> ThermalCompensator<M, P> {
         }
         let poly = self.model.local_polynomial(&mut self.cursors[0], t)?;
         match poly.degree {
-            1 => Some(self.fused::<1>(&poly, input, output, start, len)),
-            2 => Some(self.fused::<2>(&poly, input, output, start, len)),
-            3 => Some(self.fused::<3>(&poly, input, output, start, len)),
+            1 => Some(self.fused::<1, O>(&poly, input, output, start, len)),
+            2 => Some(self.fused::<2, O>(&poly, input, output, start, len)),
+            3 => Some(self.fused::<3, O>(&poly, input, output, start, len)),
             _ => None,
         }
     }
@@ -213,7 +215,7 @@ impl<M: ChunkKernel<P>, const P: usize> ThermalCompensator<M, P> {
     /// One chunk of at most [`CHUNK`] samples by the general path: the policy per sample, the
     /// model into the scratch block, then the kernel.
     #[inline(always)]
-    fn chunk(
+    fn chunk<O: Ops>(
         &mut self,
         scratch: &mut BatchScratch<M::Scalar, P>,
         input: &BatchInput<'_, M::Scalar>,
@@ -261,7 +263,7 @@ impl<M: ChunkKernel<P>, const P: usize> ThermalCompensator<M, P> {
             let w = weight(i);
             let (g, a) = if self.fast {
                 let v9: [M::Scalar; 9] = core::array::from_fn(|j| v[j % P]);
-                fast_kernel(&self.kg_inv, &self.m_inv, v9, gyro, accel, w)
+                fast_kernel::<_, O>(&self.kg_inv, &self.m_inv, v9, gyro, accel, w)
             } else {
                 let f = |x: M::Scalar| x.to_f64();
                 let back = |y: [f64; 3]| y.map(M::Scalar::from_f64);
@@ -280,7 +282,7 @@ impl<M: ChunkKernel<P>, const P: usize> ThermalCompensator<M, P> {
     /// Parameters by Horner's rule of degree `D`, the fast kernel and the flags, in one loop over
     /// the block (fast path only, so `P = 9`).
     #[inline(always)]
-    fn fused<const D: usize>(
+    fn fused<const D: usize, O: Ops>(
         &self,
         poly: &LocalPolynomial<M::Scalar, P>,
         input: &BatchInput<'_, M::Scalar>,
@@ -325,7 +327,7 @@ impl<M: ChunkKernel<P>, const P: usize> ThermalCompensator<M, P> {
         let (outs, flags) = output_slices(output, range.clone());
         // Two instantiations of the loop: one segment (no selects at all), or two pieces.
         match (&upper, input.bias_weight) {
-            (None, BiasWeight::Constant(w)) => fused_loop::<_, D, false>(
+            (None, BiasWeight::Constant(w)) => fused_loop::<_, O, D, false>(
                 &lower,
                 &lower,
                 M::Scalar::INFINITY,
@@ -337,7 +339,7 @@ impl<M: ChunkKernel<P>, const P: usize> ThermalCompensator<M, P> {
             ),
             (None, BiasWeight::PerSample(w)) => {
                 let w = &w[range];
-                fused_loop::<_, D, false>(
+                fused_loop::<_, O, D, false>(
                     &lower,
                     &lower,
                     M::Scalar::INFINITY,
@@ -349,11 +351,11 @@ impl<M: ChunkKernel<P>, const P: usize> ThermalCompensator<M, P> {
                 )
             }
             (Some((from, k2)), BiasWeight::Constant(w)) => {
-                fused_loop::<_, D, true>(&lower, k2, *from, t, x, outs, flags, |_| w)
+                fused_loop::<_, O, D, true>(&lower, k2, *from, t, x, outs, flags, |_| w)
             }
             (Some((from, k2)), BiasWeight::PerSample(w)) => {
                 let w = &w[range];
-                fused_loop::<_, D, true>(&lower, k2, *from, t, x, outs, flags, |i| w[i])
+                fused_loop::<_, O, D, true>(&lower, k2, *from, t, x, outs, flags, |i| w[i])
             }
         }
     }
@@ -374,7 +376,7 @@ struct FusedCoefficients<F: Real, const D: usize> {
 /// `k2` (branch-free selects); without, there is one piece and no select at all.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)] // the loop's data, kept in locals for the vectoriser
-fn fused_loop<F: Real, const D: usize, const TWO: bool>(
+fn fused_loop<F: Real, O: Ops, const D: usize, const TWO: bool>(
     k: &FusedCoefficients<F, D>,
     k2: &FusedCoefficients<F, D>,
     from: F,
@@ -412,7 +414,7 @@ fn fused_loop<F: Real, const D: usize, const TWO: bool>(
         let gyro = [x[0][i], x[1][i], x[2][i]];
         let accel = [x[3][i], x[4][i], x[5][i]];
         let w = weight(i);
-        let (g, a) = fast_kernel(&k.kg, &k.mi, v, gyro, accel, w);
+        let (g, a) = fast_kernel::<F, O>(&k.kg, &k.mi, v, gyro, accel, w);
         (o0[i], o1[i], o2[i]) = (g[0], g[1], g[2]);
         (o3[i], o4[i], o5[i]) = (a[0], a[1], a[2]);
         flags[i] = sample_flags(CompensationFlags::empty(), gyro, accel, w, g, a);
@@ -435,13 +437,25 @@ impl<M: ChunkKernel<P>, const P: usize> pulp::WithSimd for BatchOp<'_, '_, '_, '
 
     #[inline(always)]
     fn with_simd<S: pulp::Simd>(self, _simd: S) -> CompensationFlags {
+        // Inside the dispatched function: `FusedOps` compiles to FMA instructions here.
+        match self.comp.arithmetic {
+            Arithmetic::Separate => self.blocks::<SeparateOps>(),
+            Arithmetic::Fused => self.blocks::<FusedOps>(),
+        }
+    }
+}
+
+impl<M: ChunkKernel<P>, const P: usize> BatchOp<'_, '_, '_, '_, '_, '_, M, P> {
+    /// The batch, block by block, in the arithmetic `O`.
+    #[inline(always)]
+    fn blocks<O: Ops>(self) -> CompensationFlags {
         let mut all = CompensationFlags::empty();
         let mut block = 0;
         while block < self.n {
             let block_len = FUSED_BLOCK.min(self.n - block);
             if let Some(flags) = self
                 .comp
-                .try_fused(self.input, self.output, block, block_len)
+                .try_fused::<O>(self.input, self.output, block, block_len)
             {
                 all |= flags;
             } else {
@@ -450,10 +464,10 @@ impl<M: ChunkKernel<P>, const P: usize> pulp::WithSimd for BatchOp<'_, '_, '_, '
                     let len = CHUNK.min(block + block_len - start);
                     all |= self
                         .comp
-                        .try_fused(self.input, self.output, start, len)
+                        .try_fused::<O>(self.input, self.output, start, len)
                         .unwrap_or_else(|| {
                             self.comp
-                                .chunk(self.scratch, self.input, self.output, start, len)
+                                .chunk::<O>(self.scratch, self.input, self.output, start, len)
                         });
                     start += len;
                 }

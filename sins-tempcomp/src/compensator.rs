@@ -22,6 +22,7 @@ use sins_model::{
     TriadModel,
 };
 
+use crate::arithmetic::{Arithmetic, FusedOps, Ops, SeparateOps};
 use crate::error::Result;
 use crate::model::TemperatureModel;
 use crate::params::{PAPER_LAYOUT, PARAM_SENSOR};
@@ -31,13 +32,12 @@ use crate::real::Real;
 /// A 3×3 matrix in the compensator's scalar type, row-major.
 pub(crate) type M3<F> = [[F; 3]; 3];
 
+/// `m v`, each row `m₀v₀ + m₁v₁ + m₂v₂` summed left to right (the first product rounded, the
+/// next two fused with the sum under [`FusedOps`]).
 #[inline(always)]
-pub(crate) fn mat_vec<F: Real>(m: &M3<F>, v: [F; 3]) -> [F; 3] {
-    [
-        m[0][0] * v[0] + m[0][1] * v[1] + m[0][2] * v[2],
-        m[1][0] * v[0] + m[1][1] * v[1] + m[1][2] * v[2],
-        m[2][0] * v[0] + m[2][1] * v[1] + m[2][2] * v[2],
-    ]
+pub(crate) fn mat_vec<F: Real, O: Ops>(m: &M3<F>, v: [F; 3]) -> [F; 3] {
+    let row = |r: &[F; 3]| O::fma(r[2], v[2], O::fma(r[1], v[1], r[0] * v[0]));
+    [row(&m[0]), row(&m[1]), row(&m[2])]
 }
 
 /// The longest interval a sample may have \[s\] (one hour): a longer one, or one that is not
@@ -53,7 +53,7 @@ pub const MAX_INTERVAL_S: f64 = 3600.0;
 /// factor that is not positive (a wild extrapolation) makes the accelerometer output NaN, which
 /// [`sample_flags`] reports as [`CompensationFlags::INVALID_PARAMETERS`].
 #[inline(always)]
-pub(crate) fn fast_kernel<F: Real>(
+pub(crate) fn fast_kernel<F: Real, O: Ops>(
     kg_inv: &M3<F>,
     m_inv: &M3<F>,
     v: [F; 9],
@@ -61,7 +61,13 @@ pub(crate) fn fast_kernel<F: Real>(
     accel: [F; 3],
     w: F,
 ) -> ([F; 3], [F; 3]) {
-    let ug = [gyro[0] - v[0] * w, gyro[1] - v[1] * w, gyro[2] - v[2] * w];
+    // `x − v w` as `(−v) w + x`: the same bits as the subtraction when not fused.
+    let less_bias = |x: F, b: F| O::fma(-b, w, x);
+    let ug = [
+        less_bias(gyro[0], v[0]),
+        less_bias(gyro[1], v[1]),
+        less_bias(gyro[2], v[2]),
+    ];
     let (sx, sy, sz) = (v[6], v[7], v[8]);
     let syz = sy * sz;
     let positive = (sx > F::ZERO) & (sy > F::ZERO) & (sz > F::ZERO);
@@ -71,11 +77,11 @@ pub(crate) fn fast_kernel<F: Real>(
         F::NAN
     };
     let ua = [
-        (accel[0] - v[3] * w) * (syz * r),
-        (accel[1] - v[4] * w) * (sx * sz * r),
-        (accel[2] - v[5] * w) * (sx * sy * r),
+        less_bias(accel[0], v[3]) * (syz * r),
+        less_bias(accel[1], v[4]) * (sx * sz * r),
+        less_bias(accel[2], v[5]) * (sx * sy * r),
     ];
-    (mat_vec(kg_inv, ug), mat_vec(m_inv, ua))
+    (mat_vec::<F, O>(kg_inv, ug), mat_vec::<F, O>(m_inv, ua))
 }
 
 /// The flags of one compensated sample, the same on every path (per sample, batch, fused):
@@ -168,6 +174,11 @@ pub struct ThermalCompensator<M: TemperatureModel<P>, const P: usize> {
     pub(crate) m_inv: M3<M::Scalar>,
     /// Cursor 0 serves the IMU temperature, 1..=6 the per-sensor temperatures.
     pub(crate) cursors: [M::Cursor; 7],
+    /// The kernel's rounding, chosen once.
+    pub(crate) arithmetic: Arithmetic,
+    /// The AVX2/FMA token under which the fused per-sample kernel runs (x86-64).
+    #[cfg(target_arch = "x86_64")]
+    v3: Option<pulp::x86::V3>,
 }
 
 impl<M: TemperatureModel<P>, const P: usize> ThermalCompensator<M, P> {
@@ -205,7 +216,30 @@ impl<M: TemperatureModel<P>, const P: usize> ThermalCompensator<M, P> {
             kg_inv,
             m_inv,
             cursors: [M::Cursor::default(); 7],
-        })
+            arithmetic: Arithmetic::Separate,
+            #[cfg(target_arch = "x86_64")]
+            v3: None,
+        }
+        .with_arithmetic(Arithmetic::detect()))
+    }
+
+    /// The same compensator with the kernel's arithmetic chosen rather than detected (a
+    /// reproduction of another machine's results, or the portable arithmetic everywhere).
+    pub fn with_arithmetic(mut self, arithmetic: Arithmetic) -> Self {
+        self.arithmetic = arithmetic;
+        #[cfg(target_arch = "x86_64")]
+        {
+            self.v3 = match arithmetic {
+                Arithmetic::Fused => pulp::x86::V3::try_new(),
+                Arithmetic::Separate => None,
+            };
+        }
+        self
+    }
+
+    /// The kernel's arithmetic (see [`Arithmetic`]).
+    pub fn arithmetic(&self) -> Arithmetic {
+        self.arithmetic
     }
 
     /// The temperature model.
@@ -290,7 +324,10 @@ impl<M: TemperatureModel<P>, const P: usize> ThermalCompensator<M, P> {
             accel[1] - p[22] * w,
             accel[2] - p[23] * w,
         ];
-        Some((mat_vec(&kg_inv, ug), mat_vec(&ka_inv, ua)))
+        Some((
+            mat_vec::<f64, SeparateOps>(&kg_inv, ug),
+            mat_vec::<f64, SeparateOps>(&ka_inv, ua),
+        ))
     }
 }
 
@@ -299,6 +336,41 @@ impl<M: TemperatureModel<P, Scalar = f64>, const P: usize> Compensator
 {
     #[inline]
     fn compensate<K: SampleKind>(&mut self, raw: &ImuSample<K>) -> Compensated<K> {
+        match self.arithmetic {
+            Arithmetic::Separate => self.compensate_with::<K, SeparateOps>(raw),
+            Arithmetic::Fused => {
+                #[cfg(target_arch = "x86_64")]
+                if let Some(v3) = self.v3 {
+                    return pulp::Simd::vectorize(v3, PerSample { comp: self, raw });
+                }
+                self.compensate_with::<K, FusedOps>(raw)
+            }
+        }
+    }
+}
+
+/// One sample compensated with fused multiply-add under the AVX2/FMA token.
+#[cfg(target_arch = "x86_64")]
+struct PerSample<'c, 'r, M: TemperatureModel<P, Scalar = f64>, K: SampleKind, const P: usize> {
+    comp: &'c mut ThermalCompensator<M, P>,
+    raw: &'r ImuSample<K>,
+}
+
+#[cfg(target_arch = "x86_64")]
+impl<M: TemperatureModel<P, Scalar = f64>, K: SampleKind, const P: usize> pulp::WithSimd
+    for PerSample<'_, '_, M, K, P>
+{
+    type Output = Compensated<K>;
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) -> Compensated<K> {
+        self.comp.compensate_with::<K, FusedOps>(self.raw)
+    }
+}
+
+impl<M: TemperatureModel<P, Scalar = f64>, const P: usize> ThermalCompensator<M, P> {
+    /// The per-sample path in the arithmetic `O`.
+    #[inline(always)]
+    fn compensate_with<K: SampleKind, O: Ops>(&mut self, raw: &ImuSample<K>) -> Compensated<K> {
         let w = K::bias_weight(raw.interval_s());
         let (v, mut range_flags) = self.parameters_for(&raw.temperature);
         let interval_ok = raw.interval_ns > 0 && (raw.interval_ns as f64) * 1e-9 <= MAX_INTERVAL_S;
@@ -307,7 +379,7 @@ impl<M: TemperatureModel<P, Scalar = f64>, const P: usize> Compensator
         let accel = [raw.accel.x, raw.accel.y, raw.accel.z];
         let (g, a) = if self.fast {
             let v9: [f64; 9] = core::array::from_fn(|j| v[j % P]);
-            fast_kernel(&self.kg_inv, &self.m_inv, v9, gyro, accel, w)
+            fast_kernel::<f64, O>(&self.kg_inv, &self.m_inv, v9, gyro, accel, w)
         } else {
             self.general_kernel(&v, gyro, accel, w)
                 .unwrap_or(([f64::NAN; 3], [f64::NAN; 3]))

@@ -34,6 +34,8 @@ pub trait Real:
     fn to_f64(self) -> f64;
     /// `e^x`.
     fn exp(self) -> Self;
+    /// `self · a + b` with one rounding (fused multiply-add).
+    fn mul_add(self, a: Self, b: Self) -> Self;
     /// True unless NaN or infinite.
     fn is_finite(self) -> bool;
     /// True for NaN.
@@ -56,6 +58,17 @@ impl Real for f64 {
     #[inline]
     fn exp(self) -> Self {
         sins_model::math::exp(self)
+    }
+    #[inline(always)]
+    fn mul_add(self, a: Self, b: Self) -> Self {
+        #[cfg(feature = "std")]
+        {
+            f64::mul_add(self, a, b)
+        }
+        #[cfg(not(feature = "std"))]
+        {
+            libm::fma(self, a, b)
+        }
     }
     #[inline]
     fn is_finite(self) -> bool {
@@ -89,6 +102,17 @@ impl Real for f32 {
         #[cfg(not(feature = "std"))]
         {
             libm::expf(self)
+        }
+    }
+    #[inline(always)]
+    fn mul_add(self, a: Self, b: Self) -> Self {
+        #[cfg(feature = "std")]
+        {
+            f32::mul_add(self, a, b)
+        }
+        #[cfg(not(feature = "std"))]
+        {
+            libm::fmaf(self, a, b)
         }
     }
     #[inline]

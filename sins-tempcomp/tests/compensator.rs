@@ -14,8 +14,8 @@ use sins_model::{
     Celsius, CompensationFlags as F, Compensator, IncrementSample, SensorModel, SensorTemperature,
 };
 use sins_tempcomp::{
-    AnyModel, BatchInput, BatchOutput, BiasWeight, FULL_LAYOUT, ModelSpec, OutOfRange,
-    PAPER_LAYOUT, ParameterSet, ThermalCompensator,
+    AnyModel, Arithmetic, BatchInput, BatchOutput, BiasWeight, FULL_LAYOUT, FUSED_DIFFERENCE_ULPS,
+    ModelSpec, OutOfRange, PAPER_LAYOUT, ParameterSet, Real, ThermalCompensator,
 };
 
 fn compensator(spec: ModelSpec) -> ThermalCompensator<AnyModel<9>, 9> {
@@ -222,9 +222,17 @@ fn workload(n: usize) -> Workload {
 fn batch_f64_is_bit_identical_to_the_per_sample_path_for_every_model() {
     let n = 10_000;
     let w = workload(n);
-    for spec in ModelSpec::ALL {
-        let mut batch = compensator(spec);
-        let mut single = compensator(spec);
+    // This machine's arithmetic, and each one forced: the two paths share it.
+    assert_eq!(
+        compensator(ModelSpec::PiecewiseLinear).arithmetic(),
+        Arithmetic::detect()
+    );
+    for (spec, arithmetic) in ModelSpec::ALL
+        .into_iter()
+        .flat_map(|s| [(s, Arithmetic::Separate), (s, Arithmetic::Fused)])
+    {
+        let mut batch = compensator(spec).with_arithmetic(arithmetic);
+        let mut single = compensator(spec).with_arithmetic(arithmetic);
         let mut out: [Vec<f64>; 6] = core::array::from_fn(|_| vec![0.0; n]);
         let mut flags = vec![F::empty(); n];
         let input = BatchInput {
@@ -257,13 +265,13 @@ fn batch_f64_is_bit_identical_to_the_per_sample_path_for_every_model() {
                 assert_eq!(
                     r.sample.gyro[i].to_bits(),
                     out[i][k].to_bits(),
-                    "{} sample {k} gyro {i}",
+                    "{} {arithmetic:?} sample {k} gyro {i}",
                     spec.name()
                 );
                 assert_eq!(
                     r.sample.accel[i].to_bits(),
                     out[3 + i][k].to_bits(),
-                    "{} sample {k} accel {i}",
+                    "{} {arithmetic:?} sample {k} accel {i}",
                     spec.name()
                 );
             }
@@ -376,4 +384,107 @@ fn batch_refuses_mismatched_lengths() {
             expected: 10
         }
     ));
+}
+
+/// Compensates the workload in batch with `arithmetic`, in `F`.
+fn batch_in<Fl: Real>(
+    spec: ModelSpec,
+    arithmetic: Arithmetic,
+    w: &Workload,
+) -> ([Vec<Fl>; 6], ThermalCompensator<AnyModel<9, Fl>, 9>) {
+    let model = spec
+        .build(&truth_table(), &PAPER_LAYOUT)
+        .unwrap()
+        .cast::<Fl>();
+    let mut c = ThermalCompensator::new(model, OutOfRange::default())
+        .unwrap()
+        .with_arithmetic(arithmetic);
+    let n = w.t.len();
+    let cast = |v: &Vec<f64>| v.iter().map(|&x| Fl::from_f64(x)).collect::<Vec<Fl>>();
+    let (g, a, t) = (
+        w.g.each_ref().map(cast),
+        w.a.each_ref().map(cast),
+        cast(&w.t),
+    );
+    let mut out: [Vec<Fl>; 6] = core::array::from_fn(|_| vec![Fl::ZERO; n]);
+    let mut flags = vec![F::empty(); n];
+    let [o0, o1, o2, o3, o4, o5] = &mut out;
+    c.compensate_batch(
+        &BatchInput {
+            gyro: [&g[0], &g[1], &g[2]],
+            accel: [&a[0], &a[1], &a[2]],
+            temperature_c: &t,
+            bias_weight: BiasWeight::Constant(Fl::from_f64(0.01)),
+        },
+        &mut BatchOutput {
+            gyro: [o0, o1, o2],
+            accel: [o3, o4, o5],
+            flags: &mut flags,
+        },
+    )
+    .unwrap();
+    (out, c)
+}
+
+/// The largest difference between the fused and the separate arithmetic over the workload, in
+/// unit roundoffs of each component's magnitude scale (docs/temperature.md §3.5.2), and whether
+/// any component differs at all.
+fn fused_difference<Fl: Real>(spec: ModelSpec, w: &Workload, unit_roundoff: f64) -> (f64, bool) {
+    let (separate, mut c) = batch_in::<Fl>(spec, Arithmetic::Separate, w);
+    let (fused, _) = batch_in::<Fl>(spec, Arithmetic::Fused, w);
+    let (mut worst, mut differs) = (0.0f64, false);
+    for k in 0..w.t.len() {
+        let (v, _) = c.parameters_at(Fl::from_f64(w.t[k]));
+        let v = v.map(|x| x.to_f64());
+        // Σ_j |K⁻¹_ij| (|ΔN_j| + |b_j Δt|) / S_j with |K⁻¹_ij| ≤ 1.01 (misalignments and scale
+        // errors of the truth table are below 1e-3): an upper bound of the magnitude scale.
+        let gyro: f64 = (0..3).map(|j| w.g[j][k].abs() + (v[j] * 0.01).abs()).sum();
+        let accel: f64 = (0..3)
+            .map(|j| (w.a[j][k].abs() + (v[3 + j] * 0.01).abs()) / v[6 + j])
+            .sum();
+        for i in 0..6 {
+            let (a, b) = (separate[i][k].to_f64(), fused[i][k].to_f64());
+            if !(a.is_finite() && b.is_finite()) {
+                assert_eq!(
+                    a.is_nan(),
+                    b.is_nan(),
+                    "{} sample {k} component {i}",
+                    spec.name()
+                );
+                continue;
+            }
+            differs |= a != b;
+            let scale = 1.01 * if i < 3 { gyro } else { accel };
+            worst = worst.max((a - b).abs() / (unit_roundoff * scale));
+        }
+    }
+    (worst, differs)
+}
+
+#[test]
+fn fused_and_separate_arithmetic_differ_within_the_documented_bound() {
+    let w = workload(10_000);
+    for spec in ModelSpec::ALL {
+        let (worst64, differs64) = fused_difference::<f64>(spec, &w, f64::EPSILON / 2.0);
+        let (worst32, differs32) = fused_difference::<f32>(spec, &w, f32::EPSILON as f64 / 2.0);
+        println!(
+            "{}: largest fused - separate difference {worst64:.2} u (f64), {worst32:.2} u (f32), bound {FUSED_DIFFERENCE_ULPS} u",
+            spec.name()
+        );
+        assert!(
+            differs64 && differs32,
+            "{}: the fused kernel fuses",
+            spec.name()
+        );
+        assert!(
+            worst64 <= FUSED_DIFFERENCE_ULPS,
+            "{}: {worst64} u",
+            spec.name()
+        );
+        assert!(
+            worst32 <= FUSED_DIFFERENCE_ULPS,
+            "{}: {worst32} u",
+            spec.name()
+        );
+    }
 }
