@@ -1,6 +1,7 @@
 //! Choosing a temperature model at configuration time: an enum that implements the trait by
 //! `match`, so the per-sample path stays statically dispatched (no `dyn`).
 
+use crate::arithmetic::Arithmetic;
 use crate::compensator::ThermalCompensator;
 use crate::error::Result;
 use crate::linear::LinearFit;
@@ -137,17 +138,40 @@ impl<const P: usize, F: Real> TemperatureModel<P> for AnyModel<P, F> {
             AnyModel::Pchip(m) => m.evaluate(cursor, t, out),
         }
     }
+
+    #[inline(always)]
+    fn evaluate_with(
+        &self,
+        cursor: &mut SegmentCursor<F>,
+        t: F,
+        out: &mut [F; P],
+        arithmetic: Arithmetic,
+    ) {
+        match self {
+            AnyModel::Linear(m) => m.evaluate_with(&mut (), t, out, arithmetic),
+            AnyModel::Pwl(m) => m.evaluate_with(cursor, t, out, arithmetic),
+            AnyModel::Poly(m) => m.evaluate_with(&mut (), t, out, arithmetic),
+            AnyModel::Rbf(m) => m.evaluate_with(&mut (), t, out, arithmetic),
+            AnyModel::Pchip(m) => m.evaluate_with(cursor, t, out, arithmetic),
+        }
+    }
 }
 
 impl<const P: usize, F: Real> ChunkKernel<P> for AnyModel<P, F> {
     #[inline(always)]
-    fn evaluate_chunk(&self, cursor: &mut SegmentCursor<F>, t: &[F], out: &mut [[F; CHUNK]; P]) {
+    fn evaluate_chunk(
+        &self,
+        cursor: &mut SegmentCursor<F>,
+        t: &[F],
+        out: &mut [[F; CHUNK]; P],
+        arithmetic: Arithmetic,
+    ) {
         match self {
-            AnyModel::Linear(m) => m.evaluate_chunk(&mut (), t, out),
-            AnyModel::Pwl(m) => m.evaluate_chunk(cursor, t, out),
-            AnyModel::Poly(m) => m.evaluate_chunk(&mut (), t, out),
-            AnyModel::Rbf(m) => m.evaluate_chunk(&mut (), t, out),
-            AnyModel::Pchip(m) => m.evaluate_chunk(cursor, t, out),
+            AnyModel::Linear(m) => m.evaluate_chunk(&mut (), t, out, arithmetic),
+            AnyModel::Pwl(m) => m.evaluate_chunk(cursor, t, out, arithmetic),
+            AnyModel::Poly(m) => m.evaluate_chunk(&mut (), t, out, arithmetic),
+            AnyModel::Rbf(m) => m.evaluate_chunk(&mut (), t, out, arithmetic),
+            AnyModel::Pchip(m) => m.evaluate_chunk(cursor, t, out, arithmetic),
         }
     }
 

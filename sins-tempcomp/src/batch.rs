@@ -240,6 +240,7 @@ impl<M: ChunkKernel<P>, const P: usize> ThermalCompensator<M, P> {
             &mut self.cursors[0],
             &scratch.temperatures[..len],
             &mut scratch.params,
+            O::ARITHMETIC,
         );
         let params = &scratch.params;
         let weight = |i: usize| match input.bias_weight {
@@ -407,7 +408,7 @@ fn fused_loop<F: Real, O: Ops, const D: usize, const TWO: bool>(
         let v: [F; 9] = core::array::from_fn(|j| {
             let mut p = if hi { k2.top[j] } else { k.top[j] };
             for m in (0..D).rev() {
-                p = p * u + if hi { k2.c[j][m] } else { k.c[j][m] };
+                p = O::fma(p, u, if hi { k2.c[j][m] } else { k.c[j][m] });
             }
             p
         });

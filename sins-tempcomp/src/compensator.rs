@@ -252,26 +252,40 @@ impl<M: TemperatureModel<P>, const P: usize> ThermalCompensator<M, P> {
         self.fast
     }
 
-    /// The parameters at one IMU temperature (policy applied), with the range flags.
+    /// The parameters at one IMU temperature (policy applied), with the range flags, in the
+    /// compensator's arithmetic.
     #[inline]
     pub fn parameters_at(&mut self, t_c: M::Scalar) -> ([M::Scalar; P], CompensationFlags) {
+        self.parameters_at_with(t_c, self.arithmetic)
+    }
+
+    #[inline(always)]
+    fn parameters_at_with(
+        &mut self,
+        t_c: M::Scalar,
+        arithmetic: Arithmetic,
+    ) -> ([M::Scalar; P], CompensationFlags) {
         let (t, flags) = self.guard.apply(t_c);
         let mut v = [M::Scalar::ZERO; P];
-        self.model.evaluate(&mut self.cursors[0], t, &mut v);
+        self.model
+            .evaluate_with(&mut self.cursors[0], t, &mut v, arithmetic);
         (v, flags)
     }
 
     /// The parameters for a sample's temperature reading(s).
-    #[inline]
+    #[inline(always)]
     fn parameters_for(
         &mut self,
         temperature: &SensorTemperature,
+        arithmetic: Arithmetic,
     ) -> ([M::Scalar; P], CompensationFlags) {
         match temperature {
             SensorTemperature::Unknown => {
                 ([M::Scalar::NAN; P], CompensationFlags::MISSING_TEMPERATURE)
             }
-            SensorTemperature::Imu(Celsius(t)) => self.parameters_at(M::Scalar::from_f64(*t)),
+            SensorTemperature::Imu(Celsius(t)) => {
+                self.parameters_at_with(M::Scalar::from_f64(*t), arithmetic)
+            }
             SensorTemperature::PerSensor { gyro, accel } => {
                 let mut v = [M::Scalar::ZERO; P];
                 let mut flags = CompensationFlags::empty();
@@ -284,8 +298,12 @@ impl<M: TemperatureModel<P>, const P: usize> ThermalCompensator<M, P> {
                     };
                     let (t, f) = self.guard.apply(M::Scalar::from_f64(t));
                     flags |= f;
-                    self.model
-                        .evaluate(&mut self.cursors[1 + sensor], t, &mut one);
+                    self.model.evaluate_with(
+                        &mut self.cursors[1 + sensor],
+                        t,
+                        &mut one,
+                        arithmetic,
+                    );
                     for j in 0..P {
                         if self.sensor_of_slot[j] as usize == sensor {
                             v[j] = one[j];
@@ -372,7 +390,7 @@ impl<M: TemperatureModel<P, Scalar = f64>, const P: usize> ThermalCompensator<M,
     #[inline(always)]
     fn compensate_with<K: SampleKind, O: Ops>(&mut self, raw: &ImuSample<K>) -> Compensated<K> {
         let w = K::bias_weight(raw.interval_s());
-        let (v, mut range_flags) = self.parameters_for(&raw.temperature);
+        let (v, mut range_flags) = self.parameters_for(&raw.temperature, O::ARITHMETIC);
         let interval_ok = raw.interval_ns > 0 && (raw.interval_ns as f64) * 1e-9 <= MAX_INTERVAL_S;
         range_flags.set_if(CompensationFlags::BAD_INTERVAL, !interval_ok);
         let gyro = [raw.gyro.x, raw.gyro.y, raw.gyro.z];

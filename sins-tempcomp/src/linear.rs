@@ -2,6 +2,7 @@
 //! (docs/temperature.md §3.4): `p(T) = c_0 + c_1 T`, `c_1 = Σ(τ_k − τ̄)(p_k − p̄) / Σ(τ_k − τ̄)²`,
 //! `c_0 = p̄ − c_1 τ̄`, evaluated in the equivalent centred form `p̄ + c_1 (T − τ̄)`.
 
+use crate::arithmetic::Arithmetic;
 use crate::error::Result;
 use crate::model::{
     CHUNK, ChunkKernel, LocalPolynomial, MAX_DEGREE, ModelBasis, ModelInfo, TemperatureModel,
@@ -68,22 +69,33 @@ impl<const P: usize, F: Real> TemperatureModel<P> for LinearFit<P, F> {
 
     #[inline(always)]
     fn evaluate(&self, _: &mut (), t: F, out: &mut [F; P]) {
+        self.evaluate_with(&mut (), t, out, Arithmetic::Separate);
+    }
+
+    #[inline(always)]
+    fn evaluate_with(&self, _: &mut (), t: F, out: &mut [F; P], arithmetic: Arithmetic) {
         let dt = t - self.mean_t;
         for j in 0..P {
-            out[j] = self.mean[j] + self.slope[j] * dt;
+            out[j] = arithmetic.mul_add(self.slope[j], dt, self.mean[j]);
         }
     }
 }
 
 impl<const P: usize, F: Real> ChunkKernel<P> for LinearFit<P, F> {
     #[inline(always)]
-    fn evaluate_chunk(&self, _: &mut (), t: &[F], out: &mut [[F; CHUNK]; P]) {
+    fn evaluate_chunk(
+        &self,
+        _: &mut (),
+        t: &[F],
+        out: &mut [[F; CHUNK]; P],
+        arithmetic: Arithmetic,
+    ) {
         let t = &t[..t.len().min(CHUNK)];
         let mean_t = self.mean_t;
         for j in 0..P {
             let (mj, sj) = (self.mean[j], self.slope[j]);
             for (o, &x) in out[j][..t.len()].iter_mut().zip(t) {
-                *o = mj + sj * (x - mean_t);
+                *o = arithmetic.mul_add(sj, x - mean_t, mj);
             }
         }
     }

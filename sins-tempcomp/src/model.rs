@@ -7,6 +7,7 @@
 //!   block), with defaults built on evaluation;
 //! * [`ModelInfo`]: a name and a cost, for reports.
 
+use crate::arithmetic::Arithmetic;
 use crate::params::PARAM_NAMES;
 use crate::real::Real;
 use crate::table::NodeTable;
@@ -96,6 +97,21 @@ pub trait TemperatureModel<const P: usize> {
 
     /// The parameters at temperature `t_c`.
     fn evaluate(&self, cursor: &mut Self::Cursor, t_c: Self::Scalar, out: &mut [Self::Scalar; P]);
+
+    /// [`Self::evaluate`] with the multiply-adds of `arithmetic` (docs/temperature.md §3.5.2):
+    /// a polynomial model's Horner steps fuse under [`Arithmetic::Fused`]; the default (a model
+    /// that is not a polynomial in `t`) ignores it.
+    #[inline(always)]
+    fn evaluate_with(
+        &self,
+        cursor: &mut Self::Cursor,
+        t_c: Self::Scalar,
+        out: &mut [Self::Scalar; P],
+        arithmetic: Arithmetic,
+    ) {
+        let _ = arithmetic;
+        self.evaluate(cursor, t_c, out);
+    }
 }
 
 /// The batch path's hooks. The defaults are correct for any model; models override them with
@@ -110,10 +126,11 @@ pub trait ChunkKernel<const P: usize>: TemperatureModel<P> {
         cursor: &mut Self::Cursor,
         t_c: &[Self::Scalar],
         out: &mut [[Self::Scalar; CHUNK]; P],
+        arithmetic: Arithmetic,
     ) {
         let mut one = [Self::Scalar::ZERO; P];
         for (i, &t) in t_c.iter().enumerate().take(CHUNK) {
-            self.evaluate(cursor, t, &mut one);
+            self.evaluate_with(cursor, t, &mut one, arithmetic);
             for j in 0..P {
                 out[j][i] = one[j];
             }

@@ -14,6 +14,7 @@
 //! exactly. Outside the nodes the interpolant continues as a straight line with the end
 //! derivative (no cubic run-away), as far as the out-of-range policy allows.
 
+use crate::arithmetic::Arithmetic;
 use crate::error::Result;
 use crate::model::{
     ChunkKernel, LocalPolynomial, MAX_DEGREE, ModelBasis, ModelInfo, TemperatureModel,
@@ -117,16 +118,30 @@ impl<const P: usize, F: Real> TemperatureModel<P> for Pchip<P, F> {
 
     #[inline(always)]
     fn evaluate(&self, cursor: &mut SegmentCursor<F>, t: F, out: &mut [F; P]) {
+        self.evaluate_with(cursor, t, out, Arithmetic::Separate);
+    }
+
+    /// `p + d(m + d(c_2 + d c_3))` as Horner steps `a·d + b` in `arithmetic` (a line `p + d m`
+    /// below the first node).
+    #[inline(always)]
+    fn evaluate_with(
+        &self,
+        cursor: &mut SegmentCursor<F>,
+        t: F,
+        out: &mut [F; P],
+        arithmetic: Arithmetic,
+    ) {
         let k = self.nodes.segment_from(cursor, t) & (MAX_NODES - 1);
         let d = t - self.nodes.tau(k);
         let below = d < F::ZERO;
         let seg = &self.coefficients[k];
         for j in 0..P {
             let [p, m, c2, c3] = seg[j];
+            let fma = |a: F, b: F| arithmetic.mul_add(a, d, b);
             out[j] = if below {
-                p + d * m
+                fma(m, p)
             } else {
-                p + d * (m + d * (c2 + d * c3))
+                fma(fma(fma(c3, c2), m), p)
             };
         }
     }

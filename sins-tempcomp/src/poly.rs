@@ -6,6 +6,7 @@
 use faer::Mat;
 use faer::linalg::solvers::SolveLstsq;
 
+use crate::arithmetic::Arithmetic;
 use crate::error::{Error, Result};
 use crate::model::{
     CHUNK, ChunkKernel, LocalPolynomial, MAX_DEGREE, ModelBasis, ModelInfo, TemperatureModel,
@@ -84,11 +85,11 @@ impl<const P: usize, F: Real> PolynomialFit<P, F> {
     }
 
     #[inline(always)]
-    fn horner(&self, j: usize, x: F) -> F {
+    fn horner(&self, j: usize, x: F, arithmetic: Arithmetic) -> F {
         let c = &self.coefficients[j];
         let mut p = c[self.degree];
         for m in (0..self.degree).rev() {
-            p = p * x + c[m];
+            p = arithmetic.mul_add(p, x, c[m]);
         }
         p
     }
@@ -105,16 +106,27 @@ impl<const P: usize, F: Real> TemperatureModel<P> for PolynomialFit<P, F> {
 
     #[inline(always)]
     fn evaluate(&self, _: &mut (), t: F, out: &mut [F; P]) {
+        self.evaluate_with(&mut (), t, out, Arithmetic::Separate);
+    }
+
+    #[inline(always)]
+    fn evaluate_with(&self, _: &mut (), t: F, out: &mut [F; P], arithmetic: Arithmetic) {
         let x = (t - self.center) * self.inv_scale;
         for j in 0..P {
-            out[j] = self.horner(j, x);
+            out[j] = self.horner(j, x, arithmetic);
         }
     }
 }
 
 impl<const P: usize, F: Real> ChunkKernel<P> for PolynomialFit<P, F> {
     #[inline(always)]
-    fn evaluate_chunk(&self, _: &mut (), t: &[F], out: &mut [[F; CHUNK]; P]) {
+    fn evaluate_chunk(
+        &self,
+        _: &mut (),
+        t: &[F],
+        out: &mut [[F; CHUNK]; P],
+        arithmetic: Arithmetic,
+    ) {
         let t = &t[..t.len().min(CHUNK)];
         let (center, inv_scale, degree) = (self.center, self.inv_scale, self.degree);
         for j in 0..P {
@@ -123,7 +135,7 @@ impl<const P: usize, F: Real> ChunkKernel<P> for PolynomialFit<P, F> {
                 let x = (temp - center) * inv_scale;
                 let mut p = c[degree];
                 for m in (0..degree).rev() {
-                    p = p * x + c[m];
+                    p = arithmetic.mul_add(p, x, c[m]);
                 }
                 *o = p;
             }

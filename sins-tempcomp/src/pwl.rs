@@ -9,6 +9,7 @@
 //! while `T` lies outside (temperature changes slowly: O(1) amortised); the first lookup is a
 //! binary search. Both give the same segment for every `T`, hence the same bits.
 
+use crate::arithmetic::Arithmetic;
 use crate::error::Result;
 use crate::model::{
     CHUNK, ChunkKernel, LocalPolynomial, MAX_DEGREE, ModelBasis, ModelInfo, TemperatureModel,
@@ -72,14 +73,14 @@ impl<const P: usize, F: Real> PiecewiseLinear<P, F> {
         &self.nodes
     }
 
-    /// `p_k + s_k (t − τ_k)` in segment `k`.
+    /// `p_k + s_k (t − τ_k)` in segment `k` (the multiply-add in `arithmetic`).
     #[inline(always)]
-    pub fn evaluate_in(&self, k: usize, t: F, out: &mut [F; P]) {
+    pub fn evaluate_in(&self, k: usize, t: F, out: &mut [F; P], arithmetic: Arithmetic) {
         let k = k & (MAX_NODES - 1); // always true; lets the compiler drop the bounds checks
         let dt = t - self.nodes.tau(k);
         let (v, s) = (&self.values[k], &self.slopes[k]);
         for j in 0..P {
-            out[j] = v[j] + s[j] * dt;
+            out[j] = arithmetic.mul_add(s[j], dt, v[j]);
         }
     }
 }
@@ -95,14 +96,25 @@ impl<const P: usize, F: Real> TemperatureModel<P> for PiecewiseLinear<P, F> {
 
     #[inline(always)]
     fn evaluate(&self, cursor: &mut SegmentCursor<F>, t: F, out: &mut [F; P]) {
+        self.evaluate_with(cursor, t, out, Arithmetic::Separate);
+    }
+
+    #[inline(always)]
+    fn evaluate_with(&self, cursor: &mut SegmentCursor<F>, t: F, out: &mut [F; P], a: Arithmetic) {
         let k = self.nodes.segment_from(cursor, t);
-        self.evaluate_in(k, t, out);
+        self.evaluate_in(k, t, out, a);
     }
 }
 
 impl<const P: usize, F: Real> ChunkKernel<P> for PiecewiseLinear<P, F> {
     #[inline(always)]
-    fn evaluate_chunk(&self, cursor: &mut SegmentCursor<F>, t: &[F], out: &mut [[F; CHUNK]; P]) {
+    fn evaluate_chunk(
+        &self,
+        cursor: &mut SegmentCursor<F>,
+        t: &[F],
+        out: &mut [[F; CHUNK]; P],
+        arithmetic: Arithmetic,
+    ) {
         let t = &t[..t.len().min(CHUNK)];
         if t.is_empty() {
             return;
@@ -122,7 +134,7 @@ impl<const P: usize, F: Real> ChunkKernel<P> for PiecewiseLinear<P, F> {
                 let (vj, sj) = (self.values[first][j], self.slopes[first][j]);
                 let row = &mut out[j][..t.len()];
                 for (o, &x) in row.iter_mut().zip(t) {
-                    *o = vj + sj * (x - tau);
+                    *o = arithmetic.mul_add(sj, x - tau, vj);
                 }
             }
         } else {
@@ -144,8 +156,11 @@ impl<const P: usize, F: Real> ChunkKernel<P> for PiecewiseLinear<P, F> {
                     .zip(t)
                     .zip(segments.iter().zip(&tau))
                 {
-                    *o = self.values[k & (MAX_NODES - 1)][j]
-                        + self.slopes[k & (MAX_NODES - 1)][j] * (x - tk);
+                    *o = arithmetic.mul_add(
+                        self.slopes[k & (MAX_NODES - 1)][j],
+                        x - tk,
+                        self.values[k & (MAX_NODES - 1)][j],
+                    );
                 }
             }
         }

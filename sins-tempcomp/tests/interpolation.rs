@@ -181,7 +181,7 @@ fn cached_segment_is_bit_identical_to_a_fresh_binary_search() {
         let (mut cached, mut fresh) = ([0.0; 9], [0.0; 9]);
         pwl.evaluate(&mut cursor, t, &mut cached);
         let k = pwl.breakpoints().segment_by_search(t);
-        pwl.evaluate_in(k, t, &mut fresh);
+        pwl.evaluate_in(k, t, &mut fresh, sins_tempcomp::Arithmetic::Separate);
         assert_eq!(cached.map(f64::to_bits), fresh.map(f64::to_bits), "t = {t}");
         assert_eq!(cursor.segment(), Some(k));
         visited[k] = true;
