@@ -61,6 +61,7 @@ fn drive() -> Drive {
                 lon_rad: g.truth.lon_rad(),
                 height_m: g.truth.height_m(),
                 sigma_enu_m: [0.05, 0.05, 0.1],
+                cross_covariance_m2: [0.0; 3],
                 velocity: None,
             });
         }

@@ -2,9 +2,11 @@
 //! one-sigma on every output, that survives real logs and says what it did.
 //!
 //! ```sh
-//! sins integrate --imu IMU.csv --gnss GNSS.csv \
+//! sins integrate --imu IMU.csv --gnss GNSS.csv|SOLUTION.pos [--gnss-format csv|rtklib] \
 //!     --init INIT.json --config CONFIG.json --frame ned|enu [--smooth] --out TRAJ.csv \
-//!     [--states STATES.csv] [--report REPORT.json] [--accept-gaps]
+//!     [--states STATES.csv] [--report REPORT.json] [--accept-gaps] \
+//!     [--gnss-quality fixed|float|all] [--float-sigma-scale K] [--other-sigma-scale K] \
+//!     [--time-base gps-week|gps|unix]
 //! ```
 //!
 //! * `IMU.csv`: as for `navigate` (compensated increments in the body axes of `--frame`; the
@@ -18,6 +20,14 @@
 //!   by `vn_mps,ve_mps,vd_mps,sigma_vn_mps,sigma_ve_mps,sigma_vd_mps`; sigmas north/east/down
 //!   whatever `--frame`; rows in increasing time; a gap in the rows is an outage; fixes outside
 //!   the IMU's span are ignored and counted.
+//! * `--gnss-format rtklib`: an RTKLIB solution file (`.pos` from `rnx2rtkp` or `rtkpost`, the
+//!   latitude/longitude/height form with its header; `sins_io::read_rtklib_pos`, docs/filter.md
+//!   §8.23): GPST (calendar or week and seconds) or UTC (leap seconds applied) converted exactly to
+//!   the IMU's `--time-base` (default `gps-week`: seconds since the start of the GPS week of the
+//!   first solution); the cross-covariances and the velocity used when present; `--gnss-quality`
+//!   keeps fixed solutions only, fixed and float (the default; float sigmas × `--float-sigma-scale`,
+//!   default 2) or all (the others × `--other-sigma-scale`, default 5). What was read and left out
+//!   is said on stderr.
 //! * `CONFIG.json`: the filter settings (`imu`, `initial_sigma`, `lever_arm_m`,
 //!   `estimate_scale_factors`, `estimate_lever_arm`, `gating_sigma`, `robust`,
 //!   `adaptive_gnss_noise`, `recovery`, `covariance_interval_s`, `smoother_interval_s`,
@@ -53,6 +63,7 @@ use sins_io::CsvGaps;
 use sins_io::IncrementCsvStream;
 use sins_io::{AtomicFile, check_distinct, check_output_path, remove_partial_files_on_signal};
 use sins_io::{ConfigFile, IntegrateOptions, StartConditions, integrate, read_gnss_csv};
+use sins_io::{QualityPolicy, RtklibOptions, TimeBase, read_rtklib_pos};
 
 #[derive(Clone, Copy, ValueEnum)]
 enum FrameArg {
@@ -62,6 +73,34 @@ enum FrameArg {
     Enu,
 }
 
+#[derive(Clone, Copy, ValueEnum)]
+enum GnssFormat {
+    /// The GNSS CSV (`time,lat_deg,lon_deg,h_m,sigma_n_m,sigma_e_m,sigma_d_m[,velocity]`).
+    Csv,
+    /// An RTKLIB solution file (`.pos`, latitude/longitude/height form).
+    Rtklib,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum QualityArg {
+    /// Fixed solutions only (Q = 1).
+    Fixed,
+    /// Fixed and float (Q = 1, 2).
+    Float,
+    /// Every solution (Q = 1 to 7).
+    All,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum TimeBaseArg {
+    /// Seconds since the start of the GPS week of the first solution.
+    GpsWeek,
+    /// Seconds since the GPS epoch (1980-01-06 GPST).
+    Gps,
+    /// POSIX seconds of UTC.
+    Unix,
+}
+
 /// GNSS/INS integration (error-state Kalman filter, RTS smoother) of a log of compensated
 /// increments and GNSS fixes.
 #[derive(clap::Args)]
@@ -69,9 +108,26 @@ pub struct Args {
     /// The increments CSV (body axes of --frame).
     #[arg(long, value_name = "IMU.csv")]
     imu: PathBuf,
-    /// The GNSS fixes CSV.
+    /// The GNSS fixes (a CSV, or an RTKLIB .pos with --gnss-format rtklib).
     #[arg(long, value_name = "GNSS.csv")]
     gnss: PathBuf,
+    /// The format of --gnss.
+    #[arg(long, value_enum, default_value = "csv")]
+    gnss_format: GnssFormat,
+    /// RTKLIB: which solutions are used.
+    #[arg(long, value_enum, default_value = "float")]
+    gnss_quality: QualityArg,
+    /// RTKLIB: the factor on a float solution's sigmas (at least 1).
+    #[arg(long, value_name = "K", default_value_t = RtklibOptions::default().float_sigma_scale,
+          value_parser = sins_io::factor_at_least_one)]
+    float_sigma_scale: f64,
+    /// RTKLIB: the factor on the sigmas of SBAS, DGPS, single, PPP and dead-reckoning solutions.
+    #[arg(long, value_name = "K", default_value_t = RtklibOptions::default().other_sigma_scale,
+          value_parser = sins_io::factor_at_least_one)]
+    other_sigma_scale: f64,
+    /// RTKLIB: what the IMU log's time stamps count (the GNSS times are converted to it).
+    #[arg(long, value_enum, default_value = "gps-week")]
+    time_base: TimeBaseArg,
     /// The initial conditions at the first IMU row.
     #[arg(long, value_name = "INIT.json")]
     init: PathBuf,
@@ -127,7 +183,30 @@ pub fn run(args: &Args) -> Result<ExitCode, Box<dyn std::error::Error>> {
     };
     let config = ConfigFile::read(&args.config)?;
     let init = StartConditions::read(&args.init)?;
-    let gnss = read_gnss_csv(&args.gnss)?;
+    let gnss = match args.gnss_format {
+        GnssFormat::Csv => read_gnss_csv(&args.gnss)?,
+        GnssFormat::Rtklib => {
+            let pos = read_rtklib_pos(
+                &args.gnss,
+                &RtklibOptions {
+                    quality: match args.gnss_quality {
+                        QualityArg::Fixed => QualityPolicy::Fixed,
+                        QualityArg::Float => QualityPolicy::FixedFloat,
+                        QualityArg::All => QualityPolicy::All,
+                    },
+                    float_sigma_scale: args.float_sigma_scale,
+                    other_sigma_scale: args.other_sigma_scale,
+                    time_base: match args.time_base {
+                        TimeBaseArg::GpsWeek => TimeBase::GpsWeek,
+                        TimeBaseArg::Gps => TimeBase::Gps,
+                        TimeBaseArg::Unix => TimeBase::Unix,
+                    },
+                },
+            )?;
+            eprintln!("sins integrate: {}", pos.summary());
+            pos.file
+        }
+    };
     let gaps = if args.accept_gaps {
         CsvGaps::Accept
     } else {

@@ -609,6 +609,210 @@ fn the_real_walk_from_the_command_line() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// The shipped drive's fixes as an RTKLIB solution file (`drive_gnss.pos`, checked here to be
+/// `drive_gnss.csv` written in RTKLIB's layout: GPST calendar times from the start of GPS week
+/// 2048, the CSV's own digits, Q = 1): `--gnss-format rtklib --time-base gps-week` gives the
+/// same trajectory, byte for byte, as the CSV. `SINS_WRITE_DATA=1` rewrites the file.
+#[test]
+fn the_drive_from_its_rtklib_copy_is_the_drive_from_its_csv() {
+    let csv = std::fs::read_to_string(data("drive_gnss.csv")).unwrap();
+    let mut pos = String::from(
+        "% the fixes of drive_gnss.csv in RTKLIB's solution layout (sins-cli/tests/integrate.rs)\n\
+         %  GPST                  latitude(deg) longitude(deg)  height(m)   Q  ns   sdn(m)   sde(m)   sdu(m)  sdne(m)  sdeu(m)  sdun(m) age(s)  ratio\n",
+    );
+    for line in csv.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let ns = sins_io::parse_seconds_to_ns(f[0]).unwrap();
+        let (s, frac_ms) = (ns / 1_000_000_000, (ns % 1_000_000_000) / 1_000_000);
+        assert_eq!(
+            ns % 1_000_000,
+            0,
+            "the drive's fixes are on whole milliseconds"
+        );
+        pos.push_str(&format!(
+            "2019/04/07 {:02}:{:02}:{:02}.{frac_ms:03} {} {} {} 1 9 {} {} {} 0.0000 0.0000 0.0000 0.00 0.0\n",
+            s / 3600,
+            s / 60 % 60,
+            s % 60,
+            f[1],
+            f[2],
+            f[3],
+            f[4],
+            f[5],
+            f[6]
+        ));
+    }
+    let shipped = data("drive_gnss.pos");
+    if std::env::var_os("SINS_WRITE_DATA").is_some() {
+        std::fs::write(&shipped, &pos).unwrap();
+    }
+    assert_eq!(
+        std::fs::read_to_string(&shipped).unwrap(),
+        pos,
+        "regenerate with SINS_WRITE_DATA=1"
+    );
+    let dir = scratch("drive_rtklib");
+    let (imu, init, config) = (
+        data("drive_tactical.csv"),
+        data("drive_init.json"),
+        data("drive_filter.json"),
+    );
+    let (from_csv, from_pos) = (dir.join("csv.csv"), dir.join("pos.csv"));
+    let gnss_csv = data("drive_gnss.csv");
+    let mut a = args(&imu, &gnss_csv, &init, &config, "enu", &from_csv);
+    a.push("--smooth");
+    assert_eq!(integrate(&a).status, 0);
+    let mut a = args(&imu, &shipped, &init, &config, "enu", &from_pos);
+    a.extend([
+        "--smooth",
+        "--gnss-format",
+        "rtklib",
+        "--time-base",
+        "gps-week",
+    ]);
+    let r = integrate(&a);
+    assert_eq!(r.status, 0, "{}", r.stderr);
+    assert!(
+        r.stderr
+            .contains("210 RTKLIB epochs (210 fix; Gpst time), 210 used"),
+        "{}",
+        r.stderr
+    );
+    assert!(
+        std::fs::read(&from_csv).unwrap() == std::fs::read(&from_pos).unwrap(),
+        "the trajectories differ"
+    );
+    // Read as seconds since the GPS epoch instead, the fixes are decades after the IMU log:
+    // none inside its span, a pure-inertial run under an integration's name: refused, nothing
+    // written, the time base named.
+    std::fs::remove_file(&from_pos).unwrap();
+    let mut a = args(&imu, &shipped, &init, &config, "enu", &from_pos);
+    a.extend(["--gnss-format", "rtklib", "--time-base", "gps"]);
+    let r = integrate(&a);
+    assert_eq!(r.status, 1, "{}", r.stderr);
+    assert!(
+        r.stderr.contains("none of its 210 GNSS fixes"),
+        "{}",
+        r.stderr
+    );
+    assert!(r.stderr.contains("--time-base"), "{}", r.stderr);
+    assert!(!from_pos.exists());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The real walk straight from RTKLIB's `.pos` (`--gnss-format rtklib`): what was read is said,
+/// the run is the one of the converted CSV (the same epochs to the degree-to-radian rounding, so
+/// the same trajectory to a millimetre), the quality policy changes what is used, and a bad
+/// option value is a bad argument.
+#[test]
+fn the_real_walk_from_rtklib_s_solution_file() {
+    let w = walk::Walk::load();
+    let dir = scratch("walk_rtklib");
+    let imu = dir.join("imu.csv");
+    let file = std::fs::File::create(&imu).unwrap();
+    write_increments_csv(std::io::BufWriter::new(file), &w.samples, false).unwrap();
+    let pos = PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../sins-nav/tests/data/walk0827/gnss_1730_sf.pos"
+    ));
+    let gnss_csv = dir.join("gnss.csv");
+    let mut text = String::from(
+        "time,lat_deg,lon_deg,h_m,sigma_n_m,sigma_e_m,sigma_d_m,vn_mps,ve_mps,vd_mps,sigma_vn_mps,sigma_ve_mps,sigma_vd_mps\n",
+    );
+    for e in &w.gnss.epochs {
+        let v = e.velocity.unwrap();
+        text.push_str(&format!(
+            "{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            sins_io::format_ns_as_seconds(e.time_ns),
+            e.lat_rad.to_degrees(),
+            e.lon_rad.to_degrees(),
+            e.height_m,
+            e.sigma_enu_m[1],
+            e.sigma_enu_m[0],
+            e.sigma_enu_m[2],
+            v.enu_mps[1],
+            v.enu_mps[0],
+            -v.enu_mps[2],
+            v.sigma_enu_mps[1],
+            v.sigma_enu_mps[0],
+            v.sigma_enu_mps[2]
+        ));
+    }
+    std::fs::write(&gnss_csv, text).unwrap();
+    let config = dir.join("config.json");
+    std::fs::write(
+        &config,
+        serde_json::to_string(&walk::Walk::config()).unwrap(),
+    )
+    .unwrap();
+    let init = dir.join("init.json");
+    std::fs::write(&init, "{}").unwrap();
+    let (out_csv, out_pos) = (dir.join("csv.csv"), dir.join("pos.csv"));
+    let mut a = args(&imu, &gnss_csv, &init, &config, "enu", &out_csv);
+    a.push("--accept-gaps");
+    let r = integrate(&a);
+    assert_eq!(r.status, 0, "{}", r.stderr);
+    // The CSV helper keeps RTKLIB's sigmas as they are: a float scale of 1 reads the same.
+    let mut a = args(&imu, &pos, &init, &config, "enu", &out_pos);
+    a.extend([
+        "--accept-gaps",
+        "--gnss-format",
+        "rtklib",
+        "--float-sigma-scale",
+        "1",
+    ]);
+    let r = integrate(&a);
+    assert_eq!(r.status, 0, "{}", r.stderr);
+    assert!(
+        r.stderr
+            .contains("536 RTKLIB epochs (349 fix, 187 float; Gpst time), 536 used"),
+        "{}",
+        r.stderr
+    );
+    let (a_rows, b_rows) = (read_rows(&out_csv), read_rows(&out_pos));
+    assert_eq!(a_rows.len(), b_rows.len());
+    let (a_end, b_end) = (a_rows.last().unwrap(), b_rows.last().unwrap());
+    let north_m = (a_end[1] - b_end[1]).to_radians() * 6.37e6;
+    let east_m = (a_end[2] - b_end[2]).to_radians() * 6.37e6 * a_end[1].to_radians().cos();
+    assert!(north_m.hypot(east_m) < 1e-3, "{north_m} {east_m}");
+    // Fixed solutions only: the float half is not used, and the stderr says so.
+    let mut a = args(&imu, &pos, &init, &config, "enu", &out_pos);
+    a.extend([
+        "--accept-gaps",
+        "--gnss-format",
+        "rtklib",
+        "--gnss-quality",
+        "fixed",
+    ]);
+    let r = integrate(&a);
+    assert_eq!(r.status, 0, "{}", r.stderr);
+    assert!(
+        r.stderr
+            .contains("349 used, 187 left out by the quality policy"),
+        "{}",
+        r.stderr
+    );
+    // A scale below 1 is a bad argument (exit 2, the flag named); the CSV read as RTKLIB is
+    // refused with the line (exit 1).
+    let mut a = args(&imu, &pos, &init, &config, "enu", &out_pos);
+    a.extend(["--gnss-format", "rtklib", "--float-sigma-scale", "0.5"]);
+    let r = integrate(&a);
+    assert_eq!(r.status, 2, "{}", r.stderr);
+    assert!(r.stderr.contains("--float-sigma-scale"), "{}", r.stderr);
+    std::fs::remove_file(&out_pos).ok();
+    let mut a = args(&imu, &gnss_csv, &init, &config, "enu", &out_pos);
+    a.extend(["--accept-gaps", "--gnss-format", "rtklib"]);
+    let r = integrate(&a);
+    assert_eq!(r.status, 1, "{}", r.stderr);
+    assert!(
+        r.stderr.contains("gnss.csv:1: no RTKLIB header"),
+        "{}",
+        r.stderr
+    );
+    assert!(!out_pos.exists());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 /// The horizontal RMS error of a trajectory file against the shipped drive's truth over
 /// `[from_s, to_s)`, and the share of its rows beyond 3 sigma there.
 fn drive_errors(path: &Path, from_s: f64, to_s: f64) -> (f64, f64) {

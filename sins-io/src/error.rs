@@ -67,6 +67,35 @@ pub enum Error {
         /// The accepted range.
         range: String,
     },
+    /// No GNSS fix inside the IMU log's span: an integration would be pure inertial. Most often
+    /// the two files count time from different origins (the RTKLIB reader's time base).
+    #[error(
+        "{gnss}: none of its {fixes} GNSS fixes ({first_fix_s} s to {last_fix_s} s) is inside the IMU log's span ({imu_first_s} s to {imu_last_s} s): do the two count time from the same origin (`--time-base`)?"
+    )]
+    NoGnssInSpan {
+        /// The GNSS file.
+        gnss: String,
+        /// How many fixes it has.
+        fixes: usize,
+        /// Its first fix \[s\] (the IMU's time base).
+        first_fix_s: f64,
+        /// Its last fix \[s\].
+        last_fix_s: f64,
+        /// The IMU log's first row \[s\].
+        imu_first_s: f64,
+        /// The IMU log's last row \[s\].
+        imu_last_s: f64,
+    },
+    /// A reader's option out of its range (an [`crate::RtklibOptions`] value).
+    #[error("option {what} = {value} is outside {range}")]
+    InvalidOption {
+        /// The option.
+        what: &'static str,
+        /// The value.
+        value: f64,
+        /// The accepted range.
+        range: &'static str,
+    },
     /// An output file or stream that could not be created or written (an [`crate::AtomicFile`]
     /// is then not left half-written).
     #[error("cannot write {path}: {source}")]

@@ -26,6 +26,8 @@
 //! | increments CSV (`time,dtheta_x,…,dv_z[,temperature_c]`) | [`read_increments_csv`], [`read_increments_csv_with`], [`parse_increments_csv`], [`parse_increments_csv_bytes`] ([`IncrementCsv`]); streamed in passes: [`IncrementCsvStream`] ([`IncrementRows`], [`BackgroundRows`]); the time-step policy: [`CsvGaps`], [`Irregularity`], [`IrregularityKind`], [`INTERVAL_TOLERANCE`], [`RATE_CHANGE_STEPS`] | [`write_increments_csv`], [`push_f64`], [`push_ns_as_seconds`], [`format_ns_as_seconds`] | the format in [`read_increments_csv`] |
 //! | PSINS text IMU log | [`read_psins_imu`], [`parse_psins_imu`] ([`PsinsLog`], [`PsinsHeader`]) | — | — |
 //! | GNSS CSV | [`read_gnss_csv`], [`parse_gnss_csv`] ([`GnssFile`], [`GNSS_COLUMNS`], [`GNSS_VELOCITY_COLUMNS`]) | — | filter.md §8.10 |
+//! | RTKLIB `.pos` (llh form, GPST/UTC/JST, quality policy, full covariances, velocity) | [`read_rtklib_pos`], [`parse_rtklib_pos`] ([`RtklibOptions`], [`QualityPolicy`], [`RtklibPos`]) | — | filter.md §8.23 |
+//! | GNSS time systems and the IMU's time base | [`parse_calendar_ns`], [`calendar_to_gps_ns`], [`week_to_gps_ns`], [`gps_to_unix_ns`], [`gps_minus_utc_s`], [`to_time_base`] ([`TimeSystem`], [`TimeBase`], [`LEAP_SECONDS`], [`days_from_civil`], [`gps_week`], [`GPS_EPOCH_UNIX_S`], [`WEEK_S`]) | — | filter.md §8.23 |
 //! | `CONFIG.json` of `sins integrate` | [`ConfigFile`] ([`ImuSection`], [`InitialSigmaSection`], [`NonHolonomicSection`], [`ZeroVelocitySection`], [`RecoverySection`]); every default from the library's `Default`s | — | filter.md §8.10 |
 //! | `INIT.json` | [`InitialConditions`] (every key), [`StartConditions`] (each optional; [`level_from_specific_force`], [`LEVEL_S`]) | [`InitialConditions`] is `Serialize` | navigation.md §4.10, filter.md §8.13 |
 //! | the trajectory and states CSVs | — | [`write_trajectory`], [`push_trajectory_row`], [`TRAJECTORY_COLUMNS`], [`SIGMA_COLUMNS`], [`STATES_COLUMNS`] | filter.md §8.10 |
@@ -36,7 +38,7 @@
 //! | a MEMS session by hand (imucal CSV and sections) | [`read_ferraris_session`], [`parse_ferraris_session`] | — | — |
 //! | JSON and text helpers | [`read_json`], [`parse_json`], [`excerpt`], [`parse_f64`] (decimal text, identical to `str::parse`, faster) | | |
 //! | outputs | — | [`AtomicFile`], [`write_atomically`], [`check_output_path`], [`check_distinct`], [`write_stdout`], [`remove_partial_files_on_signal`] | filter.md §8.17 |
-//! | command-line values | [`positive_f64`], [`non_negative_f64`] (clap value parsers) | | |
+//! | command-line values | [`positive_f64`], [`non_negative_f64`], [`factor_at_least_one`] (clap value parsers) | | |
 //! | running a log through the navigator | [`replay`], [`replay_each`] ([`ReplayOptions`], [`Convention`], [`Replay`], [`TrajectoryRow`], [`ReplaySummary`]) | | navigation.md §4.10 |
 //! | running a log through the GNSS/INS filter | [`integrate`] ([`IntegrateOptions`], [`ImuSource`], [`IntegrationSummary`], [`StartReport`], [`MountingSource`], [`EndCheck`]) | | filter.md §8.10–§8.17 |
 //! | errors | [`Error`], [`Result`] | | |
@@ -54,6 +56,7 @@
 mod calibration_session;
 mod decimal;
 mod error;
+mod gnss_time;
 mod imu_model;
 mod imucal;
 mod increments_csv;
@@ -64,6 +67,7 @@ mod numbers;
 mod output;
 mod psins;
 mod replay;
+mod rtklib_pos;
 mod text;
 mod time_steps;
 mod values;
@@ -71,6 +75,11 @@ mod values;
 pub use calibration_session::{PointSpec, RunSpec, SessionFile, SiteSpec};
 pub use decimal::parse_f64;
 pub use error::{Error, Result};
+pub use gnss_time::{
+    GPS_EPOCH_UNIX_S, LEAP_SECONDS, TimeBase, TimeSystem, WEEK_S, calendar_to_gps_ns,
+    days_from_civil, gps_minus_utc_s, gps_to_unix_ns, gps_week, parse_calendar_ns, to_time_base,
+    week_to_gps_ns,
+};
 pub use imu_model::{imu_model_json, parse_imu_model, read_imu_model};
 pub use imucal::{parse_ferraris_session, read_ferraris_session};
 pub use increments_csv::{
@@ -101,8 +110,9 @@ pub use replay::{
     Convention, InitialConditions, Replay, ReplayOptions, ReplaySummary, TRAJECTORY_COLUMNS,
     TrajectoryRow, push_trajectory_row, replay, replay_each, write_trajectory,
 };
+pub use rtklib_pos::{QualityPolicy, RtklibOptions, RtklibPos, parse_rtklib_pos, read_rtklib_pos};
 pub use text::{excerpt, parse_json, read_json};
 pub use time_steps::{
     CsvGaps, INTERVAL_TOLERANCE, Irregularity, IrregularityKind, RATE_CHANGE_STEPS,
 };
-pub use values::{non_negative_f64, positive_f64};
+pub use values::{factor_at_least_one, non_negative_f64, positive_f64};

@@ -30,6 +30,16 @@ pub fn non_negative_f64(s: &str) -> Result<f64, String> {
     }
 }
 
+/// A finite factor ≥ 1 (a sigma scale).
+pub fn factor_at_least_one(s: &str) -> Result<f64, String> {
+    let v = number(s)?;
+    if v.is_finite() && v >= 1.0 {
+        Ok(v)
+    } else {
+        Err("must be a finite number >= 1".into())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -42,5 +52,9 @@ mod tests {
         }
         assert_eq!(non_negative_f64("0"), Ok(0.0));
         assert!(non_negative_f64("-0.1").is_err());
+        assert_eq!(factor_at_least_one("1"), Ok(1.0));
+        for bad in ["0.99", "nan", "inf"] {
+            assert!(factor_at_least_one(bad).is_err(), "{bad}");
+        }
     }
 }

@@ -70,12 +70,26 @@ fn unusable_fixes_are_typed_errors() {
             e.velocity = Some(GnssVelocity {
                 enu_mps: [0.0, f64::NAN, 0.0],
                 sigma_enu_mps: [0.1; 3],
+                cross_covariance_m2ps2: [0.0; 3],
             })
         },
         |e: &mut sins_nav::filter::GnssEpoch| {
             e.velocity = Some(GnssVelocity {
                 enu_mps: [0.0; 3],
                 sigma_enu_mps: [0.1, 0.1, 0.0],
+                cross_covariance_m2ps2: [0.0; 3],
+            })
+        },
+        // Cross-covariances: not finite, or beyond what the sigmas allow (|c| > σa σb).
+        |e: &mut sins_nav::filter::GnssEpoch| e.cross_covariance_m2[0] = f64::NAN,
+        |e: &mut sins_nav::filter::GnssEpoch| {
+            e.cross_covariance_m2 = [1.01 * e.sigma_enu_m[0] * e.sigma_enu_m[1], 0.0, 0.0]
+        },
+        |e: &mut sins_nav::filter::GnssEpoch| {
+            e.velocity = Some(GnssVelocity {
+                enu_mps: [0.0; 3],
+                sigma_enu_mps: [0.1; 3],
+                cross_covariance_m2ps2: [0.0, 0.011, 0.0],
             })
         },
     ] {

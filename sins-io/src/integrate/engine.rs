@@ -178,6 +178,20 @@ fn integrate_in<C: LocalLevel, S: ImuSource + ?Sized>(
         gnss.epochs.iter().filter(|e| e.time_ns < first).count(),
         gnss.epochs.iter().filter(|e| e.time_ns > last).count(),
     );
+    if inside.is_empty()
+        && let (Some(a), Some(b)) = (gnss.epochs.first(), gnss.epochs.last())
+    {
+        // A run without a single fix would be pure inertial under an integration's name.
+        let s = |ns: i64| ns as f64 * 1e-9;
+        return Err(Error::NoGnssInSpan {
+            gnss: gnss.source_name.clone(),
+            fixes: gnss.epochs.len(),
+            first_fix_s: s(a.time_ns),
+            last_fix_s: s(b.time_ns),
+            imu_first_s: s(first),
+            imu_last_s: s(last),
+        });
+    }
     let earth = Earth::wgs84();
     let nominal = imu.nominal_interval_ns();
     let nav_config = Config {

@@ -234,6 +234,7 @@ pub fn parse_gnss_csv(bytes: &[u8], source_name: &str) -> Result<GnssFile> {
             lon_rad: wrap_longitude(values[2] * DEG),
             height_m: values[3],
             sigma_enu_m: permute_sigmas(&[values[4], values[5], values[6]]),
+            cross_covariance_m2: [0.0; 3],
             velocity: with_velocity.then(|| {
                 GnssVelocity::from_ned(
                     [values[7], values[8], values[9]],

@@ -37,6 +37,9 @@ pub(super) struct Fix {
     pub z_vel: Vector3<f64>,
     pub h_vel: SMatrix<f64, 3, STATES>,
     pub r_vel: SVector<f64, 3>,
+    /// The receiver's cross-covariances of the position and of the velocity (east–north,
+    /// north–up, up–east; zeros when uncorrelated).
+    pub cross: [[f64; 3]; 2],
     pub pair: FixPair,
 }
 
@@ -238,6 +241,12 @@ impl GnssIns {
             z_vel,
             h_vel,
             r_vel,
+            cross: [
+                epoch.cross_covariance_m2,
+                epoch
+                    .velocity
+                    .map_or([0.0; 3], |v| v.cross_covariance_m2ps2),
+            ],
             pair: FixPair {
                 time_ns: epoch.time_ns,
                 gnss,
@@ -299,6 +308,14 @@ impl GnssIns {
         } else {
             [1.0; 2]
         };
+        // §8.22: a receiver covariance with cross terms is whitened by its Cholesky factor `L`
+        // (`R = L Lᵀ`): `L⁻¹ z`, `L⁻¹ H` and unit variances give the same update and NIS; the
+        // report keeps the innovation and its sigmas in metres.
+        let whitened = whiten(z, h, r, &fix.cross);
+        let (z, h, r) = match &whitened {
+            Some(w) => (&w.z, &w.h, &w.r),
+            None => (z, h, r),
+        };
         let mut r_used = *r;
         for i in 0..M {
             r_used[i] *= scales[i / 3];
@@ -311,6 +328,13 @@ impl GnssIns {
             self.gates[M],
             &self.config.robust,
         );
+        if let Some(w) = &whitened {
+            let s_whitened = wu.s.fixed_view::<M, M>(0, 0).into_owned();
+            let s_m = w.l * s_whitened * w.l.transpose();
+            for i in 0..M {
+                wu.update.innovation_sigma[i] = sins_model::math::sqrt(s_m[(i, i)].max(0.0));
+            }
+        }
         // The scales judge the NIS with the noise used; the statistics the nominal one.
         for part in 0..2 {
             if wu.nis_parts[part].is_finite() {
@@ -328,7 +352,7 @@ impl GnssIns {
             }
         }
         let mut innovation = [0.0; 6];
-        innovation[..M].copy_from_slice(z.as_slice());
+        innovation[..M].copy_from_slice(whitened.as_ref().map_or(z, |w| &w.raw_z).as_slice());
         if wu.update.accepted {
             self.recovery.rejections.clear();
             self.recovery.after_gap = false;
@@ -376,6 +400,97 @@ impl GnssIns {
     }
 }
 
+/// A GNSS update whitened by the Cholesky factor of its receiver covariance (§8.22).
+struct Whitened<const M: usize> {
+    /// `L⁻¹ z`, `L⁻¹ H`, unit variances.
+    z: SVector<f64, M>,
+    h: SMatrix<f64, M, STATES>,
+    r: SVector<f64, M>,
+    /// The factor, block-diagonal (position, velocity).
+    l: SMatrix<f64, M, M>,
+    /// The innovation in metres (and metres per second).
+    raw_z: SVector<f64, M>,
+}
+
+/// The full covariance of three ENU axes from their variances (diagonal of `r`) and the
+/// cross-covariances east–north, north–up, up–east.
+pub(crate) fn enu_covariance(variances: [f64; 3], cross: &[f64; 3]) -> Matrix3<f64> {
+    let [en, nu, ue] = *cross;
+    Matrix3::new(
+        variances[0],
+        en,
+        ue,
+        en,
+        variances[1],
+        nu,
+        ue,
+        nu,
+        variances[2],
+    )
+}
+
+/// The whitened update, or `None` when every cross term is zero (then the update is the
+/// diagonal one, bit for bit) or the covariance is not positive definite (it was validated
+/// with the receiver's own variances; the diagonal used may only be larger, so this does not
+/// happen in practice and the diagonal update is the safe fallback).
+fn whiten<const M: usize>(
+    z: &SVector<f64, M>,
+    h: &SMatrix<f64, M, STATES>,
+    r: &SVector<f64, M>,
+    cross: &[[f64; 3]; 2],
+) -> Option<Whitened<M>> {
+    let blocks = M / 3;
+    if cross[..blocks].iter().flatten().all(|&c| c == 0.0) {
+        return None;
+    }
+    let mut l = SMatrix::<f64, M, M>::zeros();
+    for (b, cross) in cross.iter().enumerate().take(blocks) {
+        let o = 3 * b;
+        let full = enu_covariance([r[o], r[o + 1], r[o + 2]], cross);
+        let factor = full.cholesky()?.l();
+        l.fixed_view_mut::<3, 3>(o, o).copy_from(&factor);
+    }
+    let solve = |x: &SMatrix<f64, M, STATES>| l.solve_lower_triangular(x);
+    let h_w = solve(h)?;
+    let z_w = l.solve_lower_triangular(z)?;
+    Some(Whitened {
+        z: z_w,
+        h: h_w,
+        r: SVector::repeat(1.0),
+        l,
+        raw_z: *z,
+    })
+}
+
+/// The cross-covariances of three axes with these sigmas: finite, and a positive-definite
+/// covariance with them.
+fn check_cross(what: &'static str, sigmas: [f64; 3], cross: &[f64; 3]) -> Result<()> {
+    for &c in cross {
+        if !c.is_finite() {
+            return Err(Error::InvalidMeasurement {
+                what,
+                value: c,
+                reason: "cross-covariances must be finite",
+            });
+        }
+    }
+    if cross.iter().all(|&c| c == 0.0) {
+        return Ok(());
+    }
+    let full = enu_covariance(sigmas.map(|s| s * s), cross);
+    if full.cholesky().is_none() {
+        let value = cross
+            .iter()
+            .fold(0.0_f64, |m, &c| if c.abs() > m.abs() { c } else { m });
+        return Err(Error::InvalidMeasurement {
+            what,
+            value,
+            reason: "with the sigmas, the covariance must be positive definite",
+        });
+    }
+    Ok(())
+}
+
 fn validate_epoch(e: &GnssEpoch) -> Result<()> {
     let finite = |what: &'static str, value: f64| {
         if value.is_finite() {
@@ -413,6 +528,11 @@ fn validate_epoch(e: &GnssEpoch) -> Result<()> {
     ] {
         check_sigma(what, s, MAX_POSITION_SIGMA_M)?;
     }
+    check_cross(
+        "GNSS position cross-covariance",
+        e.sigma_enu_m,
+        &e.cross_covariance_m2,
+    )?;
     if let Some(v) = &e.velocity {
         for (what, x) in [
             ("GNSS velocity east", v.enu_mps[0]),
@@ -428,6 +548,11 @@ fn validate_epoch(e: &GnssEpoch) -> Result<()> {
         ] {
             check_sigma(what, s, MAX_VELOCITY_SIGMA_MPS)?;
         }
+        check_cross(
+            "GNSS velocity cross-covariance",
+            v.sigma_enu_mps,
+            &v.cross_covariance_m2ps2,
+        )?;
     }
     Ok(())
 }

@@ -121,6 +121,7 @@ mod tests {
             lon_rad: 0.1,
             height_m: 0.0,
             sigma_enu_m: [1.0; 3],
+            cross_covariance_m2: [0.0; 3],
             velocity: None,
         }
     }

@@ -45,6 +45,11 @@ pub struct GnssEpoch {
     pub height_m: f64,
     /// One-sigma position error \[m\] along east, north, up.
     pub sigma_enu_m: [f64; 3],
+    /// The position error's cross-covariances \[m²\]: east–north, north–up, up–east (zeros:
+    /// uncorrelated axes). With the sigmas they form the receiver's full 3 × 3 covariance, which
+    /// must be positive definite; the update then whitens the fix by its Cholesky factor
+    /// (docs/filter.md §8.22).
+    pub cross_covariance_m2: [f64; 3],
     /// The antenna's velocity, when the receiver gives it.
     pub velocity: Option<GnssVelocity>,
 }
@@ -57,6 +62,8 @@ pub struct GnssVelocity {
     pub enu_mps: [f64; 3],
     /// One-sigma error \[m/s\], east, north, up.
     pub sigma_enu_mps: [f64; 3],
+    /// Cross-covariances \[m²/s²\]: east–north, north–up, up–east (zeros: uncorrelated axes).
+    pub cross_covariance_m2ps2: [f64; 3],
 }
 
 impl GnssVelocity {
@@ -67,6 +74,7 @@ impl GnssVelocity {
         Self {
             enu_mps: v.into(),
             sigma_enu_mps: sins_model::convention::permute_sigmas(&sigma_ned_mps),
+            cross_covariance_m2ps2: [0.0; 3],
         }
     }
 }

@@ -55,7 +55,7 @@
 //!         let fix = GnssEpoch {
 //!             time_ns: g.imu.time_ns,
 //!             lat_rad: g.truth.lat_rad(), lon_rad: g.truth.lon_rad(), height_m: g.truth.height_m(),
-//!             sigma_enu_m: [0.05, 0.05, 0.1], velocity: None,
+//!             sigma_enu_m: [0.05, 0.05, 0.1], cross_covariance_m2: [0.0; 3], velocity: None,
 //!         };
 //!         assert!(filter.push_gnss(&fix)?.accepted);
 //!     }

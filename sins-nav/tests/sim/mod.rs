@@ -287,6 +287,7 @@ impl GnssPlan {
             lon_rad: truth.lon_rad() + enu.x / rn,
             height_m: truth.height_m() + enu.z,
             sigma_enu_m: sins_model::convention::permute_sigmas(&self.sigma_ned_m),
+            cross_covariance_m2: [0.0; 3],
             velocity,
         }
     }

@@ -111,9 +111,11 @@ impl Walk {
                 height_m: v[2],
                 // RTKLIB's columns are north, east, up.
                 sigma_enu_m: [v[6], v[5], v[7]],
+                cross_covariance_m2: [0.0; 3],
                 velocity: Some(GnssVelocity {
                     enu_mps: [v[14], v[13], v[15]],
                     sigma_enu_mps: [v[17], v[16], v[18]],
+                    cross_covariance_m2ps2: [0.0; 3],
                 }),
             });
             lines.push(k + 1);
