@@ -6,7 +6,7 @@
 //!     --init INIT.json --config CONFIG.json --frame ned|enu [--smooth] --out TRAJ.csv \
 //!     [--states STATES.csv] [--report REPORT.json] [--accept-gaps] \
 //!     [--gnss-quality fixed|float|all] [--float-sigma-scale K] [--other-sigma-scale K] \
-//!     [--time-base gps-week|gps|unix]
+//!     [--time-base gps-week|gps|unix] [--sbet OUT.sbet] [--smrmsg OUT.smrmsg]
 //! ```
 //!
 //! * `IMU.csv`: as for `navigate` (compensated increments in the body axes of `--frame`; the
@@ -28,6 +28,10 @@
 //!   keeps fixed solutions only, fixed and float (the default; float sigmas × `--float-sigma-scale`,
 //!   default 2) or all (the others × `--other-sigma-scale`, default 5). What was read and left out
 //!   is said on stderr.
+//! * `--sbet`, `--smrmsg`: the trajectory (the same rows as `TRAJ.csv`) as an Applanix SBET and
+//!   its sigmas as an smrmsg (binary `f64` records: docs/filter.md §8.24, `sins_io::sbet_record`);
+//!   their time is the IMU's time stamp in seconds, GPS seconds of the week with the RTKLIB
+//!   reader's default `--time-base gps-week`.
 //! * `CONFIG.json`: the filter settings (`imu`, `initial_sigma`, `lever_arm_m`,
 //!   `estimate_scale_factors`, `estimate_lever_arm`, `gating_sigma`, `robust`,
 //!   `adaptive_gnss_noise`, `recovery`, `covariance_interval_s`, `smoother_interval_s`,
@@ -62,7 +66,9 @@ use sins_io::Convention;
 use sins_io::CsvGaps;
 use sins_io::IncrementCsvStream;
 use sins_io::{AtomicFile, check_distinct, check_output_path, remove_partial_files_on_signal};
-use sins_io::{ConfigFile, IntegrateOptions, StartConditions, integrate, read_gnss_csv};
+use sins_io::{
+    ConfigFile, IntegrateOptions, Outputs, StartConditions, integrate_to, read_gnss_csv,
+};
 use sins_io::{QualityPolicy, RtklibOptions, TimeBase, read_rtklib_pos};
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -147,6 +153,12 @@ pub struct Args {
     /// The sensor-error states CSV to write.
     #[arg(long, value_name = "STATES.csv")]
     states: Option<PathBuf>,
+    /// The trajectory as an Applanix SBET (binary, NED velocity, radians).
+    #[arg(long, value_name = "OUT.sbet")]
+    sbet: Option<PathBuf>,
+    /// The trajectory's sigmas as an Applanix smrmsg (binary; attitude in arc minutes).
+    #[arg(long, value_name = "OUT.smrmsg")]
+    smrmsg: Option<PathBuf>,
     /// Accept gaps and irregular time steps in the IMU CSV (reported, then bridged).
     #[arg(long)]
     accept_gaps: bool,
@@ -165,6 +177,8 @@ pub fn run(args: &Args) -> Result<ExitCode, Box<dyn std::error::Error>> {
     let mut outputs = vec![("--out", args.out.as_path())];
     outputs.extend(args.states.as_deref().map(|p| ("--states", p)));
     outputs.extend(args.report.as_deref().map(|p| ("--report", p)));
+    outputs.extend(args.sbet.as_deref().map(|p| ("--sbet", p)));
+    outputs.extend(args.smrmsg.as_deref().map(|p| ("--smrmsg", p)));
     check_distinct(
         &[
             ("--imu", &args.imu),
@@ -234,8 +248,10 @@ pub fn run(args: &Args) -> Result<ExitCode, Box<dyn std::error::Error>> {
     }
     let mut traj = AtomicFile::create(&args.out)?;
     let mut states = args.states.as_ref().map(AtomicFile::create).transpose()?;
+    let mut sbet = args.sbet.as_ref().map(AtomicFile::create).transpose()?;
+    let mut smrmsg = args.smrmsg.as_ref().map(AtomicFile::create).transpose()?;
     let t0 = std::time::Instant::now();
-    let summary = integrate(
+    let summary = integrate_to(
         &imu,
         &gnss,
         &init,
@@ -244,11 +260,15 @@ pub fn run(args: &Args) -> Result<ExitCode, Box<dyn std::error::Error>> {
             frame,
             smooth: args.smooth,
         },
-        &mut traj,
-        states.as_mut().map(|s| s as &mut dyn std::io::Write),
+        Outputs {
+            trajectory: &mut traj,
+            states: states.as_mut().map(|s| s as &mut dyn std::io::Write),
+            sbet: sbet.as_mut().map(|s| s as &mut dyn std::io::Write),
+            smrmsg: smrmsg.as_mut().map(|s| s as &mut dyn std::io::Write),
+        },
     )?;
-    if let Some(s) = states {
-        s.commit()?;
+    for file in [states, sbet, smrmsg].into_iter().flatten() {
+        file.commit()?;
     }
     traj.commit()?;
     for m in summary.messages() {

@@ -700,6 +700,110 @@ fn the_drive_from_its_rtklib_copy_is_the_drive_from_its_csv() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// `--sbet` and `--smrmsg` on the shipped drive, smoothed, read back with an independent reader
+/// (the `sbet` crate) and compared with the trajectory CSV of the same run, record for record:
+/// the same times, positions, velocities (NED) and attitudes to the bit (the CSV's degrees are
+/// the radians divided once), the sigmas in the smrmsg's axes and arc minutes, and derived
+/// body rates that follow the heading.
+#[test]
+fn sbet_and_smrmsg_read_back_with_an_independent_reader() {
+    let dir = scratch("sbet");
+    let (imu, gnss, init, config) = (
+        data("drive_tactical.csv"),
+        data("drive_gnss.csv"),
+        data("drive_init.json"),
+        data("drive_filter.json"),
+    );
+    let (out, sbet, smrmsg) = (
+        dir.join("traj.csv"),
+        dir.join("t.sbet"),
+        dir.join("t.smrmsg"),
+    );
+    let mut a = args(&imu, &gnss, &init, &config, "enu", &out);
+    a.extend(["--smooth", "--sbet", s(&sbet), "--smrmsg", s(&smrmsg)]);
+    let r = integrate(&a);
+    assert_eq!(r.status, 0, "{}", r.stderr);
+    let rows = read_rows(&out);
+    let points: Vec<sbet::Point> = sbet::Reader(std::fs::File::open(&sbet).unwrap())
+        .collect::<Result<_, _>>()
+        .unwrap();
+    assert_eq!(
+        std::fs::metadata(&sbet).unwrap().len(),
+        136 * rows.len() as u64
+    );
+    assert_eq!(points.len(), rows.len());
+    let deg = std::f64::consts::PI / 180.0;
+    for (p, r) in points.iter().zip(&rows) {
+        assert_eq!(p.time, r[0]);
+        assert_eq!(p.latitude / deg, r[1]);
+        assert_eq!(p.longitude / deg, r[2]);
+        assert_eq!(p.altitude, r[3]);
+        // ENU in the CSV, north/east/down in the SBET.
+        assert_eq!(
+            [p.x_velocity, p.y_velocity, p.z_velocity],
+            [r[5], r[4], -r[6]]
+        );
+        assert_eq!([p.roll / deg, p.pitch / deg], [r[7], r[8]]);
+        let dh = (p.yaw / deg - r[9]).rem_euclid(360.0);
+        assert!(
+            dh.min(360.0 - dh) < 1e-9,
+            "heading {} vs {}",
+            p.yaw / deg,
+            r[9]
+        );
+        assert_eq!(p.wander_angle, 0.0);
+    }
+    // The derived body rate about the down axis follows the heading's rate (the drive stays
+    // level within a few degrees), and is zero at rest (the first 120 s).
+    let mut worst = 0.0_f64;
+    for w in points.windows(2) {
+        let dt = w[1].time - w[0].time;
+        let mut dpsi = w[1].yaw - w[0].yaw;
+        dpsi -= (dpsi / (2.0 * std::f64::consts::PI)).round() * 2.0 * std::f64::consts::PI;
+        worst = worst.max((w[1].z_angular_rate - dpsi / dt).abs());
+        if w[1].time < 119.0 {
+            assert!(w[1].z_angular_rate.abs() < 1e-4 && w[1].x_acceleration.abs() < 1e-2);
+        }
+    }
+    assert!(
+        worst < 2e-3,
+        "body z rate against the heading rate: {worst} rad/s"
+    );
+    let fastest = points
+        .iter()
+        .map(|p| p.z_angular_rate.abs())
+        .fold(0.0, f64::max);
+    assert!(
+        fastest > 10.0 * worst,
+        "the drive turns: {fastest} rad/s at most, {worst} rad/s off the heading rate"
+    );
+    // The smrmsg: time, N/E/D position, N/E/D velocity, roll/pitch/heading in arc minutes.
+    let bytes = std::fs::read(&smrmsg).unwrap();
+    assert_eq!(bytes.len(), 80 * rows.len());
+    let values: Vec<f64> = bytes
+        .chunks_exact(8)
+        .map(|c| f64::from_le_bytes(c.try_into().unwrap()))
+        .collect();
+    for (m, r) in values.chunks_exact(10).zip(&rows) {
+        assert_eq!(m[0], r[0]);
+        assert_eq!([m[1], m[2], m[3]], [r[11], r[10], r[12]]);
+        assert_eq!([m[4], m[5], m[6]], [r[14], r[13], r[15]]);
+        for k in 0..3 {
+            let arcmin = r[16 + k] * 60.0;
+            assert!(
+                (m[7 + k] - arcmin).abs() <= 1e-12 * arcmin,
+                "{} vs {arcmin}",
+                m[7 + k]
+            );
+        }
+    }
+    // An SBET output that names an input is refused before anything is read.
+    let mut a = args(&imu, &gnss, &init, &config, "enu", &out);
+    a.extend(["--sbet", s(&gnss)]);
+    assert_eq!(integrate(&a).status, 1);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 /// The real walk straight from RTKLIB's `.pos` (`--gnss-format rtklib`): what was read is said,
 /// the run is the one of the converted CSV (the same epochs to the degree-to-radian rounding, so
 /// the same trajectory to a millimetre), the quality policy changes what is used, and a bad

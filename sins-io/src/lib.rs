@@ -30,6 +30,7 @@
 //! | GNSS time systems and the IMU's time base | [`parse_calendar_ns`], [`calendar_to_gps_ns`], [`week_to_gps_ns`], [`gps_to_unix_ns`], [`gps_minus_utc_s`], [`to_time_base`] ([`TimeSystem`], [`TimeBase`], [`LEAP_SECONDS`], [`days_from_civil`], [`gps_week`], [`GPS_EPOCH_UNIX_S`], [`WEEK_S`]) | — | filter.md §8.23 |
 //! | `CONFIG.json` of `sins integrate` | [`ConfigFile`] ([`ImuSection`], [`InitialSigmaSection`], [`NonHolonomicSection`], [`ZeroVelocitySection`], [`RecoverySection`]); every default from the library's `Default`s | — | filter.md §8.10 |
 //! | `INIT.json` | [`InitialConditions`] (every key), [`StartConditions`] (each optional; [`level_from_specific_force`], [`LEVEL_S`]) | [`InitialConditions`] is `Serialize` | navigation.md §4.10, filter.md §8.13 |
+//! | Applanix SBET and smrmsg (binary trajectory and its sigmas) | — | [`sbet_record`], [`smrmsg_record`], [`write_record`] ([`SBET_VALUES`], [`SMRMSG_VALUES`]); from `sins integrate` through [`integrate_to`] ([`Outputs`]) | filter.md §8.24 |
 //! | the trajectory and states CSVs | — | [`write_trajectory`], [`push_trajectory_row`], [`TRAJECTORY_COLUMNS`], [`SIGMA_COLUMNS`], [`STATES_COLUMNS`] | filter.md §8.10 |
 //! | `REPORT.json` of `sins integrate` | — | [`IntegrationSummary::report`] ([`IntegrationReport`], [`StartJson`], [`KindReport`], [`ResetJson`], [`OutageReport`], [`MountingJson`], [`EndJson`]) | filter.md §8.14 |
 //! | the IMU model (24 parameters) | [`read_imu_model`], [`parse_imu_model`] | [`imu_model_json`] | error-model.md §1 |
@@ -68,6 +69,7 @@ mod output;
 mod psins;
 mod replay;
 mod rtklib_pos;
+mod sbet;
 mod text;
 mod time_steps;
 mod values;
@@ -91,10 +93,10 @@ pub use increments_stream::{BackgroundRows, IncrementCsvStream, IncrementRows};
 pub use integrate::{
     ConfigFile, EndCheck, EndJson, GNSS_COLUMNS, GNSS_VELOCITY_COLUMNS, GnssFile, ImuSection,
     ImuSource, InitialSigmaSection, IntegrateOptions, IntegrationReport, IntegrationSummary,
-    KindReport, LEVEL_S, MountingJson, MountingSource, NonHolonomicSection, OutageReport,
+    KindReport, LEVEL_S, MountingJson, MountingSource, NonHolonomicSection, OutageReport, Outputs,
     RecoverySection, ResetJson, SIGMA_COLUMNS, STATES_COLUMNS, StartConditions, StartJson,
-    StartReport, ZeroVelocitySection, integrate, level_from_specific_force, parse_gnss_csv,
-    read_gnss_csv,
+    StartReport, ZeroVelocitySection, integrate, integrate_to, level_from_specific_force,
+    parse_gnss_csv, read_gnss_csv,
 };
 pub use node_table::{
     node_table_json, parse_calibration_table, parse_node_table, read_calibration_table,
@@ -111,6 +113,7 @@ pub use replay::{
     TrajectoryRow, push_trajectory_row, replay, replay_each, write_trajectory,
 };
 pub use rtklib_pos::{QualityPolicy, RtklibOptions, RtklibPos, parse_rtklib_pos, read_rtklib_pos};
+pub use sbet::{SBET_VALUES, SMRMSG_VALUES, sbet_record, smrmsg_record, write_record};
 pub use text::{excerpt, parse_json, read_json};
 pub use time_steps::{
     CsvGaps, INTERVAL_TOLERANCE, Irregularity, IrregularityKind, RATE_CHANGE_STEPS,

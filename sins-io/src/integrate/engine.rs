@@ -16,7 +16,7 @@ use super::gnss_file::GnssFile;
 use super::rows::RowWriter;
 use super::start::{LEVEL_S, StartConditions, level_from_specific_force};
 use super::{
-    EndCheck, ImuSource, IntegrateOptions, IntegrationSummary, MountingSource, StartReport,
+    EndCheck, ImuSource, IntegrateOptions, IntegrationSummary, MountingSource, Outputs, StartReport,
 };
 use crate::error::{Error, Result};
 use crate::replay::Convention;
@@ -73,13 +73,28 @@ pub fn integrate<S: ImuSource + ?Sized>(
     traj: &mut dyn Write,
     states: Option<&mut dyn Write>,
 ) -> Result<IntegrationSummary> {
+    let outputs = Outputs {
+        trajectory: traj,
+        // (The two references' lifetimes shortened to one.)
+        states: states.map(|w| w as &mut dyn Write),
+        sbet: None,
+        smrmsg: None,
+    };
+    integrate_to(imu, gnss, start, config, options, outputs)
+}
+
+/// [`integrate`] into every output of `outputs` (the SBET and smrmsg beside the CSVs).
+pub fn integrate_to<S: ImuSource + ?Sized>(
+    imu: &S,
+    gnss: &GnssFile,
+    start: &StartConditions,
+    config: &ConfigFile,
+    options: &IntegrateOptions,
+    outputs: Outputs<'_>,
+) -> Result<IntegrationSummary> {
     match options.frame {
-        Convention::Ned => {
-            integrate_in::<NedFrd, S>(imu, gnss, start, config, options, traj, states)
-        }
-        Convention::Enu => {
-            integrate_in::<EnuRfu, S>(imu, gnss, start, config, options, traj, states)
-        }
+        Convention::Ned => integrate_in::<NedFrd, S>(imu, gnss, start, config, options, outputs),
+        Convention::Enu => integrate_in::<EnuRfu, S>(imu, gnss, start, config, options, outputs),
     }
 }
 
@@ -155,8 +170,7 @@ fn integrate_in<C: LocalLevel, S: ImuSource + ?Sized>(
     start: &StartConditions,
     config_file: &ConfigFile,
     options: &IntegrateOptions,
-    traj: &mut dyn Write,
-    states: Option<&mut dyn Write>,
+    outputs: Outputs<'_>,
 ) -> Result<IntegrationSummary> {
     if imu.row_count() < 3 {
         return Err(Error::from(NavError::TooFewSamples {
@@ -216,7 +230,7 @@ fn integrate_in<C: LocalLevel, S: ImuSource + ?Sized>(
     let mut detector =
         StationaryDetector::new(detector_config, nominal, earth.gravity_magnitude(lat0, h0));
 
-    let mut out = RowWriter::<C>::new(traj, states, options.frame)?;
+    let mut out = RowWriter::<C>::new(outputs, options.frame)?;
     let mut nav: Option<Navigator<C, GnssIns>> = None;
     let mut pending = Pending {
         level_sum: Vector3::zeros(),
@@ -569,7 +583,7 @@ fn try_start<C: LocalLevel>(
 fn smoothed_output<C: LocalLevel, S: ImuSource + ?Sized>(
     imu: &S,
     log: SmootherLog,
-    out: &mut RowWriter<'_, '_, C>,
+    out: &mut RowWriter<'_, C>,
 ) -> Result<()> {
     let run = log.smooth()?;
     let mut failure: Option<Error> = None;

@@ -20,7 +20,7 @@ pub use config_file::{
     ConfigFile, ImuSection, InitialSigmaSection, NonHolonomicSection, RecoverySection,
     ZeroVelocitySection,
 };
-pub use engine::integrate;
+pub use engine::{integrate, integrate_to};
 pub use gnss_file::{GNSS_COLUMNS, GNSS_VELOCITY_COLUMNS, GnssFile, parse_gnss_csv, read_gnss_csv};
 pub use report::{
     EndJson, IntegrationReport, KindReport, MountingJson, OutageReport, ResetJson, StartJson,
@@ -39,6 +39,19 @@ pub struct IntegrateOptions {
     pub frame: Convention,
     /// Smoothed output instead of the forward filter's.
     pub smooth: bool,
+}
+
+/// Where an integration writes: the trajectory CSV, and optionally the states CSV, the SBET and
+/// its smrmsg (docs/filter.md §8.24). Each is written row by row as the run goes.
+pub struct Outputs<'a> {
+    /// The trajectory CSV.
+    pub trajectory: &'a mut dyn std::io::Write,
+    /// The sensor-error states CSV.
+    pub states: Option<&'a mut dyn std::io::Write>,
+    /// The trajectory as an Applanix SBET ([`crate::sbet_record`]).
+    pub sbet: Option<&'a mut dyn std::io::Write>,
+    /// Its sigmas as an smrmsg ([`crate::smrmsg_record`]).
+    pub smrmsg: Option<&'a mut dyn std::io::Write>,
 }
 
 /// How the start was found (see [`StartConditions`]).

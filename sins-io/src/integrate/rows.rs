@@ -9,16 +9,22 @@ use sins_model::units::{DEG, DEG_PER_H, MICRO_G, PPM};
 use sins_nav::NavState;
 use sins_nav::filter::{NavSigmas, SensorErrors};
 
-use super::{SIGMA_COLUMNS, STATES_COLUMNS};
+use super::{Outputs, SIGMA_COLUMNS, STATES_COLUMNS};
 use crate::error::{Error, Result};
 use crate::numbers::{push_f64, push_ns_as_seconds};
 use crate::replay::{Convention, TRAJECTORY_COLUMNS, push_trajectory_row};
+use crate::sbet::{sbet_record, smrmsg_record, write_record};
 
 /// Writes the trajectory (the navigation columns and their sigmas, axes of convention `C`) and,
-/// when given, the sensor-error states (body axes of `C`), headers first.
-pub(super) struct RowWriter<'t, 's, C> {
-    trajectory: &'t mut dyn Write,
-    states: Option<&'s mut dyn Write>,
+/// when given, the sensor-error states (body axes of `C`), headers first, and the SBET and
+/// smrmsg records of the same rows.
+pub(super) struct RowWriter<'a, C> {
+    trajectory: &'a mut dyn Write,
+    states: Option<&'a mut dyn Write>,
+    sbet: Option<&'a mut dyn Write>,
+    smrmsg: Option<&'a mut dyn Write>,
+    /// The previous row's state (the SBET's derived rates).
+    previous: Option<NavState>,
     frame: Convention,
     line: Vec<u8>,
     buffer: zmij::Buffer,
@@ -33,13 +39,15 @@ fn output_error(what: &str) -> impl Fn(std::io::Error) -> Error + '_ {
     }
 }
 
-impl<'t, 's, C: LocalLevel> RowWriter<'t, 's, C> {
+impl<'a, C: LocalLevel> RowWriter<'a, C> {
     /// Writes the headers.
-    pub(super) fn new(
-        trajectory: &'t mut dyn Write,
-        mut states: Option<&'s mut dyn Write>,
-        frame: Convention,
-    ) -> Result<Self> {
+    pub(super) fn new(outputs: Outputs<'a>, frame: Convention) -> Result<Self> {
+        let Outputs {
+            trajectory,
+            mut states,
+            sbet,
+            smrmsg,
+        } = outputs;
         let header = format!("{TRAJECTORY_COLUMNS},{SIGMA_COLUMNS}\n");
         trajectory
             .write_all(header.as_bytes())
@@ -51,6 +59,9 @@ impl<'t, 's, C: LocalLevel> RowWriter<'t, 's, C> {
         Ok(Self {
             trajectory,
             states,
+            sbet,
+            smrmsg,
+            previous: None,
             frame,
             line: Vec::with_capacity(512),
             buffer: zmij::Buffer::new(),
@@ -79,6 +90,15 @@ impl<'t, 's, C: LocalLevel> RowWriter<'t, 's, C> {
         self.trajectory
             .write_all(line)
             .map_err(output_error("the trajectory"))?;
+        if let Some(w) = self.sbet.as_deref_mut() {
+            write_record(w, &sbet_record(state, self.previous.as_ref()))
+                .map_err(output_error("the SBET"))?;
+        }
+        if let Some(w) = self.smrmsg.as_deref_mut() {
+            write_record(w, &smrmsg_record(state.time_ns(), sigmas))
+                .map_err(output_error("the smrmsg"))?;
+        }
+        self.previous = Some(*state);
         self.rows += 1;
         Ok(())
     }
