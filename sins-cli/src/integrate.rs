@@ -6,7 +6,8 @@
 //!     --init INIT.json --config CONFIG.json --frame ned|enu [--smooth] --out TRAJ.csv \
 //!     [--states STATES.csv] [--report REPORT.json] [--accept-gaps] \
 //!     [--gnss-quality fixed|float|all] [--float-sigma-scale K] [--other-sigma-scale K] \
-//!     [--time-base gps-week|gps|unix] [--sbet OUT.sbet] [--smrmsg OUT.smrmsg]
+//!     [--time-base gps-week|gps|unix] [--sbet OUT.sbet] [--smrmsg OUT.smrmsg] \
+//!     [--events TIMES.csv --events-out POSES.csv [--event-lever-arm X,Y,Z] [--event-boresight R,P,Y]]
 //! ```
 //!
 //! * `IMU.csv`: as for `navigate` (compensated increments in the body axes of `--frame`; the
@@ -32,6 +33,12 @@
 //!   its sigmas as an smrmsg (binary `f64` records: docs/filter.md §8.24, `sins_io::sbet_record`);
 //!   their time is the IMU's time stamp in seconds, GPS seconds of the week with the RTKLIB
 //!   reader's default `--time-base gps-week`.
+//! * `--events TIMES.csv` (a header whose first column is `time`, seconds in the IMU's time
+//!   base; other columns carried along): the pose of a sensor at each time, interpolated on the
+//!   written solution (smoothed with `--smooth`) and moved by `--event-lever-arm` (m, body axes
+//!   of `--frame`) and `--event-boresight` (roll, pitch, yaw in degrees relative to the IMU's
+//!   forward-right-down axes), into `--events-out` with the trajectory's and the sigmas' columns
+//!   (docs/filter.md §8.25). An event outside the solution is refused with its line.
 //! * `CONFIG.json`: the filter settings (`imu`, `initial_sigma`, `lever_arm_m`,
 //!   `estimate_scale_factors`, `estimate_lever_arm`, `gating_sigma`, `robust`,
 //!   `adaptive_gnss_noise`, `recovery`, `covariance_interval_s`, `smoother_interval_s`,
@@ -69,6 +76,7 @@ use sins_io::{AtomicFile, check_distinct, check_output_path, remove_partial_file
 use sins_io::{
     ConfigFile, IntegrateOptions, Outputs, StartConditions, integrate_to, read_gnss_csv,
 };
+use sins_io::{EventOutput, SensorMount, read_event_times};
 use sins_io::{QualityPolicy, RtklibOptions, TimeBase, read_rtklib_pos};
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -159,6 +167,21 @@ pub struct Args {
     /// The trajectory's sigmas as an Applanix smrmsg (binary; attitude in arc minutes).
     #[arg(long, value_name = "OUT.smrmsg")]
     smrmsg: Option<PathBuf>,
+    /// Event times (camera exposures, SAR pulses): the sensor's pose at each goes to
+    /// --events-out.
+    #[arg(long, value_name = "TIMES.csv", requires = "events_out")]
+    events: Option<PathBuf>,
+    /// The sensor poses at the event times.
+    #[arg(long, value_name = "POSES.csv", requires = "events")]
+    events_out: Option<PathBuf>,
+    /// The sensor's position from the IMU (m), body axes of --frame.
+    #[arg(long, value_name = "X,Y,Z", value_delimiter = ',', allow_hyphen_values = true,
+          default_values_t = [0.0, 0.0, 0.0])]
+    event_lever_arm: Vec<f64>,
+    /// The sensor's roll, pitch, yaw relative to the IMU's forward-right-down axes (deg).
+    #[arg(long, value_name = "R,P,Y", value_delimiter = ',', allow_hyphen_values = true,
+          default_values_t = [0.0, 0.0, 0.0])]
+    event_boresight: Vec<f64>,
     /// Accept gaps and irregular time steps in the IMU CSV (reported, then bridged).
     #[arg(long)]
     accept_gaps: bool,
@@ -179,15 +202,23 @@ pub fn run(args: &Args) -> Result<ExitCode, Box<dyn std::error::Error>> {
     outputs.extend(args.report.as_deref().map(|p| ("--report", p)));
     outputs.extend(args.sbet.as_deref().map(|p| ("--sbet", p)));
     outputs.extend(args.smrmsg.as_deref().map(|p| ("--smrmsg", p)));
-    check_distinct(
-        &[
-            ("--imu", &args.imu),
-            ("--gnss", &args.gnss),
-            ("--init", &args.init),
-            ("--config", &args.config),
-        ],
-        &outputs,
-    )?;
+    outputs.extend(args.events_out.as_deref().map(|p| ("--events-out", p)));
+    let mut inputs = vec![
+        ("--imu", args.imu.as_path()),
+        ("--gnss", args.gnss.as_path()),
+        ("--init", args.init.as_path()),
+        ("--config", args.config.as_path()),
+    ];
+    inputs.extend(args.events.as_deref().map(|p| ("--events", p)));
+    check_distinct(&inputs, &outputs)?;
+    for (flag, values) in [
+        ("--event-lever-arm", &args.event_lever_arm),
+        ("--event-boresight", &args.event_boresight),
+    ] {
+        if values.len() != 3 || values.iter().any(|v| !v.is_finite()) {
+            return Err(format!("{flag}: three finite numbers, comma-separated").into());
+        }
+    }
     for (_, path) in &outputs {
         check_output_path(path)?;
     }
@@ -250,6 +281,16 @@ pub fn run(args: &Args) -> Result<ExitCode, Box<dyn std::error::Error>> {
     let mut states = args.states.as_ref().map(AtomicFile::create).transpose()?;
     let mut sbet = args.sbet.as_ref().map(AtomicFile::create).transpose()?;
     let mut smrmsg = args.smrmsg.as_ref().map(AtomicFile::create).transpose()?;
+    let events = args.events.as_ref().map(read_event_times).transpose()?;
+    let mut events_out = args
+        .events_out
+        .as_ref()
+        .map(AtomicFile::create)
+        .transpose()?;
+    let mount = SensorMount {
+        lever_arm_m: [0, 1, 2].map(|k| args.event_lever_arm[k]),
+        boresight_rad: [0, 1, 2].map(|k| args.event_boresight[k].to_radians()),
+    };
     let t0 = std::time::Instant::now();
     let summary = integrate_to(
         &imu,
@@ -265,9 +306,26 @@ pub fn run(args: &Args) -> Result<ExitCode, Box<dyn std::error::Error>> {
             states: states.as_mut().map(|s| s as &mut dyn std::io::Write),
             sbet: sbet.as_mut().map(|s| s as &mut dyn std::io::Write),
             smrmsg: smrmsg.as_mut().map(|s| s as &mut dyn std::io::Write),
+            events: match (&events, events_out.as_mut()) {
+                (Some(times), Some(writer)) => Some(EventOutput {
+                    times,
+                    mount,
+                    writer,
+                }),
+                _ => None,
+            },
         },
     )?;
-    for file in [states, sbet, smrmsg].into_iter().flatten() {
+    if let Some(e) = &events {
+        eprintln!(
+            "sins integrate: {} event poses written to {}",
+            e.times_ns.len(),
+            args.events_out
+                .as_ref()
+                .map_or(String::new(), |p| p.display().to_string())
+        );
+    }
+    for file in [states, sbet, smrmsg, events_out].into_iter().flatten() {
         file.commit()?;
     }
     traj.commit()?;

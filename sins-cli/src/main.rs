@@ -53,7 +53,7 @@ enum Command {
     Navigate(navigate::Args),
     /// GNSS/INS integration (error-state Kalman filter, RTS smoother) of compensated increments
     /// and GNSS fixes.
-    Integrate(integrate::Args),
+    Integrate(Box<integrate::Args>),
     /// Converts between the supported IMU formats (PSINS text, increments CSV).
     Convert(convert::Args),
 }

@@ -804,6 +804,139 @@ fn sbet_and_smrmsg_read_back_with_an_independent_reader() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// `--events` on the shipped drive, smoothed: an event at a row's time with no lever arm is that
+/// row; with a lever arm and a boresight it is the row moved by `C_b^n l` and turned by the
+/// boresight (computed here from the row's own angles); an event between rows lies on the
+/// interpolation between them (within the curvature bound); the event file's own columns are
+/// carried; an event outside the solution is refused with its line and nothing is written.
+#[test]
+fn events_give_the_sensor_pose_at_their_times() {
+    use nalgebra::{Rotation3, Vector3};
+    let dir = scratch("events");
+    let (imu, gnss, init, config) = (
+        data("drive_tactical.csv"),
+        data("drive_gnss.csv"),
+        data("drive_init.json"),
+        data("drive_filter.json"),
+    );
+    let out = dir.join("traj.csv");
+    let mut a = args(&imu, &gnss, &init, &config, "enu", &out);
+    a.push("--smooth");
+    assert_eq!(integrate(&a).status, 0);
+    let rows = read_rows(&out);
+    // Events at rows 1000, 3000 (a turn) and between rows 3000 and 3001, each with a name.
+    let mid = 0.5 * (rows[3000][0] + rows[3001][0]);
+    let times = dir.join("times.csv");
+    std::fs::write(
+        &times,
+        format!(
+            "time,exposure\n{},a\n{},b\n{mid},c\n",
+            rows[1000][0], rows[3000][0]
+        ),
+    )
+    .unwrap();
+    let poses = dir.join("poses.csv");
+    let run_events = |extra: &[&str]| {
+        let mut a = args(&imu, &gnss, &init, &config, "enu", &out);
+        a.extend(["--smooth", "--events", s(&times), "--events-out", s(&poses)]);
+        a.extend(extra);
+        let r = integrate(&a);
+        assert_eq!(r.status, 0, "{}", r.stderr);
+        let text = std::fs::read_to_string(&poses).unwrap();
+        let header = text.lines().next().unwrap().to_string();
+        let names: Vec<String> = text
+            .lines()
+            .skip(1)
+            .map(|l| l.rsplit(',').next().unwrap().to_string())
+            .collect();
+        let values: Vec<Vec<f64>> = text
+            .lines()
+            .skip(1)
+            .map(|l| {
+                let f: Vec<&str> = l.split(',').collect();
+                f[..f.len() - 1]
+                    .iter()
+                    .map(|x| x.parse().unwrap())
+                    .collect()
+            })
+            .collect();
+        (header, names, values)
+    };
+    let (header, names, plain) = run_events(&[]);
+    assert!(
+        header.starts_with("time,lat_deg") && header.ends_with(",exposure"),
+        "{header}"
+    );
+    assert_eq!(names, ["a", "b", "c"]);
+    for (e, k) in [(&plain[0], 1000), (&plain[1], 3000)] {
+        for c in 0..19 {
+            let tol = 1e-9 * rows[k][c].abs().max(1.0);
+            assert!(
+                (e[c] - rows[k][c]).abs() <= tol,
+                "column {c}: {} vs {}",
+                e[c],
+                rows[k][c]
+            );
+        }
+    }
+    // Between two rows 20 ms apart: the midpoint of the two within a·h²/8 (a few mm/s² here:
+    // far below 1e-6 m), the velocity their mean.
+    let (r0, r1, e) = (&rows[3000], &rows[3001], &plain[2]);
+    let north_m = (e[1] - 0.5 * (r0[1] + r1[1])).to_radians() * 6.37e6;
+    assert!(north_m.abs() < 1e-6, "{north_m}");
+    for c in 4..7 {
+        assert!((e[c] - 0.5 * (r0[c] + r1[c])).abs() < 1e-12, "velocity {c}");
+    }
+    // A lever arm (RFU with --frame enu: 1.5 m forward, 0.4 m left, 2 m up) and a boresight.
+    let lever = [1.5, -0.4, -2.0];
+    let (_, _, moved) = run_events(&[
+        "--event-lever-arm",
+        "-0.4,1.5,2",
+        "--event-boresight",
+        "2,-3,90",
+    ]);
+    let dcm = |r: &[f64]| {
+        Rotation3::from_euler_angles(r[7].to_radians(), r[8].to_radians(), r[9].to_radians())
+    };
+    for (e, k) in [(&moved[0], 1000), (&moved[1], 3000)] {
+        let r = &rows[k];
+        let offset_ned = dcm(r) * Vector3::from(lever);
+        let north = (e[1] - r[1]).to_radians() * 6_356_752.0;
+        let east = (e[2] - r[2]).to_radians() * 6_378_137.0 * r[1].to_radians().cos();
+        let down = r[3] - e[3];
+        // (The radii here are round figures: 1e-3 relative.)
+        let error = Vector3::new(north, east, down) - offset_ned;
+        assert!(error.norm() < 2e-3 * offset_ned.norm(), "{error:?}");
+        let boresight = Rotation3::from_euler_angles(
+            2f64.to_radians(),
+            (-3f64).to_radians(),
+            90f64.to_radians(),
+        );
+        let expected = dcm(r) * boresight;
+        let angle = (expected.inverse() * dcm(e)).angle();
+        assert!(angle < 1e-9, "boresight off by {angle} rad");
+    }
+    // An event after the end: refused with its line, nothing written.
+    std::fs::remove_file(&poses).unwrap();
+    std::fs::write(&times, "time\n10\n1e6\n").unwrap();
+    let mut a = args(&imu, &gnss, &init, &config, "enu", &out);
+    a.extend(["--events", s(&times), "--events-out", s(&poses)]);
+    let r = integrate(&a);
+    assert_eq!(r.status, 1, "{}", r.stderr);
+    assert!(
+        r.stderr
+            .contains("times.csv:3: the event at 1000000.000000000 s is outside"),
+        "{}",
+        r.stderr
+    );
+    assert!(!poses.exists());
+    // --events without --events-out is a bad argument.
+    let mut a = args(&imu, &gnss, &init, &config, "enu", &out);
+    a.extend(["--events", s(&times)]);
+    assert_eq!(integrate(&a).status, 2);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 /// The real walk straight from RTKLIB's `.pos` (`--gnss-format rtklib`): what was read is said,
 /// the run is the one of the converted CSV (the same epochs to the degree-to-radian rounding, so
 /// the same trajectory to a millimetre), the quality policy changes what is used, and a bad

@@ -31,6 +31,7 @@
 //! | `CONFIG.json` of `sins integrate` | [`ConfigFile`] ([`ImuSection`], [`InitialSigmaSection`], [`NonHolonomicSection`], [`ZeroVelocitySection`], [`RecoverySection`]); every default from the library's `Default`s | — | filter.md §8.10 |
 //! | `INIT.json` | [`InitialConditions`] (every key), [`StartConditions`] (each optional; [`level_from_specific_force`], [`LEVEL_S`]) | [`InitialConditions`] is `Serialize` | navigation.md §4.10, filter.md §8.13 |
 //! | Applanix SBET and smrmsg (binary trajectory and its sigmas) | — | [`sbet_record`], [`smrmsg_record`], [`write_record`] ([`SBET_VALUES`], [`SMRMSG_VALUES`]); from `sins integrate` through [`integrate_to`] ([`Outputs`]) | filter.md §8.24 |
+//! | events (a sensor's pose at given times) | [`read_event_times`], [`parse_event_times`] ([`EventTimes`]) | through [`integrate_to`] ([`EventOutput`], [`SensorMount`]) | filter.md §8.25 |
 //! | the trajectory and states CSVs | — | [`write_trajectory`], [`push_trajectory_row`], [`TRAJECTORY_COLUMNS`], [`SIGMA_COLUMNS`], [`STATES_COLUMNS`] | filter.md §8.10 |
 //! | `REPORT.json` of `sins integrate` | — | [`IntegrationSummary::report`] ([`IntegrationReport`], [`StartJson`], [`KindReport`], [`ResetJson`], [`OutageReport`], [`MountingJson`], [`EndJson`]) | filter.md §8.14 |
 //! | the IMU model (24 parameters) | [`read_imu_model`], [`parse_imu_model`] | [`imu_model_json`] | error-model.md §1 |
@@ -57,6 +58,7 @@
 mod calibration_session;
 mod decimal;
 mod error;
+mod events;
 mod gnss_time;
 mod imu_model;
 mod imucal;
@@ -77,6 +79,7 @@ mod values;
 pub use calibration_session::{PointSpec, RunSpec, SessionFile, SiteSpec};
 pub use decimal::parse_f64;
 pub use error::{Error, Result};
+pub use events::{EventTimes, SensorMount, parse_event_times, read_event_times};
 pub use gnss_time::{
     GPS_EPOCH_UNIX_S, LEAP_SECONDS, TimeBase, TimeSystem, WEEK_S, calendar_to_gps_ns,
     days_from_civil, gps_minus_utc_s, gps_to_unix_ns, gps_week, parse_calendar_ns, to_time_base,
@@ -91,12 +94,12 @@ pub use increments_csv::{
 };
 pub use increments_stream::{BackgroundRows, IncrementCsvStream, IncrementRows};
 pub use integrate::{
-    ConfigFile, EndCheck, EndJson, GNSS_COLUMNS, GNSS_VELOCITY_COLUMNS, GnssFile, ImuSection,
-    ImuSource, InitialSigmaSection, IntegrateOptions, IntegrationReport, IntegrationSummary,
-    KindReport, LEVEL_S, MountingJson, MountingSource, NonHolonomicSection, OutageReport, Outputs,
-    RecoverySection, ResetJson, SIGMA_COLUMNS, STATES_COLUMNS, StartConditions, StartJson,
-    StartReport, ZeroVelocitySection, integrate, integrate_to, level_from_specific_force,
-    parse_gnss_csv, read_gnss_csv,
+    ConfigFile, EndCheck, EndJson, EventOutput, GNSS_COLUMNS, GNSS_VELOCITY_COLUMNS, GnssFile,
+    ImuSection, ImuSource, InitialSigmaSection, IntegrateOptions, IntegrationReport,
+    IntegrationSummary, KindReport, LEVEL_S, MountingJson, MountingSource, NonHolonomicSection,
+    OutageReport, Outputs, RecoverySection, ResetJson, SIGMA_COLUMNS, STATES_COLUMNS,
+    StartConditions, StartJson, StartReport, ZeroVelocitySection, integrate, integrate_to,
+    level_from_specific_force, parse_gnss_csv, read_gnss_csv,
 };
 pub use node_table::{
     node_table_json, parse_calibration_table, parse_node_table, read_calibration_table,

@@ -79,6 +79,7 @@ pub fn integrate<S: ImuSource + ?Sized>(
         states: states.map(|w| w as &mut dyn Write),
         sbet: None,
         smrmsg: None,
+        events: None,
     };
     integrate_to(imu, gnss, start, config, options, outputs)
 }
@@ -466,6 +467,7 @@ fn integrate_in<C: LocalLevel, S: ImuSource + ?Sized>(
         })?;
         smoothed_output::<C, S>(imu, log, &mut out)?;
     }
+    out.finish()?;
     summary.rows = out.rows();
     Ok(summary)
 }

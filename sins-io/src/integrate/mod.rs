@@ -52,6 +52,18 @@ pub struct Outputs<'a> {
     pub sbet: Option<&'a mut dyn std::io::Write>,
     /// Its sigmas as an smrmsg ([`crate::smrmsg_record`]).
     pub smrmsg: Option<&'a mut dyn std::io::Write>,
+    /// The sensor's pose at event times (docs/filter.md §8.25).
+    pub events: Option<EventOutput<'a>>,
+}
+
+/// The events of a run and where their rows go.
+pub struct EventOutput<'a> {
+    /// The event times.
+    pub times: &'a crate::EventTimes,
+    /// The sensor's lever arm and boresight.
+    pub mount: crate::SensorMount,
+    /// The events CSV: the trajectory's and the sigmas' columns, then the event file's own.
+    pub writer: &'a mut dyn std::io::Write,
 }
 
 /// How the start was found (see [`StartConditions`]).

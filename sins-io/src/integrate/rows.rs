@@ -11,9 +11,33 @@ use sins_nav::filter::{NavSigmas, SensorErrors};
 
 use super::{Outputs, SIGMA_COLUMNS, STATES_COLUMNS};
 use crate::error::{Error, Result};
+use crate::events::EventSink;
 use crate::numbers::{push_f64, push_ns_as_seconds};
 use crate::replay::{Convention, TRAJECTORY_COLUMNS, push_trajectory_row};
 use crate::sbet::{sbet_record, smrmsg_record, write_record};
+
+/// One row of the trajectory's columns and its sigmas (axes of `C`), with its newline.
+fn push_row<C: LocalLevel>(
+    line: &mut Vec<u8>,
+    state: &NavState,
+    sigmas: &NavSigmas,
+    frame: Convention,
+    buffer: &mut zmij::Buffer,
+) {
+    push_trajectory_row(line, state.time_ns(), state, frame, buffer);
+    let p = sigmas.position::<C>();
+    let v = sigmas.velocity::<C>();
+    for x in p
+        .iter()
+        .chain(v.iter())
+        .copied()
+        .chain(sigmas.attitude_rad.iter().map(|a| a / DEG))
+    {
+        line.push(b',');
+        push_f64(line, x, buffer);
+    }
+    line.push(b'\n');
+}
 
 /// Writes the trajectory (the navigation columns and their sigmas, axes of convention `C`) and,
 /// when given, the sensor-error states (body axes of `C`), headers first, and the SBET and
@@ -23,8 +47,11 @@ pub(super) struct RowWriter<'a, C> {
     states: Option<&'a mut dyn Write>,
     sbet: Option<&'a mut dyn Write>,
     smrmsg: Option<&'a mut dyn Write>,
-    /// The previous row's state (the SBET's derived rates).
-    previous: Option<NavState>,
+    /// The previous row's state and sigmas (the SBET's derived rates, the events).
+    previous: Option<(NavState, NavSigmas)>,
+    /// The first row's time.
+    first_ns: Option<i64>,
+    events: Option<EventSink<'a>>,
     frame: Convention,
     line: Vec<u8>,
     buffer: zmij::Buffer,
@@ -47,7 +74,28 @@ impl<'a, C: LocalLevel> RowWriter<'a, C> {
             mut states,
             sbet,
             smrmsg,
+            events,
         } = outputs;
+        let events = match events {
+            Some(e) => {
+                let extra = if e.times.extra_columns.is_empty() {
+                    String::new()
+                } else {
+                    format!(",{}", e.times.extra_columns)
+                };
+                e.writer
+                    .write_all(format!("{TRAJECTORY_COLUMNS},{SIGMA_COLUMNS}{extra}\n").as_bytes())
+                    .map_err(output_error("the events"))?;
+                Some(EventSink {
+                    events: e.times,
+                    mount: e.mount,
+                    writer: e.writer,
+                    next: 0,
+                    earth: sins_nav::Earth::wgs84(),
+                })
+            }
+            None => None,
+        };
         let header = format!("{TRAJECTORY_COLUMNS},{SIGMA_COLUMNS}\n");
         trajectory
             .write_all(header.as_bytes())
@@ -62,6 +110,8 @@ impl<'a, C: LocalLevel> RowWriter<'a, C> {
             sbet,
             smrmsg,
             previous: None,
+            first_ns: None,
+            events,
             frame,
             line: Vec::with_capacity(512),
             buffer: zmij::Buffer::new(),
@@ -70,36 +120,54 @@ impl<'a, C: LocalLevel> RowWriter<'a, C> {
         })
     }
 
-    /// One trajectory row: the state at its own time and its sigmas.
+    /// One trajectory row: the state at its own time and its sigmas (and the events up to it).
     pub(super) fn trajectory(&mut self, state: &NavState, sigmas: &NavSigmas) -> Result<()> {
-        self.line.clear();
-        let (line, buffer) = (&mut self.line, &mut self.buffer);
-        push_trajectory_row(line, state.time_ns(), state, self.frame, buffer);
-        let p = sigmas.position::<C>();
-        let v = sigmas.velocity::<C>();
-        for x in p
-            .iter()
-            .chain(v.iter())
-            .copied()
-            .chain(sigmas.attitude_rad.iter().map(|a| a / DEG))
-        {
-            line.push(b',');
-            push_f64(line, x, buffer);
+        if let Some(mut sink) = self.events.take() {
+            let (frame, line, buffer) = (self.frame, &mut self.line, &mut self.buffer);
+            let previous = self.previous.as_ref().map(|(s, g)| (s, g));
+            let result = sink.due::<C>(previous, (state, sigmas), |w, at, extra| {
+                line.clear();
+                push_row::<C>(line, &at.state, &at.sigmas, frame, buffer);
+                if !extra.is_empty() {
+                    line.pop();
+                    line.push(b',');
+                    line.extend_from_slice(extra.as_bytes());
+                    line.push(b'\n');
+                }
+                w.write_all(line).map_err(output_error("the events"))
+            });
+            self.events = Some(sink);
+            result?;
         }
-        line.push(b'\n');
+        self.line.clear();
+        push_row::<C>(&mut self.line, state, sigmas, self.frame, &mut self.buffer);
+        let line = &self.line;
         self.trajectory
             .write_all(line)
             .map_err(output_error("the trajectory"))?;
         if let Some(w) = self.sbet.as_deref_mut() {
-            write_record(w, &sbet_record(state, self.previous.as_ref()))
+            write_record(w, &sbet_record(state, self.previous.as_ref().map(|p| &p.0)))
                 .map_err(output_error("the SBET"))?;
         }
         if let Some(w) = self.smrmsg.as_deref_mut() {
             write_record(w, &smrmsg_record(state.time_ns(), sigmas))
                 .map_err(output_error("the smrmsg"))?;
         }
-        self.previous = Some(*state);
+        self.previous = Some((*state, *sigmas));
+        self.first_ns.get_or_insert(state.time_ns());
         self.rows += 1;
+        Ok(())
+    }
+
+    /// After the last row: every event must have been written.
+    pub(super) fn finish(&mut self) -> Result<()> {
+        if let Some(sink) = &self.events
+            && sink.next < sink.events.times_ns.len()
+        {
+            let first = self.first_ns.unwrap_or(i64::MIN);
+            let last = self.previous.as_ref().map(|p| p.0.time_ns());
+            return Err(sink.outside(sink.next, first, last));
+        }
         Ok(())
     }
 

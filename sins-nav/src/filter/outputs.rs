@@ -109,7 +109,7 @@ impl NavSigmas {
     }
 
     /// `a (1 − s) + b s`, entry by entry.
-    pub(crate) fn lerp(a: &Self, b: &Self, s: f64) -> Self {
+    pub fn lerp(a: &Self, b: &Self, s: f64) -> Self {
         let mut attitude_rad = [0.0; 3];
         for (k, v) in attitude_rad.iter_mut().enumerate() {
             *v = a.attitude_rad[k] * (1.0 - s) + b.attitude_rad[k] * s;

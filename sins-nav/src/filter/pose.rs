@@ -40,8 +40,8 @@ pub struct StateAt {
 
 impl StateAt {
     /// The state at `time_ns` between navigation states `a` and `b` (`a` no later than `b`)
-    /// with sigmas `sigmas` (see the module docs).
-    pub(crate) fn between(
+    /// with sigmas `sigmas` (see the module docs; [`NavSigmas::lerp`] interpolates the sigmas).
+    pub fn between(
         a: &NavState,
         b: &NavState,
         time_ns: i64,
