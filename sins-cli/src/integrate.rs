@@ -7,7 +7,8 @@
 //!     [--states STATES.csv] [--report REPORT.json] [--accept-gaps] \
 //!     [--gnss-quality fixed|float|all] [--float-sigma-scale K] [--other-sigma-scale K] \
 //!     [--time-base gps-week|gps|unix] [--sbet OUT.sbet] [--smrmsg OUT.smrmsg] \
-//!     [--events TIMES.csv --events-out POSES.csv [--event-lever-arm X,Y,Z] [--event-boresight R,P,Y]]
+//!     [--events TIMES.csv --events-out POSES.csv [--event-lever-arm X,Y,Z] [--event-boresight R,P,Y]] \
+//!     [--kml TRACK.kml] [--geojson TRACK.geojson]
 //! ```
 //!
 //! * `IMU.csv`: as for `navigate` (compensated increments in the body axes of `--frame`; the
@@ -39,6 +40,8 @@
 //!   of `--frame`) and `--event-boresight` (roll, pitch, yaw in degrees relative to the IMU's
 //!   forward-right-down axes), into `--events-out` with the trajectory's and the sigmas' columns
 //!   (docs/filter.md §8.25). An event outside the solution is refused with its line.
+//! * `--kml`, `--geojson`: the track for a map viewer, one point a second, with the GNSS
+//!   outages, the resets and the fixes marked (docs/filter.md §8.26).
 //! * `CONFIG.json`: the filter settings (`imu`, `initial_sigma`, `lever_arm_m`,
 //!   `estimate_scale_factors`, `estimate_lever_arm`, `gating_sigma`, `robust`,
 //!   `adaptive_gnss_noise`, `recovery`, `covariance_interval_s`, `smoother_interval_s`,
@@ -182,6 +185,12 @@ pub struct Args {
     #[arg(long, value_name = "R,P,Y", value_delimiter = ',', allow_hyphen_values = true,
           default_values_t = [0.0, 0.0, 0.0])]
     event_boresight: Vec<f64>,
+    /// The track as KML (outages, resets and fixes marked).
+    #[arg(long, value_name = "TRACK.kml")]
+    kml: Option<PathBuf>,
+    /// The track as GeoJSON (outages, resets and fixes marked).
+    #[arg(long, value_name = "TRACK.geojson")]
+    geojson: Option<PathBuf>,
     /// Accept gaps and irregular time steps in the IMU CSV (reported, then bridged).
     #[arg(long)]
     accept_gaps: bool,
@@ -203,6 +212,8 @@ pub fn run(args: &Args) -> Result<ExitCode, Box<dyn std::error::Error>> {
     outputs.extend(args.sbet.as_deref().map(|p| ("--sbet", p)));
     outputs.extend(args.smrmsg.as_deref().map(|p| ("--smrmsg", p)));
     outputs.extend(args.events_out.as_deref().map(|p| ("--events-out", p)));
+    outputs.extend(args.kml.as_deref().map(|p| ("--kml", p)));
+    outputs.extend(args.geojson.as_deref().map(|p| ("--geojson", p)));
     let mut inputs = vec![
         ("--imu", args.imu.as_path()),
         ("--gnss", args.gnss.as_path()),
@@ -335,6 +346,21 @@ pub fn run(args: &Args) -> Result<ExitCode, Box<dyn std::error::Error>> {
     let warnings = summary.warnings();
     for w in &warnings {
         eprintln!("sins integrate: warning: {w}");
+    }
+    type MapWriter = fn(
+        &mut dyn std::io::Write,
+        &sins_io::IntegrationSummary,
+        &sins_io::GnssFile,
+    ) -> sins_io::Result<()>;
+    for (path, write) in [
+        (&args.kml, sins_io::write_kml as MapWriter),
+        (&args.geojson, sins_io::write_geojson as MapWriter),
+    ] {
+        if let Some(path) = path {
+            let mut bytes = Vec::new();
+            write(&mut bytes, &summary, &gnss)?;
+            sins_io::write_atomically(path, |f| std::io::Write::write_all(f, &bytes))?;
+        }
     }
     if let Some(path) = &args.report {
         let text = summary.report().to_json() + "\n";

@@ -601,11 +601,27 @@ fn the_real_walk_from_the_command_line() {
         ),
     )
     .unwrap();
+    let geojson = dir.join("walk.geojson");
     let mut a = args(&imu, &gnss, &init, &config, "enu", &out);
-    a.push("--accept-gaps");
+    a.extend(["--accept-gaps", "--geojson", s(&geojson)]);
     let r = integrate(&a);
     assert_eq!(r.status, 0, "{}", r.stderr);
     assert!(r.stderr.contains("position moved"), "{}", r.stderr);
+    // The resets are on the map, each with its reason.
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&geojson).unwrap()).unwrap();
+    let resets: Vec<&serde_json::Value> = json["features"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|f| f["properties"]["kind"] == "reset")
+        .collect();
+    assert!(!resets.is_empty());
+    assert!(
+        resets
+            .iter()
+            .all(|f| f["properties"]["reason"].is_string() && f["geometry"]["type"] == "Point")
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -934,6 +950,84 @@ fn events_give_the_sensor_pose_at_their_times() {
     let mut a = args(&imu, &gnss, &init, &config, "enu", &out);
     a.extend(["--events", s(&times)]);
     assert_eq!(integrate(&a).status, 2);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// `--kml` and `--geojson` on the shipped drive: the track one point a second on the rows of the
+/// trajectory CSV (the same digits), the drive's 30 s outage (169 s to 200 s) marked, the fixes
+/// listed; the KML holds the same track. Resets are marked on the real walk started 1 km off.
+#[test]
+fn maps_show_the_track_the_outage_and_the_resets() {
+    let dir = scratch("maps");
+    let (imu, gnss, init, config) = (
+        data("drive_tactical.csv"),
+        data("drive_gnss.csv"),
+        data("drive_init.json"),
+        data("drive_filter.json"),
+    );
+    let (out, kml, geojson) = (
+        dir.join("traj.csv"),
+        dir.join("t.kml"),
+        dir.join("t.geojson"),
+    );
+    let mut a = args(&imu, &gnss, &init, &config, "enu", &out);
+    a.extend(["--smooth", "--kml", s(&kml), "--geojson", s(&geojson)]);
+    let r = integrate(&a);
+    assert_eq!(r.status, 0, "{}", r.stderr);
+    let text = std::fs::read_to_string(&out).unwrap();
+    let rows: std::collections::HashMap<&str, Vec<&str>> = text
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (f[0], f)
+        })
+        .collect();
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&geojson).unwrap()).unwrap();
+    let features = json["features"].as_array().unwrap();
+    let kind = |k: &str| -> Vec<&serde_json::Value> {
+        features
+            .iter()
+            .filter(|f| f["properties"]["kind"] == k)
+            .collect()
+    };
+    let track = kind("trajectory");
+    assert_eq!(track.len(), 1);
+    let points = track[0]["geometry"]["coordinates"].as_array().unwrap();
+    // 0.04 s to 240 s: one point a second and the last row.
+    assert!((239..=242).contains(&points.len()), "{}", points.len());
+    let outages = kind("outage");
+    assert_eq!(outages.len(), 1);
+    assert_eq!(outages[0]["properties"]["start_s"].as_f64(), Some(169.0));
+    assert_eq!(outages[0]["properties"]["end_s"].as_f64(), Some(200.0));
+    let during = outages[0]["geometry"]["coordinates"]
+        .as_array()
+        .unwrap()
+        .len();
+    assert!((30..=33).contains(&during), "{during}");
+    assert_eq!(
+        kind("gnss_fixes")[0]["geometry"]["coordinates"]
+            .as_array()
+            .unwrap()
+            .len(),
+        210
+    );
+    assert!(kind("reset").is_empty());
+    // The track's points are rows of the CSV, digit for digit: find each by its coordinates.
+    let by_position: std::collections::HashSet<(String, String)> = rows
+        .values()
+        .map(|f| (f[2].to_string(), f[1].to_string()))
+        .collect();
+    for p in points {
+        let key = (p[0].to_string(), p[1].to_string());
+        assert!(by_position.contains(&key), "{key:?} is not a row");
+    }
+    let kml_text = std::fs::read_to_string(&kml).unwrap();
+    assert!(kml_text.starts_with("<?xml") && kml_text.trim_end().ends_with("</kml>"));
+    assert_eq!(kml_text.matches("<Placemark>").count(), 1 + 1 + 210);
+    let first = &points[0];
+    assert!(kml_text.contains(&format!("{},{},{}", first[0], first[1], first[2])));
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -32,6 +32,7 @@
 //! | `INIT.json` | [`InitialConditions`] (every key), [`StartConditions`] (each optional; [`level_from_specific_force`], [`LEVEL_S`]) | [`InitialConditions`] is `Serialize` | navigation.md §4.10, filter.md §8.13 |
 //! | Applanix SBET and smrmsg (binary trajectory and its sigmas) | — | [`sbet_record`], [`smrmsg_record`], [`write_record`] ([`SBET_VALUES`], [`SMRMSG_VALUES`]); from `sins integrate` through [`integrate_to`] ([`Outputs`]) | filter.md §8.24 |
 //! | events (a sensor's pose at given times) | [`read_event_times`], [`parse_event_times`] ([`EventTimes`]) | through [`integrate_to`] ([`EventOutput`], [`SensorMount`]) | filter.md §8.25 |
+//! | KML and GeoJSON tracks (outages, resets and fixes marked) | — | [`write_kml`], [`write_geojson`] ([`TrackPoint`], [`TRACK_INTERVAL_NS`], [`IntegrationSummary::track`]) | filter.md §8.26 |
 //! | the trajectory and states CSVs | — | [`write_trajectory`], [`push_trajectory_row`], [`TRAJECTORY_COLUMNS`], [`SIGMA_COLUMNS`], [`STATES_COLUMNS`] | filter.md §8.10 |
 //! | `REPORT.json` of `sins integrate` | — | [`IntegrationSummary::report`] ([`IntegrationReport`], [`StartJson`], [`KindReport`], [`ResetJson`], [`OutageReport`], [`MountingJson`], [`EndJson`]) | filter.md §8.14 |
 //! | the IMU model (24 parameters) | [`read_imu_model`], [`parse_imu_model`] | [`imu_model_json`] | error-model.md §1 |
@@ -65,6 +66,7 @@ mod imucal;
 mod increments_csv;
 mod increments_stream;
 mod integrate;
+mod map;
 mod node_table;
 mod numbers;
 mod output;
@@ -101,6 +103,7 @@ pub use integrate::{
     StartConditions, StartJson, StartReport, ZeroVelocitySection, integrate, integrate_to,
     level_from_specific_force, parse_gnss_csv, read_gnss_csv,
 };
+pub use map::{TRACK_INTERVAL_NS, TrackPoint, write_geojson, write_kml};
 pub use node_table::{
     node_table_json, parse_calibration_table, parse_node_table, read_calibration_table,
     read_node_table,

@@ -469,6 +469,7 @@ fn integrate_in<C: LocalLevel, S: ImuSource + ?Sized>(
     }
     out.finish()?;
     summary.rows = out.rows();
+    summary.track = out.take_track();
     Ok(summary)
 }
 

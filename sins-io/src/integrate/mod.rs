@@ -158,6 +158,9 @@ pub struct IntegrationSummary {
     /// The GNSS time offset in use at the end and its sigma \[s\] (sigma zero when it was
     /// given, not estimated; docs/filter.md §8.21).
     pub gnss_time_offset_s: (f64, f64),
+    /// The written solution decimated to one point a second and its last row (for the maps:
+    /// [`crate::write_kml`], [`crate::write_geojson`]).
+    pub track: Vec<crate::TrackPoint>,
 }
 
 /// The IMU data of an integration: its rows, as often as a pass needs them (the smoother reads
