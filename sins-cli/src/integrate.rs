@@ -2,7 +2,7 @@
 //! one-sigma on every output, that survives real logs and says what it did.
 //!
 //! ```sh
-//! sins integrate --imu IMU.csv --gnss GNSS.csv|SOLUTION.pos [--gnss-format csv|rtklib] \
+//! sins integrate --imu IMU.csv --gnss GNSS.csv|SOLUTION.pos|LOG.nmea [--gnss-format csv|rtklib|nmea] \
 //!     --init INIT.json --config CONFIG.json --frame ned|enu [--smooth] --out TRAJ.csv \
 //!     [--states STATES.csv] [--report REPORT.json] [--accept-gaps] \
 //!     [--gnss-quality fixed|float|all] [--float-sigma-scale K] [--other-sigma-scale K] \
@@ -42,6 +42,11 @@
 //!   (docs/filter.md §8.25). An event outside the solution is refused with its line.
 //! * `--kml`, `--geojson`: the track for a map viewer, one point a second, with the GNSS
 //!   outages, the resets and the fixes marked (docs/filter.md §8.26).
+//! * `--gnss-format nmea`: an NMEA 0183 log (`sins_io::read_nmea`, docs/filter.md §8.27): `GGA`
+//!   fixes (checksums enforced) dated by `RMC`/`ZDA`, UTC converted with the leap seconds to
+//!   `--time-base`, sigmas from `GST` or the documented default per fix quality; quality 4 (RTK
+//!   fixed) counts as fixed and 5 (float) as float for `--gnss-quality`, 1–3 as the others;
+//!   `--nmea-velocity` adds the `RMC`/`VTG` speed and course as a horizontal velocity.
 //! * `CONFIG.json`: the filter settings (`imu`, `initial_sigma`, `lever_arm_m`,
 //!   `estimate_scale_factors`, `estimate_lever_arm`, `gating_sigma`, `robust`,
 //!   `adaptive_gnss_noise`, `recovery`, `covariance_interval_s`, `smoother_interval_s`,
@@ -80,7 +85,7 @@ use sins_io::{
     ConfigFile, IntegrateOptions, Outputs, StartConditions, integrate_to, read_gnss_csv,
 };
 use sins_io::{EventOutput, SensorMount, read_event_times};
-use sins_io::{QualityPolicy, RtklibOptions, TimeBase, read_rtklib_pos};
+use sins_io::{NmeaOptions, QualityPolicy, RtklibOptions, TimeBase, read_nmea, read_rtklib_pos};
 
 #[derive(Clone, Copy, ValueEnum)]
 enum FrameArg {
@@ -96,6 +101,8 @@ enum GnssFormat {
     Csv,
     /// An RTKLIB solution file (`.pos`, latitude/longitude/height form).
     Rtklib,
+    /// An NMEA 0183 log (GGA, RMC/ZDA, GST, VTG).
+    Nmea,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -142,7 +149,10 @@ pub struct Args {
     #[arg(long, value_name = "K", default_value_t = RtklibOptions::default().other_sigma_scale,
           value_parser = sins_io::factor_at_least_one)]
     other_sigma_scale: f64,
-    /// RTKLIB: what the IMU log's time stamps count (the GNSS times are converted to it).
+    /// NMEA: use the RMC/VTG speed and course as a horizontal velocity.
+    #[arg(long)]
+    nmea_velocity: bool,
+    /// RTKLIB, NMEA: what the IMU log's time stamps count (the GNSS times are converted to it).
     #[arg(long, value_enum, default_value = "gps-week")]
     time_base: TimeBaseArg,
     /// The initial conditions at the first IMU row.
@@ -239,28 +249,37 @@ pub fn run(args: &Args) -> Result<ExitCode, Box<dyn std::error::Error>> {
     };
     let config = ConfigFile::read(&args.config)?;
     let init = StartConditions::read(&args.init)?;
+    let gnss_options = RtklibOptions {
+        quality: match args.gnss_quality {
+            QualityArg::Fixed => QualityPolicy::Fixed,
+            QualityArg::Float => QualityPolicy::FixedFloat,
+            QualityArg::All => QualityPolicy::All,
+        },
+        float_sigma_scale: args.float_sigma_scale,
+        other_sigma_scale: args.other_sigma_scale,
+        time_base: match args.time_base {
+            TimeBaseArg::GpsWeek => TimeBase::GpsWeek,
+            TimeBaseArg::Gps => TimeBase::Gps,
+            TimeBaseArg::Unix => TimeBase::Unix,
+        },
+    };
     let gnss = match args.gnss_format {
         GnssFormat::Csv => read_gnss_csv(&args.gnss)?,
         GnssFormat::Rtklib => {
-            let pos = read_rtklib_pos(
-                &args.gnss,
-                &RtklibOptions {
-                    quality: match args.gnss_quality {
-                        QualityArg::Fixed => QualityPolicy::Fixed,
-                        QualityArg::Float => QualityPolicy::FixedFloat,
-                        QualityArg::All => QualityPolicy::All,
-                    },
-                    float_sigma_scale: args.float_sigma_scale,
-                    other_sigma_scale: args.other_sigma_scale,
-                    time_base: match args.time_base {
-                        TimeBaseArg::GpsWeek => TimeBase::GpsWeek,
-                        TimeBaseArg::Gps => TimeBase::Gps,
-                        TimeBaseArg::Unix => TimeBase::Unix,
-                    },
-                },
-            )?;
+            let pos = read_rtklib_pos(&args.gnss, &gnss_options)?;
             eprintln!("sins integrate: {}", pos.summary());
             pos.file
+        }
+        GnssFormat::Nmea => {
+            let log = read_nmea(
+                &args.gnss,
+                &NmeaOptions {
+                    common: gnss_options,
+                    velocity: args.nmea_velocity,
+                },
+            )?;
+            eprintln!("sins integrate: {}", log.summary());
+            log.file
         }
     };
     let gaps = if args.accept_gaps {

@@ -1031,6 +1031,98 @@ fn maps_show_the_track_the_outage_and_the_resets() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// The shipped drive's fixes as an NMEA log (GGA RTK-fixed with GST sigmas, RMC dates), made
+/// here: UTC from 2019-04-06 23:59:42, the start of GPS week 2048 (so `--time-base gps-week`
+/// lands on the drive's seconds, across midnight and the 18 leap seconds); the run is the CSV's
+/// to a millimetre (the log's latitude and longitude are minutes with 10 decimals).
+#[test]
+fn the_drive_from_an_nmea_log_is_the_drive_from_its_csv() {
+    let sentence = |body: String| {
+        let sum = body.bytes().fold(0u8, |a, b| a ^ b);
+        format!("${body}*{sum:02X}\n")
+    };
+    let dms = |deg: f64, width: usize| {
+        let d = deg.abs().floor();
+        format!("{:0width$}{:013.10}", d as u32, (deg.abs() - d) * 60.0)
+    };
+    let csv = std::fs::read_to_string(data("drive_gnss.csv")).unwrap();
+    let mut log = String::new();
+    for line in csv.lines().skip(1) {
+        let f: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        // 23:59:42 UTC on 2019-04-06 is 00:00:00 GPST of week 2048.
+        let utc = 86_400.0 - 18.0 + f[0];
+        let (day, tod) = if utc >= 86_400.0 {
+            ("070419", utc - 86_400.0)
+        } else {
+            ("060419", utc)
+        };
+        let hms = format!(
+            "{:02}{:02}{:05.2}",
+            (tod / 3600.0) as u32,
+            (tod / 60.0) as u32 % 60,
+            tod % 60.0
+        );
+        let (lat, lon) = (dms(f[1], 2), dms(f[2], 3));
+        log += &sentence(format!("GPRMC,{hms},A,{lat},N,{lon},E,0.0,0.0,{day},,,R"));
+        log += &sentence(format!(
+            "GPGGA,{hms},{lat},N,{lon},E,4,12,0.8,{},M,0.0,M,1.0,0001",
+            f[3]
+        ));
+        log += &sentence(format!(
+            "GPGST,{hms},0.1,0.1,0.1,0.0,{},{},{}",
+            f[4], f[5], f[6]
+        ));
+    }
+    let dir = scratch("drive_nmea");
+    let nmea = dir.join("drive.nmea");
+    std::fs::write(&nmea, log).unwrap();
+    let (imu, init, config) = (
+        data("drive_tactical.csv"),
+        data("drive_init.json"),
+        data("drive_filter.json"),
+    );
+    let gnss_csv = data("drive_gnss.csv");
+    let (from_csv, from_nmea) = (dir.join("csv.csv"), dir.join("nmea.csv"));
+    assert_eq!(
+        integrate(&args(&imu, &gnss_csv, &init, &config, "enu", &from_csv)).status,
+        0
+    );
+    let mut a = args(&imu, &nmea, &init, &config, "enu", &from_nmea);
+    a.extend(["--gnss-format", "nmea", "--gnss-quality", "fixed"]);
+    let r = integrate(&a);
+    assert_eq!(r.status, 0, "{}", r.stderr);
+    assert!(r.stderr.contains("210 GGA fixes"), "{}", r.stderr);
+    assert!(
+        r.stderr.contains("210 used (210 with GST sigmas"),
+        "{}",
+        r.stderr
+    );
+    let (a_rows, b_rows) = (read_rows(&from_csv), read_rows(&from_nmea));
+    assert_eq!(a_rows.len(), b_rows.len());
+    let mut worst = 0.0_f64;
+    for (x, y) in a_rows.iter().zip(&b_rows) {
+        let north = (x[1] - y[1]).to_radians() * 6.37e6;
+        let east = (x[2] - y[2]).to_radians() * 6.37e6 * x[1].to_radians().cos();
+        worst = worst.max(north.hypot(east)).max((x[3] - y[3]).abs());
+    }
+    assert!(worst < 1e-3, "{worst} m");
+    // One bad checksum: refused with its line, nothing written.
+    let text = std::fs::read_to_string(&nmea)
+        .unwrap()
+        .replacen("GPGGA,", "GPGGA,0", 1);
+    std::fs::write(&nmea, text).unwrap();
+    std::fs::remove_file(&from_nmea).unwrap();
+    let r = integrate(&a);
+    assert_eq!(r.status, 1, "{}", r.stderr);
+    assert!(
+        r.stderr.contains("drive.nmea:2: checksum error"),
+        "{}",
+        r.stderr
+    );
+    assert!(!from_nmea.exists());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 /// The real walk straight from RTKLIB's `.pos` (`--gnss-format rtklib`): what was read is said,
 /// the run is the one of the converted CSV (the same epochs to the degree-to-radian rounding, so
 /// the same trajectory to a millimetre), the quality policy changes what is used, and a bad

@@ -27,6 +27,7 @@
 //! | PSINS text IMU log | [`read_psins_imu`], [`parse_psins_imu`] ([`PsinsLog`], [`PsinsHeader`]) | — | — |
 //! | GNSS CSV | [`read_gnss_csv`], [`parse_gnss_csv`] ([`GnssFile`], [`GNSS_COLUMNS`], [`GNSS_VELOCITY_COLUMNS`]) | — | filter.md §8.10 |
 //! | RTKLIB `.pos` (llh form, GPST/UTC/JST, quality policy, full covariances, velocity) | [`read_rtklib_pos`], [`parse_rtklib_pos`] ([`RtklibOptions`], [`QualityPolicy`], [`RtklibPos`]) | — | filter.md §8.23 |
+//! | NMEA 0183 (`GGA` with `RMC`/`ZDA` dates, `GST` sigmas, `RMC`/`VTG` velocity; checksums enforced) | [`read_nmea`], [`parse_nmea`] ([`NmeaOptions`], [`NmeaLog`], [`default_sigmas_m`], [`NMEA_SPEED_SIGMA_MPS`]) | — | filter.md §8.27 |
 //! | GNSS time systems and the IMU's time base | [`parse_calendar_ns`], [`calendar_to_gps_ns`], [`week_to_gps_ns`], [`gps_to_unix_ns`], [`gps_minus_utc_s`], [`to_time_base`] ([`TimeSystem`], [`TimeBase`], [`LEAP_SECONDS`], [`days_from_civil`], [`gps_week`], [`GPS_EPOCH_UNIX_S`], [`WEEK_S`]) | — | filter.md §8.23 |
 //! | `CONFIG.json` of `sins integrate` | [`ConfigFile`] ([`ImuSection`], [`InitialSigmaSection`], [`NonHolonomicSection`], [`ZeroVelocitySection`], [`RecoverySection`]); every default from the library's `Default`s | — | filter.md §8.10 |
 //! | `INIT.json` | [`InitialConditions`] (every key), [`StartConditions`] (each optional; [`level_from_specific_force`], [`LEVEL_S`]) | [`InitialConditions`] is `Serialize` | navigation.md §4.10, filter.md §8.13 |
@@ -67,6 +68,7 @@ mod increments_csv;
 mod increments_stream;
 mod integrate;
 mod map;
+mod nmea;
 mod node_table;
 mod numbers;
 mod output;
@@ -104,6 +106,9 @@ pub use integrate::{
     level_from_specific_force, parse_gnss_csv, read_gnss_csv,
 };
 pub use map::{TRACK_INTERVAL_NS, TrackPoint, write_geojson, write_kml};
+pub use nmea::{
+    NMEA_SPEED_SIGMA_MPS, NmeaLog, NmeaOptions, default_sigmas_m, parse_nmea, read_nmea,
+};
 pub use node_table::{
     node_table_json, parse_calibration_table, parse_node_table, read_calibration_table,
     read_node_table,

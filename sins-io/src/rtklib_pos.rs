@@ -168,18 +168,7 @@ pub fn parse_rtklib_pos(
     source_name: &str,
     options: &RtklibOptions,
 ) -> Result<RtklibPos> {
-    for (what, value) in [
-        ("float_sigma_scale", options.float_sigma_scale),
-        ("other_sigma_scale", options.other_sigma_scale),
-    ] {
-        if !(value.is_finite() && value >= 1.0) {
-            return Err(Error::InvalidOption {
-                what,
-                value,
-                range: "[1, ∞)",
-            });
-        }
-    }
+    check_options(options)?;
     let text = std::str::from_utf8(bytes).map_err(|e| {
         let line = 1 + bytes[..e.valid_up_to()]
             .iter()
@@ -547,6 +536,23 @@ pub fn parse_rtklib_pos(
         ));
     }
     Ok(out)
+}
+
+/// The sigma scales must be finite and at least 1.
+pub(crate) fn check_options(options: &RtklibOptions) -> Result<()> {
+    for (what, value) in [
+        ("float_sigma_scale", options.float_sigma_scale),
+        ("other_sigma_scale", options.other_sigma_scale),
+    ] {
+        if !(value.is_finite() && value >= 1.0) {
+            return Err(Error::InvalidOption {
+                what,
+                value,
+                range: "[1, ∞)",
+            });
+        }
+    }
+    Ok(())
 }
 
 /// The GPS nanoseconds of a row's two time fields.
