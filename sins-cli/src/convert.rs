@@ -3,6 +3,8 @@
 //! ```sh
 //! sins convert --psins LOG.imu --out LOG.csv [--init LOG.init.json]
 //! sins convert --imu IN.csv [--accept-gaps] --out OUT.csv
+//! sins convert --kf-gins IMU.txt --out OUT.csv
+//! sins convert --rates-dps-g RATES.csv --out OUT.csv
 //! ```
 //!
 //! * A PSINS text log (RFU body axes, its header's start, position, velocity and attitude)
@@ -13,6 +15,11 @@
 //! * An increments CSV is rewritten in the canonical form: exact times, shortest round-trip
 //!   floats, the temperature column kept when every row has one. With `--accept-gaps` a log with
 //!   gaps or irregular steps is accepted (and the irregular rows reported on stderr).
+//!
+//! * A KF-GINS IMU text file (time, angle and velocity increments in forward-right-down axes)
+//!   becomes an increments CSV in the same axes: use it with `--frame ned`.
+//! * A rates CSV (`time,gyro_x_dps,…,accel_z_g`: °/s and g) becomes increments by the trapezoid of
+//!   each row's own step, in the same axes (docs/navigation.md §4.11).
 //!
 //! Outputs are written atomically; nothing is written on an error (exit status 1).
 
@@ -33,10 +40,16 @@ pub struct Args {
     #[arg(
         long,
         value_name = "LOG.imu",
-        required_unless_present = "imu",
-        conflicts_with = "imu"
+        required_unless_present_any = ["imu", "kf_gins", "rates_dps_g"],
+        conflicts_with_all = ["imu", "kf_gins", "rates_dps_g"]
     )]
     psins: Option<PathBuf>,
+    /// A KF-GINS IMU text file to convert (FRD increments).
+    #[arg(long, value_name = "IMU.txt", conflicts_with_all = ["imu", "rates_dps_g"])]
+    kf_gins: Option<PathBuf>,
+    /// A CSV of rates in °/s and g to convert into increments.
+    #[arg(long, value_name = "RATES.csv", conflicts_with = "imu")]
+    rates_dps_g: Option<PathBuf>,
     /// An increments CSV to rewrite in canonical form.
     #[arg(long, value_name = "IN.csv")]
     imu: Option<PathBuf>,
@@ -54,11 +67,38 @@ pub struct Args {
 /// Runs the command.
 pub fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
     remove_partial_files_on_signal();
+    if let Some(path) = &args.kf_gins {
+        return from_samples("--kf-gins", path, args, |p| sins_io::read_kf_gins_imu(p));
+    }
+    if let Some(path) = &args.rates_dps_g {
+        return from_samples("--rates-dps-g", path, args, |p| {
+            sins_io::read_rates_dps_g(p)
+        });
+    }
     match (&args.psins, &args.imu) {
         (Some(log), _) => from_psins(log, args),
         (None, Some(csv)) => from_csv(csv, args),
-        (None, None) => Err("give --psins or --imu".into()),
+        (None, None) => Err("give --psins, --imu, --kf-gins or --rates-dps-g".into()),
     }
+}
+
+/// A log read into increments by `read`, written as the increments CSV.
+fn from_samples(
+    flag: &str,
+    path: &std::path::Path,
+    args: &Args,
+    read: fn(&std::path::Path) -> sins_io::Result<Vec<IncrementSample>>,
+) -> Result<(), Box<dyn std::error::Error>> {
+    check_distinct(&[(flag, path)], &[("--out", &args.out)])?;
+    check_output_path(&args.out)?;
+    let samples = read(path)?;
+    write_atomically(&args.out, |w| write_increments_csv(w, &samples, false))?;
+    eprintln!(
+        "sins convert: {} rows written to {}",
+        samples.len(),
+        args.out.display()
+    );
+    Ok(())
 }
 
 fn from_psins(path: &std::path::Path, args: &Args) -> Result<(), Box<dyn std::error::Error>> {

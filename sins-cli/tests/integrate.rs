@@ -171,6 +171,27 @@ fn ned_and_enu_give_the_same_trajectory() {
     let imu_frd = dir.join("imu_frd.csv");
     let mut f = std::fs::File::create(&imu_frd).unwrap();
     write_increments_csv(&mut f, &frd, false).unwrap();
+    // The same FRD increments as a KF-GINS text file: `sins convert --kf-gins` gives the same CSV,
+    // byte for byte.
+    let kf = dir.join("imu.kfgins.txt");
+    let mut text = String::from("% time dtheta(rad) dvel(m/s), FRD\n");
+    for s in &frd {
+        text += &format!(
+            "{} {:?} {:?} {:?} {:?} {:?} {:?}\n",
+            sins_io::format_ns_as_seconds(s.time_ns),
+            s.gyro.x,
+            s.gyro.y,
+            s.gyro.z,
+            s.accel.x,
+            s.accel.y,
+            s.accel.z
+        );
+    }
+    std::fs::write(&kf, text).unwrap();
+    let converted = dir.join("from_kf.csv");
+    let r = common::run("convert", &["--kf-gins", s(&kf), "--out", s(&converted)]);
+    assert_eq!(r.status, 0, "{}", r.stderr);
+    assert!(std::fs::read(&converted).unwrap() == std::fs::read(&imu_frd).unwrap());
     let config: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(data("drive_filter.json")).unwrap()).unwrap();
     let mut ned_config = config.clone();

@@ -24,6 +24,7 @@
 //! | file | read | write | docs |
 //! |---|---|---|---|
 //! | increments CSV (`time,dtheta_x,…,dv_z[,temperature_c]`) | [`read_increments_csv`], [`read_increments_csv_with`], [`parse_increments_csv`], [`parse_increments_csv_bytes`] ([`IncrementCsv`]); streamed in passes: [`IncrementCsvStream`] ([`IncrementRows`], [`BackgroundRows`]); the time-step policy: [`CsvGaps`], [`Irregularity`], [`IrregularityKind`], [`INTERVAL_TOLERANCE`], [`RATE_CHANGE_STEPS`] | [`write_increments_csv`], [`push_f64`], [`push_ns_as_seconds`], [`format_ns_as_seconds`] | the format in [`read_increments_csv`] |
+//! | KF-GINS IMU text (FRD increments) and rates in °/s and g (trapezoid per step) | [`read_kf_gins_imu`], [`parse_kf_gins_imu`], [`read_rates_dps_g`], [`parse_rates_dps_g`] ([`RATES_COLUMNS`]) | — | navigation.md §4.11 |
 //! | PSINS text IMU log | [`read_psins_imu`], [`parse_psins_imu`] ([`PsinsLog`], [`PsinsHeader`]) | — | — |
 //! | GNSS CSV | [`read_gnss_csv`], [`parse_gnss_csv`] ([`GnssFile`], [`GNSS_COLUMNS`], [`GNSS_VELOCITY_COLUMNS`]) | — | filter.md §8.10 |
 //! | RTKLIB `.pos` (llh form, GPST/UTC/JST, quality policy, full covariances, velocity) | [`read_rtklib_pos`], [`parse_rtklib_pos`] ([`RtklibOptions`], [`QualityPolicy`], [`RtklibPos`]) | — | filter.md §8.23 |
@@ -63,6 +64,7 @@ mod error;
 mod events;
 mod gnss_time;
 mod imu_model;
+mod imu_text;
 mod imucal;
 mod increments_csv;
 mod increments_stream;
@@ -90,6 +92,9 @@ pub use gnss_time::{
     week_to_gps_ns,
 };
 pub use imu_model::{imu_model_json, parse_imu_model, read_imu_model};
+pub use imu_text::{
+    RATES_COLUMNS, parse_kf_gins_imu, parse_rates_dps_g, read_kf_gins_imu, read_rates_dps_g,
+};
 pub use imucal::{parse_ferraris_session, read_ferraris_session};
 pub use increments_csv::{
     CSV_COLUMNS, CSV_TEMPERATURE_COLUMN, IncrementCsv, parse_increments_csv,

@@ -58,7 +58,6 @@ pub struct NmeaOptions {
     pub velocity: bool,
 }
 
-
 /// The horizontal velocity sigma of an NMEA speed and course \[m/s\] (before the quality scale).
 pub const NMEA_SPEED_SIGMA_MPS: f64 = 0.2;
 /// The vertical velocity sigma of an NMEA velocity \[m/s\]: no information.
