@@ -205,8 +205,9 @@ pub struct Args {
     #[arg(long)]
     accept_gaps: bool,
     /// Write what the run did (counts and NIS per measurement kind, resets, rest intervals,
-    /// warnings) as JSON.
-    #[arg(long, value_name = "REPORT.json")]
+    /// warnings) as JSON; a directory (an existing one, or a path ending in `/`) gets
+    /// `index.html` with the figures and `report.json`.
+    #[arg(long, value_name = "REPORT.json|DIR/")]
     report: Option<PathBuf>,
 }
 
@@ -218,7 +219,31 @@ pub fn run(args: &Args) -> Result<ExitCode, Box<dyn std::error::Error>> {
     remove_partial_files_on_signal();
     let mut outputs = vec![("--out", args.out.as_path())];
     outputs.extend(args.states.as_deref().map(|p| ("--states", p)));
-    outputs.extend(args.report.as_deref().map(|p| ("--report", p)));
+    // A report directory holds the page and the JSON.
+    let report_dir = args
+        .report
+        .as_ref()
+        .filter(|p| p.is_dir() || p.as_os_str().to_string_lossy().ends_with('/'));
+    let (report_json, report_html) = match (&args.report, report_dir) {
+        (_, Some(dir)) => (Some(dir.join("report.json")), Some(dir.join("index.html"))),
+        (Some(file), None) => (Some(file.clone()), None),
+        (None, None) => (None, None),
+    };
+    // (The files of a report directory still to be made cannot clash with anything.)
+    if report_dir.is_none_or(|d| d.is_dir()) {
+        outputs.extend(report_json.as_deref().map(|p| ("--report", p)));
+        outputs.extend(report_html.as_deref().map(|p| ("--report", p)));
+    } else if let Some(dir) = report_dir
+        && !dir
+            .parent()
+            .is_none_or(|p| p.as_os_str().is_empty() || p.is_dir())
+    {
+        return Err(format!(
+            "--report: the directory of {} does not exist",
+            dir.display()
+        )
+        .into());
+    }
     outputs.extend(args.sbet.as_deref().map(|p| ("--sbet", p)));
     outputs.extend(args.smrmsg.as_deref().map(|p| ("--smrmsg", p)));
     outputs.extend(args.events_out.as_deref().map(|p| ("--events-out", p)));
@@ -381,9 +406,19 @@ pub fn run(args: &Args) -> Result<ExitCode, Box<dyn std::error::Error>> {
             sins_io::write_atomically(path, |f| std::io::Write::write_all(f, &bytes))?;
         }
     }
-    if let Some(path) = &args.report {
+    if let Some(dir) = report_dir {
+        // Created only now: a run refused leaves no directory behind.
+        std::fs::create_dir_all(dir)
+            .map_err(|e| format!("--report: cannot create {}: {e}", dir.display()))?;
+    }
+    if let Some(path) = &report_json {
         let text = summary.report().to_json() + "\n";
         sins_io::write_atomically(path, |f| std::io::Write::write_all(f, text.as_bytes()))?;
+    }
+    if let Some(path) = &report_html {
+        let page = crate::report_html::html(&summary, &gnss, args.smooth)?;
+        sins_io::write_atomically(path, |f| std::io::Write::write_all(f, page.as_bytes()))?;
+        eprintln!("sins integrate: report written to {}", path.display());
     }
     eprintln!(
         "sins integrate: {} rows written to {} ({}) in {:.2} s; {} GNSS epochs applied, {} rejected by the gate; mean NIS {:.3}",

@@ -29,6 +29,7 @@ mod convert;
 mod ferraris;
 mod integrate;
 mod navigate;
+mod report_html;
 
 /// Strapdown inertial navigation and IMU calibration tools.
 #[derive(Parser)]

@@ -1144,6 +1144,63 @@ fn the_drive_from_an_nmea_log_is_the_drive_from_its_csv() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// `--report DIR/`: the page with its nine figures and the JSON in the directory; `--report
+/// FILE.json` as before; a refused run leaves no directory. (`.ci/check-report` renders the page
+/// in headless Chromium.)
+#[test]
+fn the_html_report_holds_every_figure() {
+    let dir = scratch("html_report");
+    let (imu, gnss, init, config) = (
+        data("drive_tactical.csv"),
+        data("drive_gnss.csv"),
+        data("drive_init.json"),
+        data("drive_filter.json"),
+    );
+    let out = dir.join("traj.csv");
+    let report = dir.join("report");
+    let with_slash = format!("{}/", report.display());
+    let mut a = args(&imu, &gnss, &init, &config, "enu", &out);
+    a.extend(["--smooth", "--report", &with_slash]);
+    let r = integrate(&a);
+    assert_eq!(r.status, 0, "{}", r.stderr);
+    let page = std::fs::read_to_string(report.join("index.html")).unwrap();
+    assert_eq!(page.matches("<figure").count(), 9);
+    assert_eq!(page.matches("<svg").count(), 9);
+    for caption in [
+        "The track",
+        "Position sigmas",
+        "GNSS position NIS",
+        "Gyro bias",
+        "Forward filter against the smoothed",
+    ] {
+        assert!(page.contains(caption), "{caption}");
+    }
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(report.join("report.json")).unwrap())
+            .unwrap();
+    assert_eq!(json["kinds"][0]["kind"], "gnss_position");
+    // Forward only: no forward-against-smoothed figure.
+    let mut a = args(&imu, &gnss, &init, &config, "enu", &out);
+    a.extend(["--report", &with_slash]);
+    assert_eq!(integrate(&a).status, 0);
+    let page = std::fs::read_to_string(report.join("index.html")).unwrap();
+    assert_eq!(page.matches("<figure").count(), 8);
+    // A refused run (an events file that does not exist) leaves no report directory.
+    let fresh = format!("{}/fresh/", dir.display());
+    let mut a = args(&imu, &gnss, &init, &config, "enu", &out);
+    a.extend([
+        "--report",
+        &fresh,
+        "--events",
+        "/nonexistent.csv",
+        "--events-out",
+        "/tmp/x.csv",
+    ]);
+    assert_eq!(integrate(&a).status, 1);
+    assert!(!dir.join("fresh").exists());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 /// The real walk straight from RTKLIB's `.pos` (`--gnss-format rtklib`): what was read is said,
 /// the run is the one of the converted CSV (the same epochs to the degree-to-radian rounding, so
 /// the same trajectory to a millimetre), the quality policy changes what is used, and a bad

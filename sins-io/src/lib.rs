@@ -104,11 +104,11 @@ pub use increments_csv::{
 pub use increments_stream::{BackgroundRows, IncrementCsvStream, IncrementRows};
 pub use integrate::{
     ConfigFile, EndCheck, EndJson, EventOutput, GNSS_COLUMNS, GNSS_VELOCITY_COLUMNS, GnssFile,
-    ImuSection, ImuSource, InitialSigmaSection, IntegrateOptions, IntegrationReport,
-    IntegrationSummary, KindReport, LEVEL_S, MountingJson, MountingSource, NonHolonomicSection,
-    OutageReport, Outputs, RecoverySection, ResetJson, SIGMA_COLUMNS, STATES_COLUMNS,
-    StartConditions, StartJson, StartReport, ZeroVelocitySection, integrate, integrate_to,
-    level_from_specific_force, parse_gnss_csv, read_gnss_csv,
+    GnssReportPoint, ImuSection, ImuSource, InitialSigmaSection, IntegrateOptions,
+    IntegrationReport, IntegrationSummary, KindReport, LEVEL_S, MountingJson, MountingSource,
+    NonHolonomicSection, OutageReport, Outputs, RecoverySection, ResetJson, SIGMA_COLUMNS,
+    STATES_COLUMNS, StartConditions, StartJson, StartReport, ZeroVelocitySection, integrate,
+    integrate_to, level_from_specific_force, parse_gnss_csv, read_gnss_csv,
 };
 pub use map::{TRACK_INTERVAL_NS, TrackPoint, write_geojson, write_kml};
 pub use nmea::{

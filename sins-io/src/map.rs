@@ -35,6 +35,54 @@ pub struct TrackPoint {
     pub height_m: f64,
     /// Horizontal position sigma `√(σ_e² + σ_n²)` \[m\].
     pub sigma_h_m: f64,
+    /// Every sigma of the solution there.
+    pub sigmas: sins_nav::filter::NavSigmas,
+}
+
+impl TrackPoint {
+    /// The point of a navigation state and its sigmas.
+    pub fn new(state: &sins_nav::NavState, sigmas: &sins_nav::filter::NavSigmas) -> Self {
+        Self {
+            time_ns: state.time_ns(),
+            lat_rad: state.lat_rad(),
+            lon_rad: state.lon_rad(),
+            height_m: state.height_m(),
+            sigma_h_m: sigmas.position_enu_m.x.hypot(sigmas.position_enu_m.y),
+            sigmas: *sigmas,
+        }
+    }
+}
+
+/// Decimates a stream of points to one per [`TRACK_INTERVAL_NS`] and keeps the last.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct TrackRecorder {
+    points: Vec<TrackPoint>,
+    tail: Option<TrackPoint>,
+}
+
+impl TrackRecorder {
+    /// Offers a point.
+    pub(crate) fn push(&mut self, point: TrackPoint) {
+        if self
+            .points
+            .last()
+            .is_none_or(|p| point.time_ns - p.time_ns >= TRACK_INTERVAL_NS)
+        {
+            self.points.push(point);
+        }
+        self.tail = Some(point);
+    }
+
+    /// The decimated points and the last one.
+    pub(crate) fn take(&mut self) -> Vec<TrackPoint> {
+        let mut points = core::mem::take(&mut self.points);
+        if let Some(tail) = self.tail.take()
+            && points.last() != Some(&tail)
+        {
+            points.push(tail);
+        }
+        points
+    }
 }
 
 /// What the map shows.

@@ -18,7 +18,9 @@ use super::start::{LEVEL_S, StartConditions, level_from_specific_force};
 use super::{
     EndCheck, ImuSource, IntegrateOptions, IntegrationSummary, MountingSource, Outputs, StartReport,
 };
+use crate::GnssReportPoint;
 use crate::error::{Error, Result};
+use crate::map::{TrackPoint, TrackRecorder};
 use crate::replay::Convention;
 use crate::text::parse_error;
 use sins_nav::Config;
@@ -232,6 +234,7 @@ fn integrate_in<C: LocalLevel, S: ImuSource + ?Sized>(
         StationaryDetector::new(detector_config, nominal, earth.gravity_magnitude(lat0, h0));
 
     let mut out = RowWriter::<C>::new(outputs, options.frame)?;
+    let mut forward_track = TrackRecorder::default();
     let mut nav: Option<Navigator<C, GnssIns>> = None;
     let mut pending = Pending {
         level_sum: Vector3::zeros(),
@@ -359,6 +362,17 @@ fn integrate_in<C: LocalLevel, S: ImuSource + ?Sized>(
             if let Some(r) = report.reset {
                 summary.resets.push(r);
             }
+            let f = navigator.inner();
+            summary.gnss_reports.push(GnssReportPoint {
+                time_ns: report.time_ns,
+                innovation_enu_m: [0, 1, 2].map(|i| report.innovation[i]),
+                innovation_sigma_enu_m: [0, 1, 2].map(|i| report.innovation_sigma[i]),
+                nis: report.nis_parts[0],
+                accepted: report.accepted,
+            });
+            summary
+                .sensor_track
+                .push((report.time_ns, *f.sensor_errors(), f.sensor_sigmas()));
             last_report = Some(report);
             if !options.smooth && out.has_states() {
                 let f = navigator.inner();
@@ -427,8 +441,15 @@ fn integrate_in<C: LocalLevel, S: ImuSource + ?Sized>(
                 next_nhc_ns = now.saturating_add(nhc_interval_ns);
             }
         }
-        if step.advanced && !options.smooth {
-            out.trajectory(navigator.state(), &navigator.inner().sigmas())?;
+        if step.advanced {
+            if options.smooth {
+                forward_track.push(TrackPoint::new(
+                    navigator.state(),
+                    &navigator.inner().sigmas(),
+                ));
+            } else {
+                out.trajectory(navigator.state(), &navigator.inner().sigmas())?;
+            }
         }
     }
     if let Some(r) = rest {
@@ -470,6 +491,7 @@ fn integrate_in<C: LocalLevel, S: ImuSource + ?Sized>(
     out.finish()?;
     summary.rows = out.rows();
     summary.track = out.take_track();
+    summary.forward_track = forward_track.take();
     Ok(summary)
 }
 

@@ -14,13 +14,16 @@ use sins_model::IncrementSample;
 
 use crate::error::Result;
 use crate::replay::Convention;
-use sins_nav::filter::{FilterStatistics, MountingEstimate, ResetReport, VehicleMounting};
+use sins_nav::filter::{
+    FilterStatistics, MountingEstimate, ResetReport, SensorErrors, VehicleMounting,
+};
 
 pub use config_file::{
     ConfigFile, ImuSection, InitialSigmaSection, NonHolonomicSection, RecoverySection,
     ZeroVelocitySection,
 };
 pub use engine::{integrate, integrate_to};
+
 pub use gnss_file::{GNSS_COLUMNS, GNSS_VELOCITY_COLUMNS, GnssFile, parse_gnss_csv, read_gnss_csv};
 pub use report::{
     EndJson, IntegrationReport, KindReport, MountingJson, OutageReport, ResetJson, StartJson,
@@ -161,6 +164,27 @@ pub struct IntegrationSummary {
     /// The written solution decimated to one point a second and its last row (for the maps:
     /// [`crate::write_kml`], [`crate::write_geojson`]).
     pub track: Vec<crate::TrackPoint>,
+    /// With smoothing, the forward filter's solution decimated the same way (empty without).
+    pub forward_track: Vec<crate::TrackPoint>,
+    /// Every GNSS fix the filter was given: its innovation and what became of it.
+    pub gnss_reports: Vec<GnssReportPoint>,
+    /// The forward filter's sensor-error estimates and their sigmas after each GNSS fix.
+    pub sensor_track: Vec<(i64, SensorErrors, SensorErrors)>,
+}
+
+/// A GNSS fix as the filter judged it (for the report's figures).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GnssReportPoint {
+    /// The fix's time \[ns\].
+    pub time_ns: i64,
+    /// The position innovation, predicted − measured \[m\], east, north, up.
+    pub innovation_enu_m: [f64; 3],
+    /// Its sigmas `√S_ii` \[m\].
+    pub innovation_sigma_enu_m: [f64; 3],
+    /// The position part's NIS with the receiver's sigmas (3 degrees of freedom).
+    pub nis: f64,
+    /// Applied (false: rejected by the gate, or deferred).
+    pub accepted: bool,
 }
 
 /// The IMU data of an integration: its rows, as often as a pass needs them (the smoother reads

@@ -12,7 +12,7 @@ use sins_nav::filter::{NavSigmas, SensorErrors};
 use super::{Outputs, SIGMA_COLUMNS, STATES_COLUMNS};
 use crate::error::{Error, Result};
 use crate::events::EventSink;
-use crate::map::{TRACK_INTERVAL_NS, TrackPoint};
+use crate::map::{TrackPoint, TrackRecorder};
 use crate::numbers::{push_f64, push_ns_as_seconds};
 use crate::replay::{Convention, TRAJECTORY_COLUMNS, push_trajectory_row};
 use crate::sbet::{sbet_record, smrmsg_record, write_record};
@@ -54,9 +54,7 @@ pub(super) struct RowWriter<'a, C> {
     first_ns: Option<i64>,
     events: Option<EventSink<'a>>,
     /// The decimated track (one point per second and the last row).
-    track: Vec<TrackPoint>,
-    /// The last row's point.
-    track_tail: Option<TrackPoint>,
+    track: TrackRecorder,
     frame: Convention,
     line: Vec<u8>,
     buffer: zmij::Buffer,
@@ -117,8 +115,7 @@ impl<'a, C: LocalLevel> RowWriter<'a, C> {
             previous: None,
             first_ns: None,
             events,
-            track: Vec::new(),
-            track_tail: None,
+            track: TrackRecorder::default(),
             frame,
             line: Vec::with_capacity(512),
             buffer: zmij::Buffer::new(),
@@ -160,22 +157,8 @@ impl<'a, C: LocalLevel> RowWriter<'a, C> {
             write_record(w, &smrmsg_record(state.time_ns(), sigmas))
                 .map_err(output_error("the smrmsg"))?;
         }
-        let point = TrackPoint {
-            time_ns: state.time_ns(),
-            lat_rad: state.lat_rad(),
-            lon_rad: state.lon_rad(),
-            height_m: state.height_m(),
-            sigma_h_m: sigmas.position_enu_m.x.hypot(sigmas.position_enu_m.y),
-        };
-        // One point a second from the first row, and the last row (added when taken).
-        if self
-            .track
-            .last()
-            .is_none_or(|p| point.time_ns - p.time_ns >= TRACK_INTERVAL_NS)
-        {
-            self.track.push(point);
-        }
-        self.track_tail = Some(point);
+        // One point a second from the first row, and the last row.
+        self.track.push(TrackPoint::new(state, sigmas));
         self.previous = Some((*state, *sigmas));
         self.first_ns.get_or_insert(state.time_ns());
         self.rows += 1;
@@ -184,13 +167,7 @@ impl<'a, C: LocalLevel> RowWriter<'a, C> {
 
     /// The decimated track, taken.
     pub(super) fn take_track(&mut self) -> Vec<TrackPoint> {
-        let mut track = core::mem::take(&mut self.track);
-        if let Some(tail) = self.track_tail.take()
-            && track.last() != Some(&tail)
-        {
-            track.push(tail);
-        }
-        track
+        self.track.take()
     }
 
     /// After the last row: every event must have been written.
