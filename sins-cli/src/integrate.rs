@@ -59,7 +59,7 @@
 //!   factors with their sigmas in the body axes of `--frame`, one row per GNSS epoch;
 //!   `REPORT.json`: what the run did (`sins_io::IntegrationReport`, docs/filter.md §8.14).
 //!
-//! On stderr: how the start was found, every reset (sustained rejection, after an outage, after
+//! On stderr: the progress of both passes when stderr is a terminal, how the start was found, every reset (sustained rejection, after an outage, after
 //! a long IMU gap, the heading alignment) with what it changed, the rest intervals, the counts
 //! and mean NIS per measurement kind, and warnings when the data contradict the noise settings
 //! or the end is not confirmed by the GNSS.
@@ -347,6 +347,15 @@ pub fn run(args: &Args) -> Result<ExitCode, Box<dyn std::error::Error>> {
         boresight_rad: [0, 1, 2].map(|k| args.event_boresight[k].to_radians()),
     };
     let t0 = std::time::Instant::now();
+    // Progress on a terminal only (a log file gets the summary lines alone).
+    let mut show_progress = std::io::IsTerminal::is_terminal(&std::io::stderr()).then_some(
+        |pass: &'static str, fraction: f64| {
+            eprint!(
+                "\rsins integrate: {pass} {:5.1}%",
+                100.0 * fraction.clamp(0.0, 1.0)
+            );
+        },
+    );
     let summary = integrate_to(
         &imu,
         &gnss,
@@ -369,8 +378,14 @@ pub fn run(args: &Args) -> Result<ExitCode, Box<dyn std::error::Error>> {
                 }),
                 _ => None,
             },
+            progress: show_progress
+                .as_mut()
+                .map(|p| p as &mut dyn FnMut(&'static str, f64)),
         },
     )?;
+    if show_progress.is_some() {
+        eprintln!();
+    }
     if let Some(e) = &events {
         eprintln!(
             "sins integrate: {} event poses written to {}",

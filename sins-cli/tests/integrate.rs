@@ -1201,6 +1201,58 @@ fn the_html_report_holds_every_figure() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// The progress callback `sins integrate` shows on a terminal: both passes, in order, from the
+/// start of the log to its end.
+#[test]
+fn progress_goes_through_both_passes_in_order() {
+    let imu =
+        sins_io::IncrementCsvStream::open(data("drive_tactical.csv"), sins_io::CsvGaps::Refuse)
+            .unwrap();
+    let gnss = sins_io::read_gnss_csv(data("drive_gnss.csv")).unwrap();
+    let init = sins_io::StartConditions::read(data("drive_init.json")).unwrap();
+    let config = sins_io::ConfigFile::read(data("drive_filter.json")).unwrap();
+    let mut seen: Vec<(&'static str, f64)> = Vec::new();
+    let mut record = |pass: &'static str, fraction: f64| seen.push((pass, fraction));
+    let mut trajectory = Vec::new();
+    sins_io::integrate_to(
+        &imu,
+        &gnss,
+        &init,
+        &config,
+        &sins_io::IntegrateOptions {
+            frame: sins_io::Convention::Enu,
+            smooth: true,
+        },
+        sins_io::Outputs {
+            trajectory: &mut trajectory,
+            states: None,
+            sbet: None,
+            smrmsg: None,
+            events: None,
+            progress: Some(&mut record),
+        },
+    )
+    .unwrap();
+    let forward: Vec<f64> = seen
+        .iter()
+        .filter(|p| p.0 == "forward")
+        .map(|p| p.1)
+        .collect();
+    let smoothing: Vec<f64> = seen
+        .iter()
+        .filter(|p| p.0 == "smoothing")
+        .map(|p| p.1)
+        .collect();
+    assert!(forward.len() >= 2 && smoothing.len() >= 2, "{seen:?}");
+    let last_forward = seen.iter().rposition(|p| p.0 == "forward").unwrap();
+    let first_smoothing = seen.iter().position(|p| p.0 == "smoothing").unwrap();
+    assert!(last_forward < first_smoothing);
+    for pass in [&forward, &smoothing] {
+        assert!(pass.windows(2).all(|w| w[0] <= w[1]));
+        assert!(pass[0] < 0.01 && *pass.last().unwrap() > 0.5 && *pass.last().unwrap() <= 1.0);
+    }
+}
+
 /// The real walk straight from RTKLIB's `.pos` (`--gnss-format rtklib`): what was read is said,
 /// the run is the one of the converted CSV (the same epochs to the degree-to-radian rounding, so
 /// the same trajectory to a millimetre), the quality policy changes what is used, and a bad

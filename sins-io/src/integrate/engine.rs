@@ -82,6 +82,7 @@ pub fn integrate<S: ImuSource + ?Sized>(
         sbet: None,
         smrmsg: None,
         events: None,
+        progress: None,
     };
     integrate_to(imu, gnss, start, config, options, outputs)
 }
@@ -100,6 +101,9 @@ pub fn integrate_to<S: ImuSource + ?Sized>(
         Convention::Enu => integrate_in::<EnuRfu, S>(imu, gnss, start, config, options, outputs),
     }
 }
+
+/// The progress callback is called every this many rows.
+const PROGRESS_ROWS: usize = 4096;
 
 /// What the start is still waiting for, and what it has collected.
 struct Pending {
@@ -173,8 +177,9 @@ fn integrate_in<C: LocalLevel, S: ImuSource + ?Sized>(
     start: &StartConditions,
     config_file: &ConfigFile,
     options: &IntegrateOptions,
-    outputs: Outputs<'_>,
+    mut outputs: Outputs<'_>,
 ) -> Result<IntegrationSummary> {
+    let mut progress = outputs.progress.take();
     if imu.row_count() < 3 {
         return Err(Error::from(NavError::TooFewSamples {
             what: "an integration",
@@ -271,8 +276,14 @@ fn integrate_in<C: LocalLevel, S: ImuSource + ?Sized>(
 
     // The first row precedes the start: it is not integrated (its increment ends at the start)
     // and the detector does not see it, but the start may be at its time.
+    let span_ns = (last - first).max(1) as f64;
     for (row, s) in imu.rows()?.enumerate() {
         let s = s?;
+        if row % PROGRESS_ROWS == 0
+            && let Some(p) = progress.as_mut()
+        {
+            p("forward", (s.time_ns - first) as f64 / span_ns);
+        }
         let body = rfu::<C>(&s);
         let mut window: Option<WindowStatistics> =
             if row == 0 { None } else { detector.push(&body) };
@@ -486,7 +497,7 @@ fn integrate_in<C: LocalLevel, S: ImuSource + ?Sized>(
         let log = filter.take_smoother_log().ok_or(NavError::Smoother {
             reason: "smoothing was not recorded",
         })?;
-        smoothed_output::<C, S>(imu, log, &mut out)?;
+        smoothed_output::<C, S>(imu, log, &mut out, progress.as_deref_mut())?;
     }
     out.finish()?;
     summary.rows = out.rows();
@@ -605,12 +616,16 @@ fn try_start<C: LocalLevel>(
 }
 
 /// The smoother's backward pass and output pass over a second reading of the IMU rows.
-fn smoothed_output<C: LocalLevel, S: ImuSource + ?Sized>(
+fn smoothed_output<'p, C: LocalLevel, S: ImuSource + ?Sized>(
     imu: &S,
     log: SmootherLog,
     out: &mut RowWriter<'_, C>,
+    mut progress: Option<&mut (dyn FnMut(&'static str, f64) + 'p)>,
 ) -> Result<()> {
+    let (first, last) = imu.span_ns();
+    let span_ns = (last - first).max(1) as f64;
     let run = log.smooth()?;
+    let mut rows_done = 0usize;
     let mut failure: Option<Error> = None;
     let mut rows = imu.rows()?;
     rows.next().transpose()?;
@@ -623,6 +638,12 @@ fn smoothed_output<C: LocalLevel, S: ImuSource + ?Sized>(
     });
     let mut write_failure: Option<Error> = None;
     run.replay(samples, |row| {
+        if rows_done % PROGRESS_ROWS == 0
+            && let Some(p) = progress.as_mut()
+        {
+            p("smoothing", (row.state.time_ns() - first) as f64 / span_ns);
+        }
+        rows_done += 1;
         if write_failure.is_none()
             && let Err(e) = out.trajectory(&row.state, &row.sigmas)
         {

@@ -57,6 +57,9 @@ pub struct Outputs<'a> {
     pub smrmsg: Option<&'a mut dyn std::io::Write>,
     /// The sensor's pose at event times (docs/filter.md §8.25).
     pub events: Option<EventOutput<'a>>,
+    /// Called as the run goes with the pass (`"forward"`, `"smoothing"`) and the fraction of
+    /// the IMU log's span done, about every 4096 rows (a tool shows it on a terminal).
+    pub progress: Option<&'a mut dyn FnMut(&'static str, f64)>,
 }
 
 /// The events of a run and where their rows go.

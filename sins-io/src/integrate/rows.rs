@@ -78,6 +78,7 @@ impl<'a, C: LocalLevel> RowWriter<'a, C> {
             sbet,
             smrmsg,
             events,
+            progress: _,
         } = outputs;
         let events = match events {
             Some(e) => {
