@@ -279,7 +279,7 @@ fn integrate_in<C: LocalLevel, S: ImuSource + ?Sized>(
     let span_ns = (last - first).max(1) as f64;
     for (row, s) in imu.rows()?.enumerate() {
         let s = s?;
-        if row % PROGRESS_ROWS == 0
+        if row.is_multiple_of(PROGRESS_ROWS)
             && let Some(p) = progress.as_mut()
         {
             p("forward", (s.time_ns - first) as f64 / span_ns);
@@ -497,7 +497,7 @@ fn integrate_in<C: LocalLevel, S: ImuSource + ?Sized>(
         let log = filter.take_smoother_log().ok_or(NavError::Smoother {
             reason: "smoothing was not recorded",
         })?;
-        smoothed_output::<C, S>(imu, log, &mut out, progress.as_deref_mut())?;
+        smoothed_output::<C, S>(imu, log, &mut out, progress)?;
     }
     out.finish()?;
     summary.rows = out.rows();
@@ -638,7 +638,7 @@ fn smoothed_output<'p, C: LocalLevel, S: ImuSource + ?Sized>(
     });
     let mut write_failure: Option<Error> = None;
     run.replay(samples, |row| {
-        if rows_done % PROGRESS_ROWS == 0
+        if rows_done.is_multiple_of(PROGRESS_ROWS)
             && let Some(p) = progress.as_mut()
         {
             p("smoothing", (row.state.time_ns() - first) as f64 / span_ns);
