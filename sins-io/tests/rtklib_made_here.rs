@@ -121,3 +121,32 @@ fn rtklib_s_nmea_of_the_same_solutions_agrees() {
         );
     }
 }
+
+/// RTKLIB's positions in and out to the last digit: every latitude and longitude of the two real
+/// RTKLIB files, read into radians, comes back to the same degrees (the text RTKLIB wrote).
+#[test]
+fn positions_come_back_to_the_last_digit() {
+    let walk = format!(
+        "{}/../sins-nav/tests/data/walk0827/gnss_1730_sf.pos",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let mut checked = 0;
+    for file in [walk, path("spp_gpst.pos")] {
+        let read = read_rtklib_pos(&file, &all(TimeBase::Gps)).unwrap();
+        let text = std::fs::read_to_string(&file).unwrap();
+        let rows = text.lines().filter(|l| !l.starts_with('%'));
+        for (row, e) in rows.zip(&read.file.epochs) {
+            let f: Vec<&str> = row.split_whitespace().collect();
+            for (written, rad) in [(f[2], e.lat_rad), (f[3], e.lon_rad)] {
+                let back = rad / DEG;
+                assert_eq!(back, written.parse::<f64>().unwrap(), "{written}");
+                assert_eq!(
+                    back.to_string().trim_end_matches('0'),
+                    written.trim_end_matches('0')
+                );
+                checked += 1;
+            }
+        }
+    }
+    assert_eq!(checked, 2 * (536 + 10));
+}
