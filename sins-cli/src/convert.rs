@@ -53,8 +53,8 @@ pub struct Args {
     /// An increments CSV to rewrite in canonical form.
     #[arg(long, value_name = "IN.csv")]
     imu: Option<PathBuf>,
-    /// Accept gaps and irregular time steps in the input CSV.
-    #[arg(long, requires = "imu")]
+    /// Accept gaps and irregular time steps in the input (CSV, KF-GINS or rates).
+    #[arg(long)]
     accept_gaps: bool,
     /// The initial conditions of a PSINS log (default: --out with the extension .init.json).
     #[arg(long, value_name = "INIT.json", requires = "psins")]
@@ -68,11 +68,13 @@ pub struct Args {
 pub fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
     remove_partial_files_on_signal();
     if let Some(path) = &args.kf_gins {
-        return from_samples("--kf-gins", path, args, |p| sins_io::read_kf_gins_imu(p));
+        return from_samples("--kf-gins", path, args, |p, g| {
+            sins_io::read_kf_gins_imu(p, g)
+        });
     }
     if let Some(path) = &args.rates_dps_g {
-        return from_samples("--rates-dps-g", path, args, |p| {
-            sins_io::read_rates_dps_g(p)
+        return from_samples("--rates-dps-g", path, args, |p, g| {
+            sins_io::read_rates_dps_g(p, g)
         });
     }
     match (&args.psins, &args.imu) {
@@ -87,11 +89,27 @@ fn from_samples(
     flag: &str,
     path: &std::path::Path,
     args: &Args,
-    read: fn(&std::path::Path) -> sins_io::Result<Vec<IncrementSample>>,
+    read: fn(&std::path::Path, CsvGaps) -> sins_io::Result<sins_io::IncrementCsv>,
 ) -> Result<(), Box<dyn std::error::Error>> {
     check_distinct(&[(flag, path)], &[("--out", &args.out)])?;
     check_output_path(&args.out)?;
-    let samples = read(path)?;
+    let gaps = if args.accept_gaps {
+        CsvGaps::Accept
+    } else {
+        CsvGaps::Refuse
+    };
+    let log = read(path, gaps)?;
+    for g in &log.irregularities {
+        eprintln!(
+            "sins convert: {}:{}: accepted {:?} (time step {} ns, nominal {} ns)",
+            path.display(),
+            g.line,
+            g.kind,
+            g.step_ns,
+            log.nominal_interval_ns
+        );
+    }
+    let samples = log.samples;
     write_atomically(&args.out, |w| write_increments_csv(w, &samples, false))?;
     eprintln!(
         "sins convert: {} rows written to {}",

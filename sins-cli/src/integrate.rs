@@ -22,6 +22,9 @@
 //!   by `vn_mps,ve_mps,vd_mps,sigma_vn_mps,sigma_ve_mps,sigma_vd_mps`; sigmas north/east/down
 //!   whatever `--frame`; rows in increasing time; a gap in the rows is an outage; fixes outside
 //!   the IMU's span are ignored and counted.
+//! * `--imu-format kf-gins|rates-dps-g|psins`: the IMU log in the KF-GINS text format (FRD
+//!   increments), as rates in °/s and g, or in the PSINS text format (docs/navigation.md §4.11),
+//!   read whole through the same time-step policy and turned into the body axes of `--frame`.
 //! * `--gnss-format rtklib`: an RTKLIB solution file (`.pos` from `rnx2rtkp` or `rtkpost`, the
 //!   latitude/longitude/height form with its header; `sins_io::read_rtklib_pos`, docs/filter.md
 //!   §8.23): GPST (calendar or week and seconds) or UTC (leap seconds applied) converted exactly to
@@ -129,9 +132,12 @@ enum TimeBaseArg {
 /// increments and GNSS fixes.
 #[derive(clap::Args)]
 pub struct Args {
-    /// The increments CSV (body axes of --frame).
+    /// The IMU log (the increments CSV in the body axes of --frame, or --imu-format).
     #[arg(long, value_name = "IMU.csv")]
     imu: PathBuf,
+    /// The format of --imu; the others are read whole and turned into the body axes of --frame.
+    #[arg(long, value_enum, default_value = "csv")]
+    imu_format: ImuFormat,
     /// The GNSS fixes (a CSV, or an RTKLIB .pos with --gnss-format rtklib).
     #[arg(long, value_name = "GNSS.csv")]
     gnss: PathBuf,
@@ -209,6 +215,36 @@ pub struct Args {
     /// `index.html` with the figures and `report.json`.
     #[arg(long, value_name = "REPORT.json|DIR/")]
     report: Option<PathBuf>,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum ImuFormat {
+    /// The increments CSV (body axes of --frame), streamed.
+    Csv,
+    /// KF-GINS text: time, angle and velocity increments, forward-right-down.
+    KfGins,
+    /// A CSV of rates in deg/s and g (body axes of --frame), trapezoid per step.
+    RatesDpsG,
+    /// A PSINS text log (right-forward-up).
+    Psins,
+}
+
+/// The IMU log: streamed from its CSV, or read whole from another format.
+enum ImuInput {
+    Stream(IncrementCsvStream),
+    Memory(sins_io::IncrementCsv),
+}
+
+/// The log with its body axes swapped between FRD and RFU when `swap` (the permutation
+/// `(x, y, z) → (y, x, −z)` is its own inverse).
+fn in_frame(mut log: sins_io::IncrementCsv, swap: bool) -> sins_io::IncrementCsv {
+    if swap {
+        let p = |v: nalgebra::Vector3<f64>| nalgebra::Vector3::new(v.y, v.x, -v.z);
+        for s in &mut log.samples {
+            *s = s.with_values(p(s.gyro), p(s.accel));
+        }
+    }
+    log
 }
 
 /// At most this many IMU irregularities are listed one by one.
@@ -312,9 +348,32 @@ pub fn run(args: &Args) -> Result<ExitCode, Box<dyn std::error::Error>> {
     } else {
         CsvGaps::Refuse
     };
-    // Read in passes: the log is never held in memory (the smoother reads it twice).
-    let imu = IncrementCsvStream::open(&args.imu, gaps)?;
-    let irregular = imu.irregularities();
+    let imu = match args.imu_format {
+        // Read in passes: the log is never held in memory (the smoother reads it twice).
+        ImuFormat::Csv => ImuInput::Stream(IncrementCsvStream::open(&args.imu, gaps)?),
+        // The other formats in memory, in the body axes of --frame.
+        ImuFormat::KfGins => ImuInput::Memory(in_frame(
+            sins_io::read_kf_gins_imu(&args.imu, gaps)?,
+            frame == Convention::Enu,
+        )),
+        ImuFormat::RatesDpsG => ImuInput::Memory(sins_io::read_rates_dps_g(&args.imu, gaps)?),
+        ImuFormat::Psins => {
+            let log = sins_io::read_psins_imu(&args.imu)?;
+            ImuInput::Memory(in_frame(
+                sins_io::IncrementCsv {
+                    samples: crate::convert::with_start_row(&log.samples),
+                    first_interval_assumed: true,
+                    nominal_interval_ns: log.header.interval_ns,
+                    irregularities: Vec::new(),
+                },
+                frame == Convention::Ned,
+            ))
+        }
+    };
+    let (irregular, nominal_ns) = match &imu {
+        ImuInput::Stream(s) => (s.irregularities().to_vec(), s.nominal_interval_ns()),
+        ImuInput::Memory(m) => (m.irregularities.clone(), m.nominal_interval_ns),
+    };
     for g in irregular.iter().take(LISTED) {
         eprintln!(
             "sins integrate: {}:{}: accepted {:?} (time step {} ns, nominal {} ns)",
@@ -322,7 +381,7 @@ pub fn run(args: &Args) -> Result<ExitCode, Box<dyn std::error::Error>> {
             g.line,
             g.kind,
             g.step_ns,
-            imu.nominal_interval_ns()
+            nominal_ns
         );
     }
     if irregular.len() > LISTED {
@@ -356,33 +415,31 @@ pub fn run(args: &Args) -> Result<ExitCode, Box<dyn std::error::Error>> {
             );
         },
     );
-    let summary = integrate_to(
-        &imu,
-        &gnss,
-        &init,
-        &config,
-        &IntegrateOptions {
-            frame,
-            smooth: args.smooth,
+    let options = IntegrateOptions {
+        frame,
+        smooth: args.smooth,
+    };
+    let outputs = Outputs {
+        trajectory: &mut traj,
+        states: states.as_mut().map(|s| s as &mut dyn std::io::Write),
+        sbet: sbet.as_mut().map(|s| s as &mut dyn std::io::Write),
+        smrmsg: smrmsg.as_mut().map(|s| s as &mut dyn std::io::Write),
+        events: match (&events, events_out.as_mut()) {
+            (Some(times), Some(writer)) => Some(EventOutput {
+                times,
+                mount,
+                writer,
+            }),
+            _ => None,
         },
-        Outputs {
-            trajectory: &mut traj,
-            states: states.as_mut().map(|s| s as &mut dyn std::io::Write),
-            sbet: sbet.as_mut().map(|s| s as &mut dyn std::io::Write),
-            smrmsg: smrmsg.as_mut().map(|s| s as &mut dyn std::io::Write),
-            events: match (&events, events_out.as_mut()) {
-                (Some(times), Some(writer)) => Some(EventOutput {
-                    times,
-                    mount,
-                    writer,
-                }),
-                _ => None,
-            },
-            progress: show_progress
-                .as_mut()
-                .map(|p| p as &mut dyn FnMut(&'static str, f64)),
-        },
-    )?;
+        progress: show_progress
+            .as_mut()
+            .map(|p| p as &mut dyn FnMut(&'static str, f64)),
+    };
+    let summary = match &imu {
+        ImuInput::Stream(s) => integrate_to(s, &gnss, &init, &config, &options, outputs)?,
+        ImuInput::Memory(m) => integrate_to(m, &gnss, &init, &config, &options, outputs)?,
+    };
     if show_progress.is_some() {
         eprintln!();
     }

@@ -221,6 +221,22 @@ fn ned_and_enu_give_the_same_trajectory() {
         assert_eq!((x[4], x[5], x[6]), (y[5], y[4], -y[6]));
         assert_eq!((x[10], x[11]), (y[11], y[10]));
     }
+    // `--imu-format kf-gins` reads the FRD text directly, into either convention: the same
+    // trajectories, byte for byte.
+    for (frame, cfg, expected) in [
+        ("enu", data("drive_filter.json"), &out_enu),
+        ("ned", config_ned.clone(), &out_ned),
+    ] {
+        let out = dir.join(format!("kf_{frame}.csv"));
+        let mut a = args(&kf, &gnss, &init, &cfg, frame, &out);
+        a.extend(["--imu-format", "kf-gins"]);
+        let r = integrate(&a);
+        assert_eq!(r.status, 0, "{}", r.stderr);
+        assert!(
+            std::fs::read(&out).unwrap() == std::fs::read(expected).unwrap(),
+            "{frame}"
+        );
+    }
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -1251,6 +1267,46 @@ fn progress_goes_through_both_passes_in_order() {
         assert!(pass.windows(2).all(|w| w[0] <= w[1]));
         assert!(pass[0] < 0.01 && *pass.last().unwrap() > 0.5 && *pass.last().unwrap() <= 1.0);
     }
+}
+
+/// `--imu-format psins` reads the laser-gyro PSINS log directly: the same trajectory, byte for
+/// byte, as its `sins convert --psins` CSV (static fixes at the header's position, 1 Hz).
+#[test]
+fn a_psins_log_integrates_as_its_converted_csv() {
+    let dir = scratch("psins_integrate");
+    let log = common::repo("sins-model/tests/data/lasergyro/lasergyro.imu");
+    let (csv, init) = (dir.join("log.csv"), dir.join("log.init.json"));
+    let r = common::run(
+        "convert",
+        &["--psins", s(&log), "--out", s(&csv), "--init", s(&init)],
+    );
+    assert_eq!(r.status, 0, "{}", r.stderr);
+    let start: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&init).unwrap()).unwrap();
+    let rows = read_rows(&csv);
+    let (t0, t1) = (rows[0][0], rows.last().unwrap()[0]);
+    let mut gnss_text = String::from("time,lat_deg,lon_deg,h_m,sigma_n_m,sigma_e_m,sigma_d_m\n");
+    let mut t = t0.ceil();
+    while t <= t1 {
+        gnss_text += &format!(
+            "{t},{},{},{},1,1,2\n",
+            start["lat_deg"], start["lon_deg"], start["h_m"]
+        );
+        t += 1.0;
+    }
+    let gnss = dir.join("gnss.csv");
+    std::fs::write(&gnss, gnss_text).unwrap();
+    let config = dir.join("config.json");
+    std::fs::write(&config, "{}").unwrap();
+    let (a_out, b_out) = (dir.join("a.csv"), dir.join("b.csv"));
+    let r = integrate(&args(&csv, &gnss, &init, &config, "enu", &a_out));
+    assert_eq!(r.status, 0, "{}", r.stderr);
+    let mut b = args(&log, &gnss, &init, &config, "enu", &b_out);
+    b.extend(["--imu-format", "psins"]);
+    let r = integrate(&b);
+    assert_eq!(r.status, 0, "{}", r.stderr);
+    assert!(std::fs::read(&a_out).unwrap() == std::fs::read(&b_out).unwrap());
+    std::fs::remove_dir_all(&dir).ok();
 }
 
 /// The real walk straight from RTKLIB's `.pos` (`--gnss-format rtklib`): what was read is said,

@@ -15,7 +15,8 @@
 //!   increment is not integrated: the streaming contract of `sins_model::ImuSample`).
 //!
 //! Times are read exactly into nanoseconds and must increase; every value must be a finite
-//! number; every error names the file, the line and the field.
+//! number; the time steps go through the increments CSV's policy (gaps and irregular steps
+//! refused unless accepted, [`CsvGaps`]); every error names the file, the line and the field.
 
 use std::string::ToString;
 use std::vec::Vec;
@@ -25,8 +26,10 @@ use sins_model::units::{DEG, STANDARD_GRAVITY};
 use sins_model::{IncrementSample, SensorTemperature};
 
 use crate::error::{Error, Result};
+use crate::increments_csv::{IncrementCsv, apply_time_step_policy};
 use crate::numbers::parse_seconds_to_ns;
 use crate::text::{excerpt, field_error, parse_error};
+use crate::time_steps::CsvGaps;
 
 /// The rates CSV's columns.
 pub const RATES_COLUMNS: [&str; 7] = [
@@ -116,21 +119,23 @@ fn increasing(source_name: &str, line: usize, previous: Option<i64>, time_ns: i6
     }
 }
 
-/// Reads a KF-GINS IMU text file (see the module docs): increments in FRD body axes.
-pub fn read_kf_gins_imu(path: impl AsRef<std::path::Path>) -> Result<Vec<IncrementSample>> {
+/// Reads a KF-GINS IMU text file (see the module docs): increments in FRD body axes, through the
+/// increments CSV's time-step policy (`gaps`), errors at the file's own lines.
+pub fn read_kf_gins_imu(path: impl AsRef<std::path::Path>, gaps: CsvGaps) -> Result<IncrementCsv> {
     let path = path.as_ref();
     let bytes = std::fs::read(path).map_err(|source| Error::Io {
         path: path.display().to_string(),
         source,
     })?;
-    parse_kf_gins_imu(&bytes, &path.display().to_string())
+    parse_kf_gins_imu(&bytes, &path.display().to_string(), gaps)
 }
 
 /// Parses KF-GINS IMU text; errors name `source_name`, the line and the field. The first row's
-/// interval is the second row's step (its increment is not integrated).
-pub fn parse_kf_gins_imu(bytes: &[u8], source_name: &str) -> Result<Vec<IncrementSample>> {
+/// interval is the first stretch's (its increment is not integrated).
+pub fn parse_kf_gins_imu(bytes: &[u8], source_name: &str, gaps: CsvGaps) -> Result<IncrementCsv> {
     let text = text_of(bytes, source_name)?;
     let mut rows: Vec<(i64, [f64; 6])> = Vec::new();
+    let mut lines: Vec<usize> = Vec::new();
     for (k, raw) in text.lines().enumerate() {
         let line = k + 1;
         let row = raw.trim();
@@ -141,6 +146,7 @@ pub fn parse_kf_gins_imu(bytes: &[u8], source_name: &str) -> Result<Vec<Incremen
         let (t, v) = row_values(source_name, line, &fields, &KF_GINS_COLUMNS)?;
         increasing(source_name, line, rows.last().map(|r| r.0), t)?;
         rows.push((t, v));
+        lines.push(line);
     }
     if rows.len() < 2 {
         return Err(Error::TooShort {
@@ -164,21 +170,22 @@ pub fn parse_kf_gins_imu(bytes: &[u8], source_name: &str) -> Result<Vec<Incremen
             SensorTemperature::Unknown,
         ));
     }
-    Ok(samples)
+    apply_time_step_policy(samples, |k| lines[k], source_name, gaps)
 }
 
-/// Reads a rates CSV (see the module docs) into increments by the trapezoid of each step.
-pub fn read_rates_dps_g(path: impl AsRef<std::path::Path>) -> Result<Vec<IncrementSample>> {
+/// Reads a rates CSV (see the module docs) into increments by the trapezoid of each step,
+/// through the increments CSV's time-step policy (`gaps`).
+pub fn read_rates_dps_g(path: impl AsRef<std::path::Path>, gaps: CsvGaps) -> Result<IncrementCsv> {
     let path = path.as_ref();
     let bytes = std::fs::read(path).map_err(|source| Error::Io {
         path: path.display().to_string(),
         source,
     })?;
-    parse_rates_dps_g(&bytes, &path.display().to_string())
+    parse_rates_dps_g(&bytes, &path.display().to_string(), gaps)
 }
 
 /// Parses a rates CSV; errors name `source_name`, the line and the field.
-pub fn parse_rates_dps_g(bytes: &[u8], source_name: &str) -> Result<Vec<IncrementSample>> {
+pub fn parse_rates_dps_g(bytes: &[u8], source_name: &str, gaps: CsvGaps) -> Result<IncrementCsv> {
     let text = text_of(bytes, source_name)?;
     let mut lines = text
         .lines()
@@ -201,11 +208,13 @@ pub fn parse_rates_dps_g(bytes: &[u8], source_name: &str) -> Result<Vec<Incremen
         ));
     }
     let mut rows: Vec<(i64, [f64; 6])> = Vec::new();
+    let mut row_lines: Vec<usize> = Vec::new();
     for (line, row) in lines {
         let fields: Vec<&str> = row.split(',').map(str::trim).collect();
         let (t, v) = row_values(source_name, line, &fields, &RATES_COLUMNS)?;
         increasing(source_name, line, rows.last().map(|r| r.0), t)?;
         rows.push((t, v));
+        row_lines.push(line);
     }
     if rows.len() < 2 {
         return Err(Error::TooShort {
@@ -244,5 +253,5 @@ pub fn parse_rates_dps_g(bytes: &[u8], source_name: &str) -> Result<Vec<Incremen
             SensorTemperature::Unknown,
         ));
     }
-    Ok(samples)
+    apply_time_step_policy(samples, |k| row_lines[k], source_name, gaps)
 }

@@ -132,9 +132,21 @@ pub fn parse_increments_csv_bytes(
     };
     let expected = 7 + has_temperature as usize;
     let body = &bytes[offset..];
-    let mut samples = parse_rows(body, line, expected, has_temperature, source_name)?;
+    let samples = parse_rows(body, line, expected, has_temperature, source_name)?;
     // The rows' line numbers, needed only to name a line in an error (rare): recomputed then.
     let line_of = |k: usize| data_line(body, line, k);
+    apply_time_step_policy(samples, line_of, source_name, gaps)
+}
+
+/// The time-step policy of the module docs over samples read from any format: each row's
+/// interval from its step (the first row's from the first stretch), gaps and irregular steps
+/// refused with `line_of(row)` or, accepted, listed.
+pub(crate) fn apply_time_step_policy(
+    mut samples: Vec<IncrementSample>,
+    line_of: impl Fn(usize) -> usize,
+    source_name: &str,
+    gaps: CsvGaps,
+) -> Result<IncrementCsv> {
     let mut times = TimeSteps::default();
     for (k, sample) in samples.iter().enumerate() {
         times.push(sample.time_ns, || line_of(k), source_name)?;

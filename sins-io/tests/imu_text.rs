@@ -1,7 +1,7 @@
 //! The KF-GINS IMU text and the rates CSV (docs/navigation.md §4.11): exact round trips, the
 //! trapezoid against rates linear in time, and hostile files refused with the line and field.
 
-use sins_io::{Error, parse_kf_gins_imu, parse_rates_dps_g};
+use sins_io::{CsvGaps, Error, parse_kf_gins_imu, parse_rates_dps_g};
 use sins_model::units::{DEG, STANDARD_GRAVITY};
 
 #[test]
@@ -10,7 +10,9 @@ fn kf_gins_rows_are_the_increments_they_say() {
         456300.000 1e-5 -2e-5 3e-5 0.01 -0.02 -0.098\n\
         456300.005 1.5e-5 -2e-5 3e-5 0.011 -0.02 -0.098\n\n\
         456300.010 1.25e-5 -2e-5 3e-5 0.012 -0.02 -0.098\n";
-    let s = parse_kf_gins_imu(text.as_bytes(), "k.txt").unwrap();
+    let s = parse_kf_gins_imu(text.as_bytes(), "k.txt", CsvGaps::Refuse)
+        .unwrap()
+        .samples;
     assert_eq!(s.len(), 3);
     assert_eq!(s[1].time_ns, 456_300_005_000_000);
     assert_eq!(s[1].interval_ns, 5_000_000);
@@ -30,7 +32,9 @@ fn the_trapezoid_is_exact_for_rates_linear_in_time() {
     for t in times {
         text += &format!("{t},{},0,0,0,0,{}\n", 2.0 + 4.0 * t, 1.0 - 0.5 * t);
     }
-    let s = parse_rates_dps_g(text.as_bytes(), "r.csv").unwrap();
+    let s = parse_rates_dps_g(text.as_bytes(), "r.csv", CsvGaps::Accept)
+        .unwrap()
+        .samples;
     for k in 1..times.len() {
         let (a, b) = (times[k - 1], times[k]);
         let angle = (2.0 * (b - a) + 2.0 * (b * b - a * a)) * DEG;
@@ -43,8 +47,8 @@ fn the_trapezoid_is_exact_for_rates_linear_in_time() {
 
 #[test]
 fn hostile_imu_text_is_refused_with_the_line_and_the_field() {
-    let kf = |t: &str| parse_kf_gins_imu(t.as_bytes(), "k.txt").unwrap_err();
-    let rates = |t: &str| parse_rates_dps_g(t.as_bytes(), "r.csv").unwrap_err();
+    let kf = |t: &str| parse_kf_gins_imu(t.as_bytes(), "k.txt", CsvGaps::Refuse).unwrap_err();
+    let rates = |t: &str| parse_rates_dps_g(t.as_bytes(), "r.csv", CsvGaps::Refuse).unwrap_err();
     let header = "time,gyro_x_dps,gyro_y_dps,gyro_z_dps,accel_x_g,accel_y_g,accel_z_g\n";
     let cases: Vec<(Error, usize, Option<&str>, &str)> = vec![
         (
@@ -102,6 +106,13 @@ fn hostile_imu_text_is_refused_with_the_line_and_the_field() {
         assert!(e.to_string().contains(says), "`{e}` lacks `{says}`");
     }
     assert!(matches!(kf("1 0 0 0 0 0 0\n"), Error::TooShort { .. }));
+    // The time-step policy, at the file's own line (a comment and a blank line before it).
+    let gap = "# c\n1 0 0 0 0 0 0\n\n1.01 0 0 0 0 0 0\n1.02 0 0 0 0 0 0\n1.03 0 0 0 0 0 0\n1.07 0 0 0 0 0 0\n1.08 0 0 0 0 0 0\n";
+    let e = kf(gap);
+    assert!(matches!(e, Error::Parse { line: 7, .. }), "{e}");
+    let accepted = parse_kf_gins_imu(gap.as_bytes(), "k.txt", CsvGaps::Accept).unwrap();
+    assert_eq!(accepted.irregularities.len(), 1);
+    assert_eq!(accepted.irregularities[0].line, 7);
     assert!(matches!(
         rates(&format!("{header}0,0,0,0,0,0,1\n")),
         Error::TooShort { .. }

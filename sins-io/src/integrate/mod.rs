@@ -209,6 +209,23 @@ pub trait ImuSource {
     fn nominal_interval_ns(&self) -> i64;
 }
 
+/// A log read whole (any format): its rows, and its nominal interval from the time-step policy.
+impl ImuSource for crate::IncrementCsv {
+    type Rows<'a> = <[IncrementSample] as ImuSource>::Rows<'a>;
+    fn rows(&self) -> Result<Self::Rows<'_>> {
+        self.samples.rows()
+    }
+    fn row_count(&self) -> usize {
+        self.samples.len()
+    }
+    fn span_ns(&self) -> (i64, i64) {
+        self.samples.span_ns()
+    }
+    fn nominal_interval_ns(&self) -> i64 {
+        self.nominal_interval_ns
+    }
+}
+
 impl ImuSource for [IncrementSample] {
     type Rows<'a> = core::iter::Map<
         core::iter::Copied<core::slice::Iter<'a, IncrementSample>>,
