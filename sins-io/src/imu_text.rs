@@ -11,8 +11,10 @@
 //!   and specific force in g (9.806 65 m/s²) sampled at the row's time, in the body axes of the
 //!   run's convention. Each row's increment is the trapezoid over its own step,
 //!   `Δθ_k = (ω_{k−1} + ω_k)/2 · (t_k − t_{k−1})` (and the same for the velocity), exact for rates
-//!   linear in time; the first row has no increment before it and is the start row (its
-//!   increment is not integrated: the streaming contract of `sins_model::ImuSample`).
+//!   linear in time; after an accepted gap the row's increment covers the last nominal interval
+//!   before it (the rates interpolated to its start), as a row of the increments CSV does, and the
+//!   navigator bridges the rest; the first row has no increment before it and is the start row
+//!   (its increment is not integrated: the streaming contract of `sins_model::ImuSample`).
 //!
 //! Times are read exactly into nanoseconds and must increase; every value must be a finite
 //! number; the time steps go through the increments CSV's policy (gaps and irregular steps
@@ -229,29 +231,43 @@ pub fn parse_rates_dps_g(bytes: &[u8], source_name: &str, gaps: CsvGaps) -> Resu
             Vector3::new(v[3], v[4], v[5]) * STANDARD_GRAVITY,
         )
     };
-    let mut samples = Vec::with_capacity(rows.len());
+    // The intervals first (the time-step policy), then each row's increment over its own
+    // interval: the whole step when regular or irregular, the last nominal interval before the
+    // row after an accepted gap (the navigator bridges the rest, as for an increments CSV).
+    let times: Vec<IncrementSample> = rows
+        .iter()
+        .map(|&(t, _)| {
+            IncrementSample::new(
+                t,
+                0,
+                Vector3::zeros(),
+                Vector3::zeros(),
+                SensorTemperature::Unknown,
+            )
+        })
+        .collect();
+    let mut log = apply_time_step_policy(times, |k| row_lines[k], source_name, gaps)?;
     for k in 0..rows.len() {
         let (t, v) = rows[k];
         let (w, f) = to_si(&v);
-        let (interval_ns, gyro, accel) = if k == 0 {
-            // The start row: no step before it; its increment (one step of its own rates) is
-            // not integrated.
-            let dt_ns = rows[1].0 - t;
-            let dt = dt_ns as f64 * 1e-9;
-            (dt_ns, w * dt, f * dt)
+        let interval_ns = log.samples[k].interval_ns;
+        let dt = interval_ns as f64 * 1e-9;
+        let (gyro, accel) = if k == 0 {
+            // The start row: no step before it; its increment is not integrated.
+            (w * dt, f * dt)
         } else {
+            // The rates at the interval's start, on the line between the two rows.
             let (w0, f0) = to_si(&rows[k - 1].1);
-            let dt_ns = t - rows[k - 1].0;
-            let dt = dt_ns as f64 * 1e-9;
-            (dt_ns, (w0 + w) * (0.5 * dt), (f0 + f) * (0.5 * dt))
+            let step_ns = t - rows[k - 1].0;
+            let back = if interval_ns == step_ns {
+                1.0
+            } else {
+                interval_ns as f64 / step_ns as f64
+            };
+            let (ws, fs) = (w + (w0 - w) * back, f + (f0 - f) * back);
+            ((ws + w) * (0.5 * dt), (fs + f) * (0.5 * dt))
         };
-        samples.push(IncrementSample::new(
-            t,
-            interval_ns,
-            gyro,
-            accel,
-            SensorTemperature::Unknown,
-        ));
+        log.samples[k] = log.samples[k].with_values(gyro, accel);
     }
-    apply_time_step_policy(samples, |k| row_lines[k], source_name, gaps)
+    Ok(log)
 }

@@ -24,9 +24,9 @@ fn kf_gins_rows_are_the_increments_they_say() {
 
 #[test]
 fn the_trapezoid_is_exact_for_rates_linear_in_time() {
-    // ω(t) = 2 + 4 t °/s about x, f(t) = 1 − t/2 g along z; steps of 10 ms, then 20 ms (each
-    // row's own step).
-    let times = [0.0, 0.01, 0.02, 0.04, 0.05];
+    // ω(t) = 2 + 4 t °/s about x, f(t) = 1 − t/2 g along z; steps of 10 ms, then one of 14 ms
+    // (irregular: the row's own step).
+    let times = [0.0, 0.01, 0.02, 0.034, 0.044, 0.054];
     let mut text =
         String::from("time,gyro_x_dps,gyro_y_dps,gyro_z_dps,accel_x_g,accel_y_g,accel_z_g\n");
     for t in times {
@@ -117,4 +117,29 @@ fn hostile_imu_text_is_refused_with_the_line_and_the_field() {
         rates(&format!("{header}0,0,0,0,0,0,1\n")),
         Error::TooShort { .. }
     ));
+}
+
+#[test]
+fn after_an_accepted_gap_a_rate_row_covers_its_last_nominal_interval() {
+    // 10 ms steps with two rows missing before 0.05 s: the row at 0.05 s integrates
+    // [0.04, 0.05] on the line between the rates at 0.02 s and 0.05 s (the navigator bridges the
+    // rest); ω(t) = 2 + 4 t °/s.
+    let mut text =
+        String::from("time,gyro_x_dps,gyro_y_dps,gyro_z_dps,accel_x_g,accel_y_g,accel_z_g\n");
+    for t in [0.0, 0.01, 0.02, 0.05, 0.06] {
+        text += &format!("{t},{},0,0,0,0,1\n", 2.0 + 4.0 * t);
+    }
+    let refused = parse_rates_dps_g(text.as_bytes(), "r.csv", CsvGaps::Refuse).unwrap_err();
+    assert!(matches!(refused, Error::Parse { line: 5, .. }), "{refused}");
+    let log = parse_rates_dps_g(text.as_bytes(), "r.csv", CsvGaps::Accept).unwrap();
+    let row = &log.samples[3];
+    assert_eq!(row.interval_ns, 10_000_000);
+    let (a, b) = (0.04_f64, 0.05_f64);
+    let angle = (2.0 * (b - a) + 2.0 * (b * b - a * a)) * DEG;
+    assert!(
+        (row.gyro.x - angle).abs() <= 1e-14 * angle,
+        "{} vs {angle}",
+        row.gyro.x
+    );
+    assert!((row.accel.z - STANDARD_GRAVITY * 0.01).abs() <= 1e-15);
 }
