@@ -2,7 +2,8 @@
 //! (docs/filter.md §8.28), beside its `report.json`.
 //!
 //! The figures, from the run's own records (`sins_io::IntegrationSummary`): the track on a local
-//! map (east/north metres from its first point) with the GNSS fixes, the outages and the resets;
+//! map (east/north metres from its first point) with the GNSS fixes, the rejected ones, the outages
+//! and the resets;
 //! the position, velocity and attitude sigmas over time; the GNSS position innovations with their
 //! ±3σ; the position NIS with the 95% band of a chi-square with 3 degrees of freedom; the
 //! sensor-error estimates with their ±1σ; and, with smoothing, the forward filter's horizontal
@@ -197,6 +198,26 @@ pub fn html(
         RGBColor(120, 120, 120),
         true,
     ));
+    // The fixes the filter rejected (the gate, or a deferral), marked over the others.
+    let rejected: std::collections::HashSet<i64> = summary
+        .gnss_reports
+        .iter()
+        .filter(|r| !r.accepted)
+        .map(|r| r.time_ns)
+        .collect();
+    let rejected_fixes: Vec<(f64, f64)> = fixes
+        .iter()
+        .filter(|e| rejected.contains(&e.time_ns))
+        .map(|e| local(e.lat_rad, e.lon_rad))
+        .collect();
+    if !rejected_fixes.is_empty() {
+        map.push(series(
+            "rejected fixes",
+            rejected_fixes,
+            RGBColor(214, 39, 40),
+            true,
+        ));
+    }
     for w in fixes.windows(2) {
         if seconds(w[1].time_ns - w[0].time_ns) >= sins_nav::filter::OUTAGE_S {
             let stretch: Vec<TrackPoint> = track

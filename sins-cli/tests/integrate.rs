@@ -659,6 +659,17 @@ fn the_real_walk_from_the_command_line() {
             .iter()
             .all(|f| f["properties"]["reason"].is_string() && f["geometry"]["type"] == "Point")
     );
+    // The report's map marks the fixes the filter rejected (red points in figure 1).
+    let report_dir = format!("{}/walk_report/", dir.display());
+    let mut a = args(&imu, &gnss, &init, &config, "enu", &out);
+    a.extend(["--accept-gaps", "--report", &report_dir]);
+    assert_eq!(integrate(&a).status, 0);
+    let page = std::fs::read_to_string(dir.join("walk_report/index.html")).unwrap();
+    let figure1 = page.split("<figure id=\"figure-2\"").next().unwrap();
+    assert!(
+        figure1.contains("<circle") && figure1.contains("fill=\"#D62728\""),
+        "no rejected fix drawn on the map"
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -1181,6 +1192,9 @@ fn the_html_report_holds_every_figure() {
     assert_eq!(r.status, 0, "{}", r.stderr);
     let page = std::fs::read_to_string(report.join("index.html")).unwrap();
     assert_eq!(page.matches("<figure").count(), 9);
+    // No fix of the drive was rejected: no red point on its map (the walk's has some).
+    let figure1 = page.split("<figure id=\"figure-2\"").next().unwrap();
+    assert!(!figure1.contains("fill=\"#D62728\""));
     assert_eq!(page.matches("<svg").count(), 9);
     for caption in [
         "The track",
@@ -1307,6 +1321,113 @@ fn a_psins_log_integrates_as_its_converted_csv() {
     assert_eq!(r.status, 0, "{}", r.stderr);
     assert!(std::fs::read(&a_out).unwrap() == std::fs::read(&b_out).unwrap());
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The literal pipeline on shipped inputs: RTKLIB's test RINEX of GEONET 0759 through Debian's
+/// `rnx2rtkp` (`spp_gpst.pos`, real single-point fixes) and a simulated static IMU at the
+/// station (`imu_static_10hz.csv`, made here by the trajectory generator at the first fix's
+/// position, GPS seconds of week 1316; checked to 1e-12, `SINS_WRITE_DATA=1` rewrites it) into
+/// `sins integrate --gnss-format rtklib` with the SBET, KML and the report. The solution stays
+/// within the fixes' own spread.
+#[test]
+fn rinex_through_rnx2rtkp_into_sins_integrate() {
+    let dir = common::repo("sins-io/tests/data/rtklib_0759");
+    let pos = sins_io::read_rtklib_pos(
+        dir.join("spp_gpst.pos"),
+        &sins_io::RtklibOptions {
+            quality: sins_io::QualityPolicy::All,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let first = pos.file.epochs[0];
+    let profile = MotionProfile {
+        lat_rad: first.lat_rad,
+        lon_rad: first.lon_rad,
+        height_m: first.height_m,
+        heading_rad: 0.0,
+        segments: vec![sins_nav::Segment::Static { duration_s: 280.0 }],
+    };
+    let mut generator = TrajectoryGenerator::new(&profile, Earth::wgs84(), 10.0).unwrap();
+    let _ = generator.initial_state();
+    // The IMU log from 1 s before the first fix (518399 s of GPS week 1316).
+    let t0_ns = first.time_ns - 1_000_000_000;
+    let samples: Vec<sins_model::IncrementSample> = generator
+        .map(|g| {
+            let mut s = g.imu;
+            s.time_ns += t0_ns;
+            s
+        })
+        .collect();
+    let imu = dir.join("imu_static_10hz.csv");
+    if std::env::var_os("SINS_WRITE_DATA").is_some() {
+        let file = std::fs::File::create(&imu).unwrap();
+        write_increments_csv(std::io::BufWriter::new(file), &samples, false).unwrap();
+    }
+    let shipped = read_increments_csv(&imu).unwrap().samples;
+    assert_eq!(shipped.len(), samples.len());
+    for (a, b) in shipped.iter().zip(&samples) {
+        assert_eq!(a.time_ns, b.time_ns);
+        for k in 0..3 {
+            assert!(
+                (a.gyro[k] - b.gyro[k]).abs() <= 1e-12 * b.gyro.norm(),
+                "regenerate with SINS_WRITE_DATA=1"
+            );
+            assert!((a.accel[k] - b.accel[k]).abs() <= 1e-12 * b.accel.norm());
+        }
+    }
+    // The README's command, as written there.
+    let out = scratch("rinex_pipeline");
+    let (traj, sbet, kml, report) = (
+        out.join("traj.csv"),
+        out.join("o.sbet"),
+        out.join("o.kml"),
+        format!("{}/report/", out.display()),
+    );
+    let (gnss, init, config) = (
+        dir.join("spp_gpst.pos"),
+        dir.join("init.json"),
+        dir.join("config.json"),
+    );
+    let mut a = args(&imu, &gnss, &init, &config, "enu", &traj);
+    a.extend([
+        "--gnss-format",
+        "rtklib",
+        "--gnss-quality",
+        "all",
+        "--other-sigma-scale",
+        "1",
+        "--time-base",
+        "gps-week",
+        "--smooth",
+    ]);
+    a.extend(["--sbet", s(&sbet), "--kml", s(&kml), "--report", &report]);
+    let r = integrate(&a);
+    assert_eq!(r.status, 0, "{}", r.stderr);
+    assert!(
+        r.stderr
+            .contains("10 RTKLIB epochs (10 single; Gpst time), 10 used"),
+        "{}",
+        r.stderr
+    );
+    let rows = read_rows(&traj);
+    // Within 20 m horizontally of the mean fix (the fixes scatter by a few metres, sigmas 4-6 m).
+    let n = pos.file.epochs.len() as f64;
+    let lat = pos.file.epochs.iter().map(|e| e.lat_rad).sum::<f64>() / n;
+    let lon = pos.file.epochs.iter().map(|e| e.lon_rad).sum::<f64>() / n;
+    for r in &rows {
+        let dn = (r[1].to_radians() - lat) * 6.37e6;
+        let de = (r[2].to_radians() - lon) * 6.37e6 * lat.cos();
+        assert!(dn.hypot(de) < 20.0, "{dn} {de}");
+    }
+    assert!(std::fs::metadata(&sbet).unwrap().len() == 136 * rows.len() as u64);
+    assert!(
+        std::fs::read_to_string(&kml)
+            .unwrap()
+            .contains("<LineString>")
+    );
+    assert!(out.join("report/index.html").exists());
+    std::fs::remove_dir_all(&out).ok();
 }
 
 /// The real walk straight from RTKLIB's `.pos` (`--gnss-format rtklib`): what was read is said,
