@@ -79,12 +79,15 @@ pub fn run(args: &Args) -> Result<(), Box<dyn std::error::Error>> {
     }
     match (&args.psins, &args.imu) {
         (Some(log), _) => from_psins(log, args),
-        (None, Some(csv)) => from_csv(csv, args),
+        (None, Some(csv)) => {
+            from_samples("--imu", csv, args, |p, g| read_increments_csv_with(p, g))
+        }
         (None, None) => Err("give --psins, --imu, --kf-gins or --rates-dps-g".into()),
     }
 }
 
-/// A log read into increments by `read`, written as the increments CSV.
+/// A log read into increments by `read` (increments CSV, KF-GINS, rates), written as the
+/// canonical increments CSV.
 fn from_samples(
     flag: &str,
     path: &std::path::Path,
@@ -109,12 +112,23 @@ fn from_samples(
             log.nominal_interval_ns
         );
     }
-    let samples = log.samples;
-    write_atomically(&args.out, |w| write_increments_csv(w, &samples, false))?;
+    // The temperature column is kept when every row has one (the increments CSV's).
+    let with_temperature = log
+        .samples
+        .iter()
+        .all(|s| s.temperature.mean().is_some_and(|t| t.0.is_finite()));
+    write_atomically(&args.out, |w| {
+        write_increments_csv(w, &log.samples, with_temperature)
+    })?;
     eprintln!(
-        "sins convert: {} rows written to {}",
-        samples.len(),
-        args.out.display()
+        "sins convert: {} rows written to {}{}",
+        log.samples.len(),
+        args.out.display(),
+        if with_temperature {
+            " (with temperatures)"
+        } else {
+            ""
+        }
     );
     Ok(())
 }
@@ -157,43 +171,4 @@ pub(crate) fn with_start_row(samples: &[IncrementSample]) -> Vec<IncrementSample
     rows[0].time_ns = first.time_ns - first.interval_ns;
     rows.extend_from_slice(samples);
     rows
-}
-
-fn from_csv(path: &std::path::Path, args: &Args) -> Result<(), Box<dyn std::error::Error>> {
-    check_distinct(&[("--imu", path)], &[("--out", &args.out)])?;
-    check_output_path(&args.out)?;
-    let gaps = if args.accept_gaps {
-        CsvGaps::Accept
-    } else {
-        CsvGaps::Refuse
-    };
-    let csv = read_increments_csv_with(path, gaps)?;
-    for g in &csv.irregularities {
-        eprintln!(
-            "sins convert: {}:{}: accepted {:?} (time step {} ns, nominal {} ns)",
-            path.display(),
-            g.line,
-            g.kind,
-            g.step_ns,
-            csv.nominal_interval_ns
-        );
-    }
-    let with_temperature = csv
-        .samples
-        .iter()
-        .all(|s| s.temperature.mean().is_some_and(|t| t.0.is_finite()));
-    write_atomically(&args.out, |w| {
-        write_increments_csv(w, &csv.samples, with_temperature)
-    })?;
-    eprintln!(
-        "sins convert: {} rows written to {}{}",
-        csv.samples.len(),
-        args.out.display(),
-        if with_temperature {
-            " (with temperatures)"
-        } else {
-            ""
-        }
-    );
-    Ok(())
 }

@@ -558,17 +558,8 @@ fn outputs_are_safe() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// The command line on the real walk (tests/data/walk0827), started from an empty `INIT.json`,
-/// and from one 1 km off: exit 0, the start, the alignment and the resets said on stderr, the
-/// report written.
-#[test]
-fn the_real_walk_from_the_command_line() {
-    let w = walk::Walk::load();
-    let dir = scratch("walk");
-    let imu = dir.join("imu.csv");
-    let file = std::fs::File::create(&imu).unwrap();
-    write_increments_csv(std::io::BufWriter::new(file), &w.samples, false).unwrap();
-    let gnss = dir.join("gnss.csv");
+/// The walk's fixes as the GNSS CSV (north/east/down sigmas and velocity).
+fn walk_gnss_csv(w: &walk::Walk) -> String {
     let mut text = String::from(
         "time,lat_deg,lon_deg,h_m,sigma_n_m,sigma_e_m,sigma_d_m,vn_mps,ve_mps,vd_mps,sigma_vn_mps,sigma_ve_mps,sigma_vd_mps\n",
     );
@@ -591,6 +582,21 @@ fn the_real_walk_from_the_command_line() {
             v.sigma_enu_mps[2]
         ));
     }
+    text
+}
+
+/// The command line on the real walk (tests/data/walk0827), started from an empty `INIT.json`,
+/// and from one 1 km off: exit 0, the start, the alignment and the resets said on stderr, the
+/// report written.
+#[test]
+fn the_real_walk_from_the_command_line() {
+    let w = walk::Walk::load();
+    let dir = scratch("walk");
+    let imu = dir.join("imu.csv");
+    let file = std::fs::File::create(&imu).unwrap();
+    write_increments_csv(std::io::BufWriter::new(file), &w.samples, false).unwrap();
+    let gnss = dir.join("gnss.csv");
+    let text = walk_gnss_csv(&w);
     std::fs::write(&gnss, text).unwrap();
     let config = dir.join("config.json");
     std::fs::write(
@@ -670,6 +676,136 @@ fn the_real_walk_from_the_command_line() {
         figure1.contains("<circle") && figure1.contains("fill=\"#D62728\""),
         "no rejected fix drawn on the map"
     );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// The real walk from its RTKLIB file with faults injected into that file or the start: a 60 s
+/// outage while walking, a first fix 1 km off, an `INIT.json` 1 km off (and the receiver's own
+/// 1 cm float sigmas throughout). Each run ends on the last fixes (recovered) with exit 0 and says
+/// what it did; none ends far off.
+#[test]
+fn the_real_walk_from_rtklib_with_faults() {
+    let w = walk::Walk::load();
+    let dir = scratch("walk_rtklib_faults");
+    let imu = dir.join("imu.csv");
+    let file = std::fs::File::create(&imu).unwrap();
+    write_increments_csv(std::io::BufWriter::new(file), &w.samples, false).unwrap();
+    let original = std::fs::read_to_string(common::repo(
+        "sins-nav/tests/data/walk0827/gnss_1730_sf.pos",
+    ))
+    .unwrap();
+    let config = dir.join("config.json");
+    std::fs::write(
+        &config,
+        serde_json::to_string(&walk::Walk::config()).unwrap(),
+    )
+    .unwrap();
+    let empty = dir.join("empty.json");
+    std::fs::write(&empty, "{}").unwrap();
+    let p0 = w.gnss.epochs[0];
+    let far = dir.join("far.json");
+    std::fs::write(
+        &far,
+        format!(
+            "{{\"lat_deg\": {}, \"lon_deg\": {}, \"h_m\": {}, \"vel_mps\": [0, 0, 0]}}",
+            p0.lat_rad.to_degrees() + 0.0063,
+            p0.lon_rad.to_degrees() - 0.0082,
+            p0.height_m
+        ),
+    )
+    .unwrap();
+    // Rows 40 s to 100 s after the first fix removed; the first row's latitude moved 1 km.
+    let data_rows: Vec<&str> = original.lines().filter(|l| !l.starts_with('%')).collect();
+    let header: String = original
+        .lines()
+        .filter(|l| l.starts_with('%'))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let outage: String = data_rows
+        .iter()
+        .enumerate()
+        .filter(|(k, _)| !(160..400).contains(k))
+        .map(|(_, l)| format!("{l}\n"))
+        .collect();
+    let mut first_off: Vec<String> = data_rows.iter().map(|l| l.to_string()).collect();
+    let f: Vec<&str> = data_rows[0].split_whitespace().collect();
+    let moved = format!("{:.7}", f[2].parse::<f64>().unwrap() + 0.009);
+    first_off[0] = data_rows[0].replacen(f[2], &moved, 1);
+    let first_off: String = first_off.iter().map(|l| format!("{l}\n")).collect();
+    let last = w.gnss.epochs.last().unwrap();
+    for (name, body, init) in [
+        ("outage", outage, &empty),
+        ("first_fix_off", first_off, &empty),
+        (
+            "init_off",
+            data_rows
+                .iter()
+                .map(|l| format!("{l}\n"))
+                .collect::<String>(),
+            &far,
+        ),
+    ] {
+        let pos = dir.join(format!("{name}.pos"));
+        std::fs::write(&pos, format!("{header}{body}")).unwrap();
+        let out = dir.join(format!("{name}.csv"));
+        let mut a = args(&imu, &pos, init, &config, "enu", &out);
+        a.extend(["--accept-gaps", "--gnss-format", "rtklib", "--smooth"]);
+        let r = integrate(&a);
+        assert_eq!(r.status, 0, "{name}: {}", r.stderr);
+        let rows = read_rows(&out);
+        let end = rows
+            .iter()
+            .rev()
+            .find(|r| r[0] <= last.time_ns as f64 * 1e-9)
+            .unwrap();
+        let dn = (end[1].to_radians() - last.lat_rad) * 6.37e6;
+        let de = (end[2].to_radians() - last.lon_rad) * 6.37e6 * last.lat_rad.cos();
+        let error = dn.hypot(de);
+        // And every fix of the original file from 30 s on (those removed too) against the
+        // nearest row: off by no more than the solution's own 3σ (+ 0.5 m) anywhere, the
+        // outage's coasting included.
+        let (mut worst, mut worst_ratio) = (0.0_f64, 0.0_f64);
+        for e in w
+            .gnss
+            .epochs
+            .iter()
+            .filter(|e| e.time_ns > p0.time_ns + 30_000_000_000)
+        {
+            let t = e.time_ns as f64 * 1e-9;
+            let k = rows.partition_point(|r| r[0] < t).min(rows.len() - 1);
+            let dn = (rows[k][1].to_radians() - e.lat_rad) * 6.37e6;
+            let de = (rows[k][2].to_radians() - e.lon_rad) * 6.37e6 * e.lat_rad.cos();
+            let sigma_h = rows[k][10].hypot(rows[k][11]);
+            worst = worst.max(dn.hypot(de));
+            worst_ratio = worst_ratio.max(dn.hypot(de) / (3.0 * sigma_h + 0.5));
+        }
+        println!(
+            "{name}: end {error:.3} m from the last fix; at most {worst:.2} m from a fix after 30 s, {worst_ratio:.2} of 3σ + 0.5 m"
+        );
+        // Beyond its 3σ the run must say so: the 60 s outage's coasting (the walk's datasheet
+        // noise is too small for a hand) ends in a reset and a drift warning. (Known defect, see
+        // the issue note: the smoothed sigmas inside that outage stay small across the reset.)
+        if worst_ratio > 1.0 {
+            assert!(
+                r.stderr.contains("reset to GNSS after a GNSS outage")
+                    && r.stderr.contains("the drift over 1 GNSS outage(s) was"),
+                "{name}: {worst} m from a fix, beyond 3σ, and not said\n{}",
+                r.stderr
+            );
+        }
+        assert!(
+            error < 1.0,
+            "{name}: the end is {error} m from the last fix\n{}",
+            r.stderr
+        );
+        if name != "outage" {
+            assert!(
+                r.stderr.contains("reset") || r.stderr.contains("moved"),
+                "{name}: {}",
+                r.stderr
+            );
+        }
+    }
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -1446,28 +1582,7 @@ fn the_real_walk_from_rtklib_s_solution_file() {
         "/../sins-nav/tests/data/walk0827/gnss_1730_sf.pos"
     ));
     let gnss_csv = dir.join("gnss.csv");
-    let mut text = String::from(
-        "time,lat_deg,lon_deg,h_m,sigma_n_m,sigma_e_m,sigma_d_m,vn_mps,ve_mps,vd_mps,sigma_vn_mps,sigma_ve_mps,sigma_vd_mps\n",
-    );
-    for e in &w.gnss.epochs {
-        let v = e.velocity.unwrap();
-        text.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
-            sins_io::format_ns_as_seconds(e.time_ns),
-            e.lat_rad.to_degrees(),
-            e.lon_rad.to_degrees(),
-            e.height_m,
-            e.sigma_enu_m[1],
-            e.sigma_enu_m[0],
-            e.sigma_enu_m[2],
-            v.enu_mps[1],
-            v.enu_mps[0],
-            -v.enu_mps[2],
-            v.sigma_enu_mps[1],
-            v.sigma_enu_mps[0],
-            v.sigma_enu_mps[2]
-        ));
-    }
+    let text = walk_gnss_csv(&w);
     std::fs::write(&gnss_csv, text).unwrap();
     let config = dir.join("config.json");
     std::fs::write(

@@ -40,23 +40,13 @@ pub struct EventTimes {
 /// Reads an events CSV (see the module docs).
 pub fn read_event_times(path: impl AsRef<std::path::Path>) -> Result<EventTimes> {
     let path = path.as_ref();
-    let bytes = std::fs::read(path).map_err(|source| Error::Io {
-        path: path.display().to_string(),
-        source,
-    })?;
+    let bytes = crate::text::read_bytes(path)?;
     parse_event_times(&bytes, &path.display().to_string())
 }
 
 /// Parses events CSV text; errors name `source_name`, the line and the field.
 pub fn parse_event_times(bytes: &[u8], source_name: &str) -> Result<EventTimes> {
-    let text = std::str::from_utf8(bytes).map_err(|e| {
-        let line = 1 + bytes[..e.valid_up_to()]
-            .iter()
-            .filter(|&&b| b == b'\n')
-            .count();
-        parse_error(source_name, line, "not UTF-8 text")
-    })?;
-    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let text = crate::text::utf8_text(bytes, source_name)?;
     let mut lines = text
         .lines()
         .enumerate()

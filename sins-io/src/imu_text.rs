@@ -49,17 +49,6 @@ const KF_GINS_COLUMNS: [&str; 7] = [
     "time", "dtheta_x", "dtheta_y", "dtheta_z", "dv_x", "dv_y", "dv_z",
 ];
 
-fn text_of<'a>(bytes: &'a [u8], source_name: &str) -> Result<&'a str> {
-    let text = std::str::from_utf8(bytes).map_err(|e| {
-        let line = 1 + bytes[..e.valid_up_to()]
-            .iter()
-            .filter(|&&b| b == b'\n')
-            .count();
-        parse_error(source_name, line, "not UTF-8 text")
-    })?;
-    Ok(text.strip_prefix('\u{feff}').unwrap_or(text))
-}
-
 /// One row's time and six values, each checked.
 fn row_values(
     source_name: &str,
@@ -125,17 +114,14 @@ fn increasing(source_name: &str, line: usize, previous: Option<i64>, time_ns: i6
 /// increments CSV's time-step policy (`gaps`), errors at the file's own lines.
 pub fn read_kf_gins_imu(path: impl AsRef<std::path::Path>, gaps: CsvGaps) -> Result<IncrementCsv> {
     let path = path.as_ref();
-    let bytes = std::fs::read(path).map_err(|source| Error::Io {
-        path: path.display().to_string(),
-        source,
-    })?;
+    let bytes = crate::text::read_bytes(path)?;
     parse_kf_gins_imu(&bytes, &path.display().to_string(), gaps)
 }
 
 /// Parses KF-GINS IMU text; errors name `source_name`, the line and the field. The first row's
 /// interval is the first stretch's (its increment is not integrated).
 pub fn parse_kf_gins_imu(bytes: &[u8], source_name: &str, gaps: CsvGaps) -> Result<IncrementCsv> {
-    let text = text_of(bytes, source_name)?;
+    let text = crate::text::utf8_text(bytes, source_name)?;
     let mut rows: Vec<(i64, [f64; 6])> = Vec::new();
     let mut lines: Vec<usize> = Vec::new();
     for (k, raw) in text.lines().enumerate() {
@@ -179,16 +165,13 @@ pub fn parse_kf_gins_imu(bytes: &[u8], source_name: &str, gaps: CsvGaps) -> Resu
 /// through the increments CSV's time-step policy (`gaps`).
 pub fn read_rates_dps_g(path: impl AsRef<std::path::Path>, gaps: CsvGaps) -> Result<IncrementCsv> {
     let path = path.as_ref();
-    let bytes = std::fs::read(path).map_err(|source| Error::Io {
-        path: path.display().to_string(),
-        source,
-    })?;
+    let bytes = crate::text::read_bytes(path)?;
     parse_rates_dps_g(&bytes, &path.display().to_string(), gaps)
 }
 
 /// Parses a rates CSV; errors name `source_name`, the line and the field.
 pub fn parse_rates_dps_g(bytes: &[u8], source_name: &str, gaps: CsvGaps) -> Result<IncrementCsv> {
-    let text = text_of(bytes, source_name)?;
+    let text = crate::text::utf8_text(bytes, source_name)?;
     let mut lines = text
         .lines()
         .enumerate()

@@ -99,10 +99,7 @@ impl NmeaLog {
 /// Reads an NMEA log (see the module docs).
 pub fn read_nmea(path: impl AsRef<std::path::Path>, options: &NmeaOptions) -> Result<NmeaLog> {
     let path = path.as_ref();
-    let bytes = std::fs::read(path).map_err(|source| Error::Io {
-        path: path.display().to_string(),
-        source,
-    })?;
+    let bytes = crate::text::read_bytes(path)?;
     parse_nmea(&bytes, &path.display().to_string(), options)
 }
 
@@ -125,13 +122,7 @@ struct Pending {
 pub fn parse_nmea(bytes: &[u8], source_name: &str, options: &NmeaOptions) -> Result<NmeaLog> {
     // The options' ranges are the RTKLIB reader's.
     crate::rtklib_pos::check_options(&options.common)?;
-    let text = std::str::from_utf8(bytes).map_err(|e| {
-        let line = 1 + bytes[..e.valid_up_to()]
-            .iter()
-            .filter(|&&b| b == b'\n')
-            .count();
-        parse_error(source_name, line, "not UTF-8 text")
-    })?;
+    let text = crate::text::utf8_text(bytes, source_name)?;
     let mut out = NmeaLog {
         file: GnssFile {
             source_name: source_name.to_string(),

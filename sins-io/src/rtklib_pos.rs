@@ -141,10 +141,7 @@ pub fn read_rtklib_pos(
     options: &RtklibOptions,
 ) -> Result<RtklibPos> {
     let path = path.as_ref();
-    let bytes = std::fs::read(path).map_err(|source| Error::Io {
-        path: path.display().to_string(),
-        source,
-    })?;
+    let bytes = crate::text::read_bytes(path)?;
     parse_rtklib_pos(&bytes, &path.display().to_string(), options)
 }
 
@@ -169,14 +166,7 @@ pub fn parse_rtklib_pos(
     options: &RtklibOptions,
 ) -> Result<RtklibPos> {
     check_options(options)?;
-    let text = std::str::from_utf8(bytes).map_err(|e| {
-        let line = 1 + bytes[..e.valid_up_to()]
-            .iter()
-            .filter(|&&b| b == b'\n')
-            .count();
-        parse_error(source_name, line, "not UTF-8 text")
-    })?;
-    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let text = crate::text::utf8_text(bytes, source_name)?;
     let lines: Vec<(usize, &str)> = text
         .lines()
         .enumerate()

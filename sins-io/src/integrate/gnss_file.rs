@@ -54,23 +54,13 @@ pub struct GnssFile {
 /// Reads a GNSS CSV file (see the module docs).
 pub fn read_gnss_csv(path: impl AsRef<std::path::Path>) -> Result<GnssFile> {
     let path = path.as_ref();
-    let text = std::fs::read(path).map_err(|source| Error::Io {
-        path: path.display().to_string(),
-        source,
-    })?;
+    let text = crate::text::read_bytes(path)?;
     parse_gnss_csv(&text, &path.display().to_string())
 }
 
 /// Parses GNSS CSV text; errors name `source_name`, the line and the column.
 pub fn parse_gnss_csv(bytes: &[u8], source_name: &str) -> Result<GnssFile> {
-    let text = std::str::from_utf8(bytes).map_err(|e| {
-        let line = 1 + bytes[..e.valid_up_to()]
-            .iter()
-            .filter(|&&b| b == b'\n')
-            .count();
-        parse_error(source_name, line, "not UTF-8 text")
-    })?;
-    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let text = crate::text::utf8_text(bytes, source_name)?;
     let mut lines = text
         .lines()
         .enumerate()
