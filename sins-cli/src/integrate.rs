@@ -463,6 +463,21 @@ pub fn run(args: &Args) -> Result<ExitCode, Box<dyn std::error::Error>> {
     for w in &warnings {
         eprintln!("sins integrate: warning: {w}");
     }
+    // The smoother does not undo the drift before a reset of the position, yet its sigmas
+    // there shrink with the fixes after it: say which stretches not to trust by their sigmas.
+    if args.smooth {
+        for r in summary
+            .resets
+            .iter()
+            .filter(|r| !matches!(r.reason, sins_nav::filter::ResetReason::HeadingAlignment))
+        {
+            eprintln!(
+                "sins integrate: warning: the smoothed solution before the reset at {:.3} s (position moved {:.3} m) keeps the forward filter's drift while its sigmas shrink: do not trust its sigmas there",
+                r.time_ns as f64 * 1e-9,
+                r.position_change_m
+            );
+        }
+    }
     type MapWriter = fn(
         &mut dyn std::io::Write,
         &sins_io::IntegrationSummary,

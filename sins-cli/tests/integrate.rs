@@ -788,7 +788,8 @@ fn the_real_walk_from_rtklib_with_faults() {
         if worst_ratio > 1.0 {
             assert!(
                 r.stderr.contains("reset to GNSS after a GNSS outage")
-                    && r.stderr.contains("the drift over 1 GNSS outage(s) was"),
+                    && r.stderr.contains("the drift over 1 GNSS outage(s) was")
+                    && r.stderr.contains("do not trust its sigmas there"),
                 "{name}: {worst} m from a fix, beyond 3σ, and not said\n{}",
                 r.stderr
             );
