@@ -463,8 +463,8 @@ pub fn run(args: &Args) -> Result<ExitCode, Box<dyn std::error::Error>> {
     for w in &warnings {
         eprintln!("sins integrate: warning: {w}");
     }
-    // The smoother does not undo the drift before a reset of the position, yet its sigmas
-    // there shrink with the fixes after it: say which stretches not to trust by their sigmas.
+    // The smoother does not bridge a reset of the position (docs/filter.md §8.8): name the
+    // jumps it keeps.
     if args.smooth {
         for r in summary
             .resets
@@ -472,7 +472,7 @@ pub fn run(args: &Args) -> Result<ExitCode, Box<dyn std::error::Error>> {
             .filter(|r| !matches!(r.reason, sins_nav::filter::ResetReason::HeadingAlignment))
         {
             eprintln!(
-                "sins integrate: warning: the smoothed solution before the reset at {:.3} s (position moved {:.3} m) keeps the forward filter's drift while its sigmas shrink: do not trust its sigmas there",
+                "sins integrate: warning: the smoothed solution does not bridge the reset at {:.3} s (position moved {:.3} m): before it, it is the forward filter's solution with its drift and sigmas",
                 r.time_ns as f64 * 1e-9,
                 r.position_change_m
             );

@@ -748,6 +748,10 @@ fn the_real_walk_from_rtklib_with_faults() {
         let pos = dir.join(format!("{name}.pos"));
         std::fs::write(&pos, format!("{header}{body}")).unwrap();
         let out = dir.join(format!("{name}.csv"));
+        let forward_out = dir.join(format!("{name}_forward.csv"));
+        let mut a = args(&imu, &pos, init, &config, "enu", &forward_out);
+        a.extend(["--accept-gaps", "--gnss-format", "rtklib"]);
+        assert_eq!(integrate(&a).status, 0, "{name} forward");
         let mut a = args(&imu, &pos, init, &config, "enu", &out);
         a.extend(["--accept-gaps", "--gnss-format", "rtklib", "--smooth"]);
         let r = integrate(&a);
@@ -763,33 +767,45 @@ fn the_real_walk_from_rtklib_with_faults() {
         let error = dn.hypot(de);
         // And every fix of the original file from 30 s on (those removed too) against the
         // nearest row: off by no more than the solution's own 3σ (+ 0.5 m) anywhere, the
-        // outage's coasting included.
-        let (mut worst, mut worst_ratio) = (0.0_f64, 0.0_f64);
-        for e in w
-            .gnss
-            .epochs
-            .iter()
-            .filter(|e| e.time_ns > p0.time_ns + 30_000_000_000)
-        {
-            let t = e.time_ns as f64 * 1e-9;
-            let k = rows.partition_point(|r| r[0] < t).min(rows.len() - 1);
-            let dn = (rows[k][1].to_radians() - e.lat_rad) * 6.37e6;
-            let de = (rows[k][2].to_radians() - e.lon_rad) * 6.37e6 * e.lat_rad.cos();
-            let sigma_h = rows[k][10].hypot(rows[k][11]);
-            worst = worst.max(dn.hypot(de));
-            worst_ratio = worst_ratio.max(dn.hypot(de) / (3.0 * sigma_h + 0.5));
-        }
+        // outage's coasting included; the smoothed rows never less honest than the forward
+        // ones (the row at a reset's time once carried the state before the reset with the
+        // sigmas after it: 144 m off with 2.7 cm sigmas).
+        let worst_of = |rows: &[Vec<f64>]| {
+            let (mut worst, mut worst_ratio) = (0.0_f64, 0.0_f64);
+            for e in w
+                .gnss
+                .epochs
+                .iter()
+                .filter(|e| e.time_ns > p0.time_ns + 30_000_000_000)
+            {
+                let t = e.time_ns as f64 * 1e-9;
+                let k = rows.partition_point(|r| r[0] < t).min(rows.len() - 1);
+                let dn = (rows[k][1].to_radians() - e.lat_rad) * 6.37e6;
+                let de = (rows[k][2].to_radians() - e.lon_rad) * 6.37e6 * e.lat_rad.cos();
+                let sigma_h = rows[k][10].hypot(rows[k][11]);
+                worst = worst.max(dn.hypot(de));
+                worst_ratio = worst_ratio.max(dn.hypot(de) / (3.0 * sigma_h + 0.5));
+            }
+            (worst, worst_ratio)
+        };
+        let (worst, worst_ratio) = worst_of(&rows);
+        let (forward_worst, forward_ratio) = worst_of(&read_rows(&forward_out));
         println!(
-            "{name}: end {error:.3} m from the last fix; at most {worst:.2} m from a fix after 30 s, {worst_ratio:.2} of 3σ + 0.5 m"
+            "{name}: end {error:.3} m from the last fix; at most {worst:.2} m from a fix after 30 s, {worst_ratio:.2} of 3σ + 0.5 m (forward {forward_worst:.2} m, {forward_ratio:.2})"
+        );
+        assert!(
+            worst_ratio <= forward_ratio * 1.02 + 0.02,
+            "{name}: the smoothed rows are {worst_ratio} of their 3σ + 0.5 m off, the forward's {forward_ratio}"
         );
         // Beyond its 3σ the run must say so: the 60 s outage's coasting (the walk's datasheet
-        // noise is too small for a hand) ends in a reset and a drift warning. (Known defect, see
-        // the issue note: the smoothed sigmas inside that outage stay small across the reset.)
+        // noise is too small for a hand) ends in a reset and a drift warning, and the smoother
+        // names the jump it keeps.
         if worst_ratio > 1.0 {
             assert!(
                 r.stderr.contains("reset to GNSS after a GNSS outage")
                     && r.stderr.contains("the drift over 1 GNSS outage(s) was")
-                    && r.stderr.contains("do not trust its sigmas there"),
+                    && r.stderr
+                        .contains("the smoothed solution does not bridge the reset"),
                 "{name}: {worst} m from a fix, beyond 3σ, and not said\n{}",
                 r.stderr
             );

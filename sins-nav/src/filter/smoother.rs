@@ -22,6 +22,10 @@
 //! `ê_{k+1} + δx̂_{k+1}` at `t_{k+1}` (position by the cubic Hermite polynomial through the
 //! position and velocity errors, the other states linearly), so the smoothed trajectory has no
 //! step at a measurement; its sigmas interpolate `P^s` linearly.
+//!
+//! **Resets.** A reset or restart is recorded with a zero transition: nothing crosses it
+//! backwards, the solution before it is the forward one (drift and sigmas), and the row at its
+//! own time is the reset epoch's smoothed state (docs/filter.md §8.8).
 
 use alloc::vec::Vec;
 
@@ -245,6 +249,9 @@ pub struct SmoothedEpoch {
     error_prior: StateVector,
     /// The smoothed covariance's navigation block and diagonal.
     nav_covariance: SMatrix<f64, 9, 9>,
+    /// True when no information crosses into this epoch from the one before (a restart or a
+    /// reset of the state: a zero transition).
+    restart: bool,
 }
 
 impl SmoothedEpoch {
@@ -285,6 +292,7 @@ impl SmoothedEpoch {
             error_post,
             error_prior,
             nav_covariance,
+            restart: r.phi_from_previous.iter().all(|v| *v == 0.0),
         }
     }
 }
@@ -371,9 +379,17 @@ impl SmoothedRun {
     }
 
     /// The forward state `forward` (between epochs `k` and `k + 1`) corrected by the
-    /// interpolated smoothed error.
+    /// interpolated smoothed error. At the time of a reset (epoch `k + 1` a restart), the row
+    /// is the reset's smoothed state: the forward state there is still the one before the
+    /// reset, and neither its error nor its covariance is epoch `k + 1`'s.
     fn interpolate(&self, k: usize, forward: &NavState) -> SmoothedRow {
         let (a, b) = (&self.epochs[k], &self.epochs[k + 1]);
+        if b.restart && forward.time_ns == b.time_ns {
+            return SmoothedRow {
+                state: b.state,
+                sigmas: b.sigmas,
+            };
+        }
         let tau = (b.time_ns - a.time_ns) as f64 * 1e-9;
         let s = if b.time_ns > a.time_ns {
             (forward.time_ns - a.time_ns) as f64 / (b.time_ns - a.time_ns) as f64
