@@ -280,6 +280,97 @@ fn batch_f64_is_bit_identical_to_the_per_sample_path_for_every_model() {
     }
 }
 
+/// Bad samples inside blocks whose temperatures are all inside the nodes (the batch's fused
+/// loop, not the general chunks that out-of-range temperatures send a block to): a NaN and an
+/// infinite input, two finite inputs whose sum overflows, inputs at the edge of the range, and
+/// bias weights that are not intervals. Every output and flag as on the per-sample path, for every
+/// model and both arithmetics.
+#[test]
+fn bad_samples_inside_the_fused_path_are_flagged_as_on_the_per_sample_path() {
+    let n = 3_000;
+    let mut w = workload(n);
+    for t in &mut w.t {
+        *t = t.clamp(NODES_C[0], NODES_C[NODES_C.len() - 1]);
+    }
+    let mut weights = vec![0.01; n];
+    w.g[0][100] = f64::NAN;
+    w.a[1][777] = f64::NEG_INFINITY;
+    (w.g[1][1200], w.a[2][1200]) = (1.5e308, 1.5e308);
+    w.a[0][1900] = -1.7e308;
+    w.g[2][1901] = f64::MAX;
+    weights[2500] = 0.0;
+    weights[2600] = f64::NAN;
+    weights[2999] = 7200.0;
+    let faulty = [100, 777, 1200, 1900, 1901, 2500, 2600, 2999];
+    for (spec, arithmetic) in ModelSpec::ALL
+        .into_iter()
+        .flat_map(|s| [(s, Arithmetic::Separate), (s, Arithmetic::Fused)])
+    {
+        let mut batch = compensator(spec).with_arithmetic(arithmetic);
+        let mut single = compensator(spec).with_arithmetic(arithmetic);
+        let mut out: [Vec<f64>; 6] = core::array::from_fn(|_| vec![0.0; n]);
+        let mut flags = vec![F::from_bits(0xff); n];
+        let union = run_batch(
+            &mut batch,
+            [&w.g[0], &w.g[1], &w.g[2]],
+            [&w.a[0], &w.a[1], &w.a[2]],
+            &w.t,
+            BiasWeight::PerSample(&weights),
+            &mut out,
+            &mut flags,
+        )
+        .unwrap();
+        let name = spec.name();
+        assert!(
+            union.contains(F::NON_FINITE_INPUT | F::BAD_INTERVAL),
+            "{name} {arithmetic:?}: {union:?}"
+        );
+        let same = |a: f64, b: f64| a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan());
+        for k in 0..n {
+            let dt_ns = (weights[k] * 1e9) as i64;
+            let s = IncrementSample::new(
+                (k as i64 + 1) * 10_000_000,
+                10_000_000,
+                Vector3::new(w.g[0][k], w.g[1][k], w.g[2][k]),
+                Vector3::new(w.a[0][k], w.a[1][k], w.a[2][k]),
+                SensorTemperature::Imu(Celsius(w.t[k])),
+            );
+            // The per-sample path's own interval is the sample's: compare the weights' flags
+            // through the batch's general definition on a clean interval, the rest bit for bit.
+            let r = single.compensate(&s);
+            if weights[k] == 0.01 {
+                for i in 0..3 {
+                    assert!(
+                        same(r.sample.gyro[i], out[i][k]),
+                        "{name} {arithmetic:?} sample {k} gyro {i}"
+                    );
+                    assert!(
+                        same(r.sample.accel[i], out[3 + i][k]),
+                        "{name} {arithmetic:?} sample {k} accel {i}"
+                    );
+                }
+                assert_eq!(r.flags, flags[k], "{name} {arithmetic:?} sample {k}");
+            } else {
+                assert!(
+                    flags[k].contains(F::BAD_INTERVAL),
+                    "{name} {arithmetic:?} sample {k}: {:?} ({dt_ns} ns)",
+                    flags[k]
+                );
+            }
+            if !faulty.contains(&k) {
+                assert!(
+                    flags[k].is_empty(),
+                    "{name} {arithmetic:?} sample {k}: {:?}",
+                    flags[k]
+                );
+            }
+        }
+        for k in [100, 777, 1200] {
+            assert!(flags[k].contains(F::NON_FINITE_INPUT), "{name} sample {k}");
+        }
+    }
+}
+
 #[test]
 fn batch_f32_is_within_its_stated_tolerance() {
     let n = 10_000;
