@@ -236,6 +236,79 @@ fn each_fault_recovers_with_honest_sigmas() {
     assert_eq!(clean_gnss.consistency(), Consistency::Consistent);
 }
 
+/// The smoother across resets: the start 1 km off and the heading 30° off (each ends in a reset
+/// after sustained rejections), and a 5 s IMU gap (a restart). Nothing crosses a reset backwards,
+/// so before it the smoothed solution is the forward one; from the reset on every smoothed row
+/// is within its own 3 sigma (+ 0.1 m) of the truth, the row at the reset's own time included
+/// (it once carried the state before the reset with the sigmas after it).
+#[test]
+fn the_smoothed_solution_is_honest_from_each_reset_on() {
+    let scenario = route();
+    let gnss = GnssPlan::standard();
+    let config = matched_config();
+    let smooth = FaultOptions {
+        smooth: true,
+        ..Default::default()
+    };
+    for (what, faults) in [
+        (
+            "the start 1 km off",
+            Faults {
+                initial_position_offset: Vector3::new(700.0, -700.0, 20.0),
+                ..Default::default()
+            },
+        ),
+        (
+            "the start heading 30° off",
+            Faults {
+                initial_heading_offset_rad: 30.0 * DEG,
+                ..Default::default()
+            },
+        ),
+        (
+            "a 5 s IMU gap",
+            Faults {
+                imu_drop: Some((500.0, 5.0)),
+                ..Default::default()
+            },
+        ),
+    ] {
+        let run = run_with(&scenario, 1, config, &gnss, &faults, &smooth);
+        assert!(!run.failure, "{what}");
+        let reset_s = run
+            .resets
+            .iter()
+            .map(|r| r.time_ns as f64 * 1e-9)
+            .fold(f64::NAN, f64::max);
+        let from_s = if reset_s.is_nan() {
+            assert!(
+                run.statistics.restarts > 0,
+                "{what}: neither reset nor restart"
+            );
+            505.0
+        } else {
+            reset_s
+        };
+        let after: Vec<_> = run.smoothed.iter().filter(|r| r.0 >= from_s).collect();
+        assert!(after.len() > 10_000, "{what}: {} rows", after.len());
+        let (mut worst, mut at) = (0.0_f64, 0.0);
+        for &&(t, error, sigma) in &after {
+            let ratio = error / (3.0 * sigma + 0.1);
+            if ratio > worst {
+                (worst, at) = (ratio, t);
+            }
+        }
+        eprintln!(
+            "{what}: resets {:?}; smoothed rows from the last: worst {worst:.2} of 3σ + 0.1 m (at {at:.2} s)",
+            run.resets
+                .iter()
+                .map(|r| format!("{:.2} s {:?}", r.time_ns as f64 * 1e-9, r.reason))
+                .collect::<Vec<_>>()
+        );
+        assert!(worst <= 1.0, "{what}: {worst} of 3σ + 0.1 m at {at} s");
+    }
+}
+
 /// The fault Monte Carlo: 50 runs, each with random outliers at 5% of the epochs, one block of
 /// wrong fixes and one initial-state error drawn from 1 m to 1 km and 1° to 45° of heading
 /// (with the nominal initial sigmas).
@@ -398,6 +471,7 @@ fn the_non_holonomic_constraint_works_in_the_vehicle_axes() {
                 mounting: Some(mounting),
                 nhc,
                 zupt: None,
+                smooth: false,
             },
         )
     };

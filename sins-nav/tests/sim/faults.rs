@@ -46,6 +46,8 @@ pub struct FaultOptions {
     /// Zero-velocity (sigma m/s) and zero-angular-rate (sigma rad/s) updates every 0.5 s while
     /// the truth is at rest.
     pub zupt: Option<(f64, f64)>,
+    /// Run the smoother too ([`FaultRun::smoothed`]).
+    pub smooth: bool,
 }
 
 /// What a faulty run gave.
@@ -60,6 +62,9 @@ pub struct FaultRun {
     /// The sensor-error estimates and their sigmas at the end (RFU).
     pub estimate_end: SensorErrors,
     pub sigma_end: SensorErrors,
+    /// With [`FaultOptions::smooth`], every smoothed row: time \[s\], horizontal error against
+    /// the truth \[m\] and horizontal sigma \[m\].
+    pub smoothed: Vec<(f64, f64, f64)>,
 }
 
 impl FaultRun {
@@ -174,7 +179,16 @@ pub fn run_faulty(
         failure: false,
         estimate_end: SensorErrors::default(),
         sigma_end: SensorErrors::default(),
+        smoothed: Vec::new(),
     };
+    let mut used = Vec::new();
+    if options.smooth {
+        let duration_s = scenario.samples.len() as f64 / scenario.rate_hz;
+        filter
+            .enable_smoothing(2 * duration_s as usize + 16)
+            .unwrap();
+        used.reserve(scenario.samples.len());
+    }
     let mut next_fix_ns = gnss.interval_ns;
     let mut next_second_ns = 1_000_000_000;
     let mut first_fix = true;
@@ -192,6 +206,9 @@ pub fn run_faulty(
             && t_s < a + b
         {
             continue;
+        }
+        if options.smooth {
+            used.push(s);
         }
         let step = filter.push(&BodySample::<Rfu>::new(s));
         if filter.failure().is_some() {
@@ -288,5 +305,21 @@ pub fn run_faulty(
     out.heading_known_at_end = filter.heading_known();
     out.estimate_end = *filter.sensor_errors();
     out.sigma_end = filter.sensor_sigmas();
+    if options.smooth && !out.failure {
+        let run = filter.take_smoother_log().unwrap().smooth().unwrap();
+        let mut rows = Vec::with_capacity(used.len());
+        run.replay(used.into_iter().map(BodySample::<Rfu>::new), |row| {
+            let truth = imu_truth(scenario.truth_at(row.state.time_ns()), &mounting);
+            let (dr, _, _) = navigation_error(&row.state, &truth);
+            let sigma = row.sigmas.position_enu_m;
+            rows.push((
+                row.state.time_ns() as f64 * 1e-9,
+                dr.x.hypot(dr.y),
+                sigma.x.hypot(sigma.y),
+            ));
+        })
+        .unwrap();
+        out.smoothed = rows;
+    }
     out
 }
