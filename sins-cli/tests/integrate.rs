@@ -826,6 +826,65 @@ fn the_real_walk_from_rtklib_with_faults() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// The real walk with 2.4 s of IMU rows cut out while walking (a gap too long to bridge): the
+/// navigation restarts with the initial sigmas and resets to the next fix. The restart's heading
+/// sigma is beyond the linear filter's reach, so the heading is handled as unknown (the INS held on
+/// the fixes until the track aligns it) instead of linearised: before, the linearised 104° sigma
+/// diverged into resets of 156 m, 75 m and 40 m and was 111 m off a fix with a 13.7 m sigma.
+#[test]
+fn the_real_walk_with_an_imu_gap_while_walking() {
+    let w = walk::Walk::load();
+    let dir = scratch("walk_imu_gap");
+    let imu = dir.join("imu.csv");
+    let mut samples = w.samples.clone();
+    let t0 = samples[7000].time_ns;
+    samples.retain(|s| !(t0..t0 + 2_400_000_000).contains(&s.time_ns));
+    let file = std::fs::File::create(&imu).unwrap();
+    write_increments_csv(std::io::BufWriter::new(file), &samples, false).unwrap();
+    let config = dir.join("config.json");
+    std::fs::write(
+        &config,
+        serde_json::to_string(&walk::Walk::config()).unwrap(),
+    )
+    .unwrap();
+    let empty = dir.join("empty.json");
+    std::fs::write(&empty, "{}").unwrap();
+    let pos = common::repo("sins-nav/tests/data/walk0827/gnss_1730_sf.pos");
+    let out = dir.join("traj.csv");
+    let mut a = args(&imu, &pos, &empty, &config, "enu", &out);
+    a.extend(["--accept-gaps", "--gnss-format", "rtklib"]);
+    let r = integrate(&a);
+    assert_eq!(r.status, 0, "{}", r.stderr);
+    assert!(
+        r.stderr.contains("IMU gap too long to bridge"),
+        "{}",
+        r.stderr
+    );
+    let rows = read_rows(&out);
+    let p0 = w.gnss.epochs[0];
+    let mut worst = 0.0_f64;
+    for e in w
+        .gnss
+        .epochs
+        .iter()
+        .filter(|e| e.time_ns > p0.time_ns + 30_000_000_000)
+    {
+        let t = e.time_ns as f64 * 1e-9;
+        let k = rows.partition_point(|r| r[0] < t).min(rows.len() - 1);
+        let dn = (rows[k][1].to_radians() - e.lat_rad) * 6.37e6;
+        let de = (rows[k][2].to_radians() - e.lon_rad) * 6.37e6 * e.lat_rad.cos();
+        worst = worst.max(dn.hypot(de));
+    }
+    println!("a 2.4 s IMU gap while walking: at most {worst:.2} m from a fix after 30 s");
+    assert!(worst < 3.0, "{worst} m from a fix\n{}", r.stderr);
+    assert!(
+        !r.stderr.contains("agreeing fixes rejected"),
+        "resets after sustained rejections: the restart diverged\n{}",
+        r.stderr
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 /// The shipped drive's fixes as an RTKLIB solution file (`drive_gnss.pos`, checked here to be
 /// `drive_gnss.csv` written in RTKLIB's layout: GPST calendar times from the start of GPS week
 /// 2048, the CSV's own digits, Q = 1): `--gnss-format rtklib --time-base gps-week` gives the

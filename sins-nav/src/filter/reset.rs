@@ -272,9 +272,17 @@ impl GnssIns {
                 }
             }
         }
+        let beyond_linear = self.p[(8, 8)]
+            > self.config.recovery.max_linear_heading_sigma_rad
+                * self.config.recovery.max_linear_heading_sigma_rad;
         if reason == Some(ResetReason::HeadingAlignment) {
             self.recovery.heading = HeadingStatus::Known;
-        } else if reason.is_some() && heading_change_rad == 0.0 && after.ground_speed_mps() < 1.0 {
+        } else if reason.is_some()
+            && (beyond_linear || (heading_change_rad == 0.0 && after.ground_speed_mps() < 1.0))
+        {
+            // A heading sigma beyond the linear filter's reach (after an IMU gap too long to
+            // bridge, the restart's) is never linearised: it is aligned again in motion, as at
+            // the start (docs/filter.md §8.12).
             // A reset at rest has no evidence of the heading, which may be what was wrong (it
             // shows only in motion): it is aligned again once moving.
             self.recovery.heading = HeadingStatus::Unknown { anchor: None };
