@@ -789,7 +789,23 @@ fn the_real_walk_from_rtklib_with_faults() {
             (worst, worst_ratio)
         };
         let (worst, worst_ratio) = worst_of(&rows);
-        let (forward_worst, forward_ratio) = worst_of(&read_rows(&forward_out));
+        let forward_rows = read_rows(&forward_out);
+        let (forward_worst, forward_ratio) = worst_of(&forward_rows);
+        // While the forward heading is unknown (from the start, until the track aligns it) the
+        // smoothed rows say so too: a uniform heading's sigma, not the decoupled state's ~0.01°.
+        assert_eq!(forward_rows.len(), rows.len(), "{name}");
+        let unknown: Vec<usize> = (0..rows.len())
+            .filter(|&k| forward_rows[k][18] > 100.0)
+            .collect();
+        assert!(unknown.len() > 100, "{name}: {} rows", unknown.len());
+        for &k in &unknown {
+            assert!(
+                rows[k][18] > 100.0 && rows[k][0] == forward_rows[k][0],
+                "{name}: row {k} at {} s: smoothed heading sigma {}° while the heading is unknown",
+                rows[k][0],
+                rows[k][18]
+            );
+        }
         println!(
             "{name}: end {error:.3} m from the last fix; at most {worst:.2} m from a fix after 30 s, {worst_ratio:.2} of 3σ + 0.5 m (forward {forward_worst:.2} m, {forward_ratio:.2})"
         );

@@ -33,9 +33,11 @@ use super::measurement::{MeasurementKind, MeasurementReport, Update};
 use super::model::{
     ModelInputs, continuous_f_enu, decay_rates, discretize, process_noise_diagonal,
 };
-use super::outputs::{NavSigmas, SensorErrors, sensor_sigmas, time_offset_sigma};
+use super::outputs::{
+    HeadingStatusRecord, NavSigmas, SensorErrors, sensor_sigmas, time_offset_sigma,
+};
 use super::pose::StateAt;
-use super::recovery::{HeadingStatus, Recovery, local_m};
+use super::recovery::{HeadingStatus, Recovery};
 use super::smoother::{EpochRecord, SmootherLog};
 use super::states::{ActiveStates, STATES, StateBlock, StateMatrix, StateVector};
 use super::statistics::{FilterStatistics, KindStatistics, StatisticKind};
@@ -295,6 +297,17 @@ impl GnssIns {
         self.failure.as_ref()
     }
 
+    /// The heading's status for a smoother record (docs/filter.md §8.8).
+    pub(super) fn heading_record(&self) -> HeadingStatusRecord {
+        match self.recovery.heading {
+            HeadingStatus::Unknown { anchor } => HeadingStatusRecord {
+                unknown: true,
+                anchor_ins: anchor.map(|(a, _)| a.ins),
+            },
+            HeadingStatus::Known => HeadingStatusRecord::default(),
+        }
+    }
+
     /// The navigation sigmas (of the last covariance propagation, at most one covariance
     /// interval old). While the heading is unknown its sigma is that of a uniform heading
     /// ([`UNKNOWN_HEADING_SIGMA_RAD`]), and the horizontal position and velocity sigmas add the
@@ -305,25 +318,8 @@ impl GnssIns {
             &self.p.fixed_view::<9, 9>(0, 0).into_owned(),
             &self.nav.state().q_b_n,
         );
-        if let HeadingStatus::Unknown { anchor } = self.recovery.heading {
-            s.attitude_rad[2] = UNKNOWN_HEADING_SIGMA_RAD;
-            let state = self.nav.state();
-            let speed = math::hypot(state.vel_enu_mps.x, state.vel_enu_mps.y);
-            let track = anchor.map_or(0.0, |(a, _)| {
-                let (rm, rn_cos) = self.radii();
-                let d = local_m(
-                    &[state.lat_rad, state.lon_rad, state.height_m],
-                    &a.ins,
-                    rm,
-                    rn_cos,
-                );
-                math::hypot(d.x, d.y)
-            });
-            for i in 0..2 {
-                s.position_enu_m[i] = math::hypot(s.position_enu_m[i], track);
-                s.velocity_enu_mps[i] = math::hypot(s.velocity_enu_mps[i], speed);
-            }
-        }
+        self.heading_record()
+            .widen(&mut s, self.nav.state(), &self.nav.config().earth);
         s
     }
 
@@ -578,6 +574,7 @@ impl GnssIns {
             p_post: self.p,
             phi_from_previous: phi,
             gnss,
+            heading: self.heading_record(),
         }
     }
 
@@ -595,6 +592,7 @@ impl GnssIns {
     /// A smoother record that carries no information across it (after a restart or a reset):
     /// a zero transition into the current covariance.
     pub(super) fn record_restart(&mut self, gnss: bool) {
+        let heading = self.heading_record();
         if let Some(log) = &mut self.recording {
             let _ = log.take_transition();
             let p = self.p;
@@ -609,6 +607,7 @@ impl GnssIns {
                 p_post: p,
                 phi_from_previous: StateMatrix::zeros(),
                 gnss,
+                heading,
             });
         }
     }

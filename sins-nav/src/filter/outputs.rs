@@ -169,3 +169,55 @@ pub(crate) fn sensor_sigmas(
         accel_scale_rfu: sd(StateBlock::AccelScale, &correction.accel_scale_rfu),
     }
 }
+
+/// The forward heading's status at a smoother epoch: unknown or not, and the INS antenna at the
+/// last fix at rest (latitude, longitude \[rad\], height \[m\]) when unknown and known.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub(crate) struct HeadingStatusRecord {
+    pub unknown: bool,
+    pub anchor_ins: Option<[f64; 3]>,
+}
+
+impl HeadingStatusRecord {
+    /// [`unknown_heading_sigmas`] when the heading was unknown.
+    pub fn widen(
+        &self,
+        sigmas: &mut NavSigmas,
+        state: &crate::state::NavState,
+        earth: &crate::earth::Earth,
+    ) {
+        if self.unknown {
+            unknown_heading_sigmas(sigmas, state, self.anchor_ins.as_ref(), earth);
+        }
+    }
+}
+
+/// The sigmas of a solution whose heading is unknown (docs/filter.md §8.13): the heading's is
+/// that of a uniform heading ([`super::UNKNOWN_HEADING_SIGMA_RAD`]), and the horizontal position
+/// and velocity sigmas add the length of the INS track since `anchor_ins` (the INS antenna at the
+/// last fix at rest, latitude, longitude \[rad\], height \[m\]) and the speed: an unknown
+/// rotation of them. The forward filter's and the smoother's rows use it alike.
+pub(crate) fn unknown_heading_sigmas(
+    sigmas: &mut NavSigmas,
+    state: &crate::state::NavState,
+    anchor_ins: Option<&[f64; 3]>,
+    earth: &crate::earth::Earth,
+) {
+    sigmas.attitude_rad[2] = super::UNKNOWN_HEADING_SIGMA_RAD;
+    let speed = math::hypot(state.vel_enu_mps.x, state.vel_enu_mps.y);
+    let track = anchor_ins.map_or(0.0, |a| {
+        let (rm, rn_cos) = super::history::radii(state, earth);
+        let d = super::recovery::local_m(
+            &[state.lat_rad, state.lon_rad, state.height_m],
+            a,
+            rm,
+            rn_cos,
+        );
+        math::hypot(d.x, d.y)
+    });
+    for i in 0..2 {
+        sigmas.position_enu_m[i] = math::hypot(sigmas.position_enu_m[i], track);
+        sigmas.velocity_enu_mps[i] = math::hypot(sigmas.velocity_enu_mps[i], speed);
+    }
+}

@@ -35,7 +35,9 @@ use sins_model::{BodySample, Mechanization, math};
 
 use super::error_state::correct;
 use super::health::{CovarianceStage, first_invalid_state};
-use super::outputs::{NavSigmas, SensorErrors, sensor_sigmas, time_offset_sigma};
+use super::outputs::{
+    HeadingStatusRecord, NavSigmas, SensorErrors, sensor_sigmas, time_offset_sigma,
+};
 use super::states::{ActiveStates, STATES, StateBlock, StateMatrix, StateVector};
 use crate::error::{Error, Result};
 use crate::mechanization::Strapdown;
@@ -56,6 +58,10 @@ pub(crate) struct EpochRecord {
     pub p_post: StateMatrix,
     pub phi_from_previous: StateMatrix,
     pub gnss: bool,
+    /// The forward heading's status: while unknown, the rows up to the next epoch report its
+    /// sigmas as the forward filter does.
+    #[cfg_attr(feature = "serde", serde(default))]
+    pub heading: HeadingStatusRecord,
 }
 
 /// The record of a forward pass, for [`SmootherLog::smooth`] (see the module docs).
@@ -131,6 +137,7 @@ impl SmootherLog {
             last.time_offset_s = record.time_offset_s;
             last.phi_from_previous = record.phi_from_previous * last.phi_from_previous;
             last.gnss |= record.gnss;
+            last.heading = record.heading;
             return;
         }
         self.records.push(record);
@@ -252,6 +259,8 @@ pub struct SmoothedEpoch {
     /// True when no information crosses into this epoch from the one before (a restart or a
     /// reset of the state: a zero transition).
     restart: bool,
+    /// The forward heading's status then (see [`EpochRecord::heading`]).
+    heading: HeadingStatusRecord,
 }
 
 impl SmoothedEpoch {
@@ -280,10 +289,12 @@ impl SmoothedEpoch {
             accel_scale_rfu: c.accel_scale_rfu
                 + (one + c.accel_scale_rfu).component_mul(&block(StateBlock::AccelScale)),
         };
+        let mut sigmas = NavSigmas::from_covariance(&nav_covariance, &state.q_b_n);
+        r.heading.widen(&mut sigmas, &state, &r.nav.config().earth);
         Self {
             time_ns: r.time_ns,
             state,
-            sigmas: NavSigmas::from_covariance(&nav_covariance, &state.q_b_n),
+            sigmas,
             sensor,
             sensor_sigma: sensor_sigmas(ps, c, states),
             gnss_time_offset_s: r.time_offset_s - error_post[StateBlock::TimeOffset.offset()],
@@ -293,6 +304,7 @@ impl SmoothedEpoch {
             error_prior,
             nav_covariance,
             restart: r.phi_from_previous.iter().all(|v| *v == 0.0),
+            heading: r.heading,
         }
     }
 }
@@ -413,9 +425,8 @@ impl SmoothedRun {
         let earth = self.snapshots[k].nav.config().earth;
         correct(&mut state, &dr, &dv, &phi, &earth);
         let cov = a.nav_covariance * (1.0 - s) + b.nav_covariance * s;
-        SmoothedRow {
-            state,
-            sigmas: NavSigmas::from_covariance(&cov, &state.q_b_n),
-        }
+        let mut sigmas = NavSigmas::from_covariance(&cov, &state.q_b_n);
+        a.heading.widen(&mut sigmas, &state, &earth);
+        SmoothedRow { state, sigmas }
     }
 }
