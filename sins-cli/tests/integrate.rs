@@ -847,6 +847,8 @@ fn the_real_walk_from_rtklib_with_faults() {
 /// sigma is beyond the linear filter's reach, so the heading is handled as unknown (the INS held on
 /// the fixes until the track aligns it) instead of linearised: before, the linearised 104° sigma
 /// diverged into resets of 156 m, 75 m and 40 m and was 111 m off a fix with a 13.7 m sigma.
+/// Forward and smoothed, every fix after 30 s within the rows' own 3σ + 0.5 m (the smoothed rows
+/// of the unknown-heading stretch once claimed 3 cm while 1.4 m off).
 #[test]
 fn the_real_walk_with_an_imu_gap_while_walking() {
     let w = walk::Walk::load();
@@ -866,38 +868,52 @@ fn the_real_walk_with_an_imu_gap_while_walking() {
     let empty = dir.join("empty.json");
     std::fs::write(&empty, "{}").unwrap();
     let pos = common::repo("sins-nav/tests/data/walk0827/gnss_1730_sf.pos");
-    let out = dir.join("traj.csv");
-    let mut a = args(&imu, &pos, &empty, &config, "enu", &out);
-    a.extend(["--accept-gaps", "--gnss-format", "rtklib"]);
-    let r = integrate(&a);
-    assert_eq!(r.status, 0, "{}", r.stderr);
-    assert!(
-        r.stderr.contains("IMU gap too long to bridge"),
-        "{}",
-        r.stderr
-    );
-    let rows = read_rows(&out);
-    let p0 = w.gnss.epochs[0];
-    let mut worst = 0.0_f64;
-    for e in w
-        .gnss
-        .epochs
-        .iter()
-        .filter(|e| e.time_ns > p0.time_ns + 30_000_000_000)
-    {
-        let t = e.time_ns as f64 * 1e-9;
-        let k = rows.partition_point(|r| r[0] < t).min(rows.len() - 1);
-        let dn = (rows[k][1].to_radians() - e.lat_rad) * 6.37e6;
-        let de = (rows[k][2].to_radians() - e.lon_rad) * 6.37e6 * e.lat_rad.cos();
-        worst = worst.max(dn.hypot(de));
+    for smooth in [false, true] {
+        let out = dir.join(format!("traj_{smooth}.csv"));
+        let mut a = args(&imu, &pos, &empty, &config, "enu", &out);
+        a.extend(["--accept-gaps", "--gnss-format", "rtklib"]);
+        if smooth {
+            a.push("--smooth");
+        }
+        let r = integrate(&a);
+        assert_eq!(r.status, 0, "{}", r.stderr);
+        assert!(
+            r.stderr.contains("IMU gap too long to bridge"),
+            "{}",
+            r.stderr
+        );
+        let rows = read_rows(&out);
+        let p0 = w.gnss.epochs[0];
+        let (mut worst, mut worst_ratio) = (0.0_f64, 0.0_f64);
+        for e in w
+            .gnss
+            .epochs
+            .iter()
+            .filter(|e| e.time_ns > p0.time_ns + 30_000_000_000)
+        {
+            let t = e.time_ns as f64 * 1e-9;
+            let k = rows.partition_point(|r| r[0] < t).min(rows.len() - 1);
+            let dn = (rows[k][1].to_radians() - e.lat_rad) * 6.37e6;
+            let de = (rows[k][2].to_radians() - e.lon_rad) * 6.37e6 * e.lat_rad.cos();
+            let sigma_h = rows[k][10].hypot(rows[k][11]);
+            worst = worst.max(dn.hypot(de));
+            worst_ratio = worst_ratio.max(dn.hypot(de) / (3.0 * sigma_h + 0.5));
+        }
+        println!(
+            "a 2.4 s IMU gap while walking (smoothed: {smooth}): at most {worst:.2} m from a fix after 30 s, {worst_ratio:.2} of 3σ + 0.5 m"
+        );
+        assert!(worst < 3.0, "{worst} m from a fix\n{}", r.stderr);
+        assert!(
+            worst_ratio <= 1.0,
+            "{worst_ratio} of 3σ + 0.5 m\n{}",
+            r.stderr
+        );
+        assert!(
+            !r.stderr.contains("agreeing fixes rejected"),
+            "resets after sustained rejections: the restart diverged\n{}",
+            r.stderr
+        );
     }
-    println!("a 2.4 s IMU gap while walking: at most {worst:.2} m from a fix after 30 s");
-    assert!(worst < 3.0, "{worst} m from a fix\n{}", r.stderr);
-    assert!(
-        !r.stderr.contains("agreeing fixes rejected"),
-        "resets after sustained rejections: the restart diverged\n{}",
-        r.stderr
-    );
     std::fs::remove_dir_all(&dir).ok();
 }
 
