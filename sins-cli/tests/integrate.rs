@@ -585,19 +585,20 @@ fn walk_gnss_csv(w: &walk::Walk) -> String {
     text
 }
 
-/// The command line on the real walk (tests/data/walk0827), started from an empty `INIT.json`,
-/// and from one 1 km off: exit 0, the start, the alignment and the resets said on stderr, the
-/// report written.
-#[test]
-fn the_real_walk_from_the_command_line() {
-    let w = walk::Walk::load();
-    let dir = scratch("walk");
+/// The walk's files in a scratch directory: `samples` as an increments CSV, the walk's filter
+/// configuration and an empty INIT.json.
+struct WalkFiles {
+    dir: PathBuf,
+    imu: PathBuf,
+    config: PathBuf,
+    init: PathBuf,
+}
+
+fn walk_files(tag: &str, samples: &[sins_model::IncrementSample]) -> WalkFiles {
+    let dir = scratch(tag);
     let imu = dir.join("imu.csv");
     let file = std::fs::File::create(&imu).unwrap();
-    write_increments_csv(std::io::BufWriter::new(file), &w.samples, false).unwrap();
-    let gnss = dir.join("gnss.csv");
-    let text = walk_gnss_csv(&w);
-    std::fs::write(&gnss, text).unwrap();
+    write_increments_csv(std::io::BufWriter::new(file), samples, false).unwrap();
     let config = dir.join("config.json");
     std::fs::write(
         &config,
@@ -606,6 +607,62 @@ fn the_real_walk_from_the_command_line() {
     .unwrap();
     let init = dir.join("init.json");
     std::fs::write(&init, "{}").unwrap();
+    WalkFiles {
+        dir,
+        imu,
+        config,
+        init,
+    }
+}
+
+/// An INIT.json 1 km from the walk's first fix (700 m north, 700 m west), at rest.
+fn far_init_json(w: &walk::Walk) -> String {
+    let p0 = w.gnss.epochs[0];
+    format!(
+        "{{\"lat_deg\": {}, \"lon_deg\": {}, \"h_m\": {}, \"vel_mps\": [0, 0, 0]}}",
+        p0.lat_rad.to_degrees() + 0.0063,
+        p0.lon_rad.to_degrees() - 0.0082,
+        p0.height_m
+    )
+}
+
+/// Every fix of the walk from 30 s on against the nearest trajectory row (CSV columns: time,
+/// latitude, longitude \[deg\], …, position sigmas from column 10): the largest horizontal
+/// distance \[m\] and the largest ratio of it to the row's own `3σ + 0.5 m`.
+fn worst_against_fixes(w: &walk::Walk, rows: &[Vec<f64>]) -> (f64, f64) {
+    let p0 = w.gnss.epochs[0];
+    let (mut worst, mut worst_ratio) = (0.0_f64, 0.0_f64);
+    for e in w
+        .gnss
+        .epochs
+        .iter()
+        .filter(|e| e.time_ns > p0.time_ns + 30_000_000_000)
+    {
+        let t = e.time_ns as f64 * 1e-9;
+        let k = rows.partition_point(|r| r[0] < t).min(rows.len() - 1);
+        let dn = (rows[k][1].to_radians() - e.lat_rad) * 6.37e6;
+        let de = (rows[k][2].to_radians() - e.lon_rad) * 6.37e6 * e.lat_rad.cos();
+        let sigma_h = rows[k][10].hypot(rows[k][11]);
+        worst = worst.max(dn.hypot(de));
+        worst_ratio = worst_ratio.max(dn.hypot(de) / (3.0 * sigma_h + 0.5));
+    }
+    (worst, worst_ratio)
+}
+
+/// The command line on the real walk (tests/data/walk0827), started from an empty `INIT.json`,
+/// and from one 1 km off: exit 0, the start, the alignment and the resets said on stderr, the
+/// report written.
+#[test]
+fn the_real_walk_from_the_command_line() {
+    let w = walk::Walk::load();
+    let WalkFiles {
+        dir,
+        imu,
+        config,
+        init,
+    } = walk_files("walk", &w.samples);
+    let gnss = dir.join("gnss.csv");
+    std::fs::write(&gnss, walk_gnss_csv(&w)).unwrap();
     let out = dir.join("traj.csv");
     let report = dir.join("report.json");
     let mut a = args(&imu, &gnss, &init, &config, "enu", &out);
@@ -633,17 +690,7 @@ fn the_real_walk_from_the_command_line() {
     assert_eq!(r.status, 1);
     assert!(r.stderr.contains("`--accept-gaps`"), "{}", r.stderr);
     // INIT.json 1 km off: the run resets and says so.
-    let p0 = w.gnss.epochs[0];
-    std::fs::write(
-        &init,
-        format!(
-            "{{\"lat_deg\": {}, \"lon_deg\": {}, \"h_m\": {}, \"vel_mps\": [0, 0, 0]}}",
-            p0.lat_rad.to_degrees() + 0.0063,
-            p0.lon_rad.to_degrees() - 0.0082,
-            p0.height_m
-        ),
-    )
-    .unwrap();
+    std::fs::write(&init, far_init_json(&w)).unwrap();
     let geojson = dir.join("walk.geojson");
     let mut a = args(&imu, &gnss, &init, &config, "enu", &out);
     a.extend(["--accept-gaps", "--geojson", s(&geojson)]);
@@ -686,34 +733,18 @@ fn the_real_walk_from_the_command_line() {
 #[test]
 fn the_real_walk_from_rtklib_with_faults() {
     let w = walk::Walk::load();
-    let dir = scratch("walk_rtklib_faults");
-    let imu = dir.join("imu.csv");
-    let file = std::fs::File::create(&imu).unwrap();
-    write_increments_csv(std::io::BufWriter::new(file), &w.samples, false).unwrap();
+    let WalkFiles {
+        dir,
+        imu,
+        config,
+        init: empty,
+    } = walk_files("walk_rtklib_faults", &w.samples);
     let original = std::fs::read_to_string(common::repo(
         "sins-nav/tests/data/walk0827/gnss_1730_sf.pos",
     ))
     .unwrap();
-    let config = dir.join("config.json");
-    std::fs::write(
-        &config,
-        serde_json::to_string(&walk::Walk::config()).unwrap(),
-    )
-    .unwrap();
-    let empty = dir.join("empty.json");
-    std::fs::write(&empty, "{}").unwrap();
-    let p0 = w.gnss.epochs[0];
     let far = dir.join("far.json");
-    std::fs::write(
-        &far,
-        format!(
-            "{{\"lat_deg\": {}, \"lon_deg\": {}, \"h_m\": {}, \"vel_mps\": [0, 0, 0]}}",
-            p0.lat_rad.to_degrees() + 0.0063,
-            p0.lon_rad.to_degrees() - 0.0082,
-            p0.height_m
-        ),
-    )
-    .unwrap();
+    std::fs::write(&far, far_init_json(&w)).unwrap();
     // Rows 40 s to 100 s after the first fix removed; the first row's latitude moved 1 km.
     let data_rows: Vec<&str> = original.lines().filter(|l| !l.starts_with('%')).collect();
     let header: String = original
@@ -770,27 +801,9 @@ fn the_real_walk_from_rtklib_with_faults() {
         // outage's coasting included; the smoothed rows never less honest than the forward
         // ones (the row at a reset's time once carried the state before the reset with the
         // sigmas after it: 144 m off with 2.7 cm sigmas).
-        let worst_of = |rows: &[Vec<f64>]| {
-            let (mut worst, mut worst_ratio) = (0.0_f64, 0.0_f64);
-            for e in w
-                .gnss
-                .epochs
-                .iter()
-                .filter(|e| e.time_ns > p0.time_ns + 30_000_000_000)
-            {
-                let t = e.time_ns as f64 * 1e-9;
-                let k = rows.partition_point(|r| r[0] < t).min(rows.len() - 1);
-                let dn = (rows[k][1].to_radians() - e.lat_rad) * 6.37e6;
-                let de = (rows[k][2].to_radians() - e.lon_rad) * 6.37e6 * e.lat_rad.cos();
-                let sigma_h = rows[k][10].hypot(rows[k][11]);
-                worst = worst.max(dn.hypot(de));
-                worst_ratio = worst_ratio.max(dn.hypot(de) / (3.0 * sigma_h + 0.5));
-            }
-            (worst, worst_ratio)
-        };
-        let (worst, worst_ratio) = worst_of(&rows);
+        let (worst, worst_ratio) = worst_against_fixes(&w, &rows);
         let forward_rows = read_rows(&forward_out);
-        let (forward_worst, forward_ratio) = worst_of(&forward_rows);
+        let (forward_worst, forward_ratio) = worst_against_fixes(&w, &forward_rows);
         // While the forward heading is unknown (from the start, until the track aligns it) the
         // smoothed rows say so too: a uniform heading's sigma, not the decoupled state's ~0.01°.
         assert_eq!(forward_rows.len(), rows.len(), "{name}");
@@ -842,79 +855,67 @@ fn the_real_walk_from_rtklib_with_faults() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
-/// The real walk with 2.4 s of IMU rows cut out while walking (a gap too long to bridge): the
+/// The real walk with 2.4 s (or 400 rows, 2.7 s) of IMU rows cut out while walking (a gap too
+/// long to bridge): the
 /// navigation restarts with the initial sigmas and resets to the next fix. The restart's heading
 /// sigma is beyond the linear filter's reach, so the heading is handled as unknown (the INS held on
 /// the fixes until the track aligns it) instead of linearised: before, the linearised 104° sigma
-/// diverged into resets of 156 m, 75 m and 40 m and was 111 m off a fix with a 13.7 m sigma.
+/// diverged into resets of 185 m and 213 m, 203 m off a fix with a 35 m sigma, ending unconfirmed
+/// (exit 3); with the 400 rows, into resets of 156 m, 75 m and 40 m, 148 m off a fix (2.97 times
+/// its 3σ + 0.5 m), at exit 0.
 /// Forward and smoothed, every fix after 30 s within the rows' own 3σ + 0.5 m (the smoothed rows
 /// of the unknown-heading stretch once claimed 3 cm while 1.4 m off).
 #[test]
 fn the_real_walk_with_an_imu_gap_while_walking() {
     let w = walk::Walk::load();
-    let dir = scratch("walk_imu_gap");
-    let imu = dir.join("imu.csv");
-    let mut samples = w.samples.clone();
-    let t0 = samples[7000].time_ns;
-    samples.retain(|s| !(t0..t0 + 2_400_000_000).contains(&s.time_ns));
-    let file = std::fs::File::create(&imu).unwrap();
-    write_increments_csv(std::io::BufWriter::new(file), &samples, false).unwrap();
-    let config = dir.join("config.json");
-    std::fs::write(
-        &config,
-        serde_json::to_string(&walk::Walk::config()).unwrap(),
-    )
-    .unwrap();
-    let empty = dir.join("empty.json");
-    std::fs::write(&empty, "{}").unwrap();
     let pos = common::repo("sins-nav/tests/data/walk0827/gnss_1730_sf.pos");
-    for smooth in [false, true] {
-        let out = dir.join(format!("traj_{smooth}.csv"));
-        let mut a = args(&imu, &pos, &empty, &config, "enu", &out);
-        a.extend(["--accept-gaps", "--gnss-format", "rtklib"]);
-        if smooth {
-            a.push("--smooth");
+    let t0 = w.samples[7000].time_ns;
+    let by_time: Vec<_> = w
+        .samples
+        .iter()
+        .filter(|s| !(t0..t0 + 2_400_000_000).contains(&s.time_ns))
+        .copied()
+        .collect();
+    let by_rows: Vec<_> = [&w.samples[..7000], &w.samples[7400..]].concat();
+    for (cut, samples) in [("2.4 s", by_time), ("400 rows", by_rows)] {
+        let WalkFiles {
+            dir,
+            imu,
+            config,
+            init: empty,
+        } = walk_files("walk_imu_gap", &samples);
+        for smooth in [false, true] {
+            let out = dir.join(format!("traj_{smooth}.csv"));
+            let mut a = args(&imu, &pos, &empty, &config, "enu", &out);
+            a.extend(["--accept-gaps", "--gnss-format", "rtklib"]);
+            if smooth {
+                a.push("--smooth");
+            }
+            let r = integrate(&a);
+            assert_eq!(r.status, 0, "{}", r.stderr);
+            assert!(
+                r.stderr.contains("IMU gap too long to bridge"),
+                "{}",
+                r.stderr
+            );
+            let (worst, worst_ratio) = worst_against_fixes(&w, &read_rows(&out));
+            println!(
+                "an IMU gap of {cut} while walking (smoothed: {smooth}): at most {worst:.2} m from a fix after 30 s, {worst_ratio:.2} of 3σ + 0.5 m"
+            );
+            assert!(worst < 3.0, "{worst} m from a fix\n{}", r.stderr);
+            assert!(
+                worst_ratio <= 1.0,
+                "{worst_ratio} of 3σ + 0.5 m\n{}",
+                r.stderr
+            );
+            assert!(
+                !r.stderr.contains("agreeing fixes rejected"),
+                "resets after sustained rejections: the restart diverged\n{}",
+                r.stderr
+            );
         }
-        let r = integrate(&a);
-        assert_eq!(r.status, 0, "{}", r.stderr);
-        assert!(
-            r.stderr.contains("IMU gap too long to bridge"),
-            "{}",
-            r.stderr
-        );
-        let rows = read_rows(&out);
-        let p0 = w.gnss.epochs[0];
-        let (mut worst, mut worst_ratio) = (0.0_f64, 0.0_f64);
-        for e in w
-            .gnss
-            .epochs
-            .iter()
-            .filter(|e| e.time_ns > p0.time_ns + 30_000_000_000)
-        {
-            let t = e.time_ns as f64 * 1e-9;
-            let k = rows.partition_point(|r| r[0] < t).min(rows.len() - 1);
-            let dn = (rows[k][1].to_radians() - e.lat_rad) * 6.37e6;
-            let de = (rows[k][2].to_radians() - e.lon_rad) * 6.37e6 * e.lat_rad.cos();
-            let sigma_h = rows[k][10].hypot(rows[k][11]);
-            worst = worst.max(dn.hypot(de));
-            worst_ratio = worst_ratio.max(dn.hypot(de) / (3.0 * sigma_h + 0.5));
-        }
-        println!(
-            "a 2.4 s IMU gap while walking (smoothed: {smooth}): at most {worst:.2} m from a fix after 30 s, {worst_ratio:.2} of 3σ + 0.5 m"
-        );
-        assert!(worst < 3.0, "{worst} m from a fix\n{}", r.stderr);
-        assert!(
-            worst_ratio <= 1.0,
-            "{worst_ratio} of 3σ + 0.5 m\n{}",
-            r.stderr
-        );
-        assert!(
-            !r.stderr.contains("agreeing fixes rejected"),
-            "resets after sustained rejections: the restart diverged\n{}",
-            r.stderr
-        );
+        std::fs::remove_dir_all(&dir).ok();
     }
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 /// The shipped drive's fixes as an RTKLIB solution file (`drive_gnss.pos`, checked here to be
@@ -1681,25 +1682,18 @@ fn rinex_through_rnx2rtkp_into_sins_integrate() {
 #[test]
 fn the_real_walk_from_rtklib_s_solution_file() {
     let w = walk::Walk::load();
-    let dir = scratch("walk_rtklib");
-    let imu = dir.join("imu.csv");
-    let file = std::fs::File::create(&imu).unwrap();
-    write_increments_csv(std::io::BufWriter::new(file), &w.samples, false).unwrap();
+    let WalkFiles {
+        dir,
+        imu,
+        config,
+        init,
+    } = walk_files("walk_rtklib", &w.samples);
     let pos = PathBuf::from(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../sins-nav/tests/data/walk0827/gnss_1730_sf.pos"
     ));
     let gnss_csv = dir.join("gnss.csv");
-    let text = walk_gnss_csv(&w);
-    std::fs::write(&gnss_csv, text).unwrap();
-    let config = dir.join("config.json");
-    std::fs::write(
-        &config,
-        serde_json::to_string(&walk::Walk::config()).unwrap(),
-    )
-    .unwrap();
-    let init = dir.join("init.json");
-    std::fs::write(&init, "{}").unwrap();
+    std::fs::write(&gnss_csv, walk_gnss_csv(&w)).unwrap();
     let (out_csv, out_pos) = (dir.join("csv.csv"), dir.join("pos.csv"));
     let mut a = args(&imu, &gnss_csv, &init, &config, "enu", &out_csv);
     a.push("--accept-gaps");

@@ -47,14 +47,8 @@ pub fn read_event_times(path: impl AsRef<std::path::Path>) -> Result<EventTimes>
 /// Parses events CSV text; errors name `source_name`, the line and the field.
 pub fn parse_event_times(bytes: &[u8], source_name: &str) -> Result<EventTimes> {
     let text = crate::text::utf8_text(bytes, source_name)?;
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .map(|(k, l)| (k + 1, l.trim_end_matches('\r')))
-        .filter(|(_, l)| !l.trim().is_empty());
-    let Some((header_line, header)) = lines.next() else {
-        return Err(parse_error(source_name, 1, "empty file: no header"));
-    };
+    let mut lines = crate::text::numbered_lines(text);
+    let (header_line, header) = crate::text::csv_header(&mut lines, source_name)?;
     let (first, rest) = header.split_once(',').unwrap_or((header, ""));
     if first.trim() != "time" {
         return Err(parse_error(

@@ -172,14 +172,8 @@ pub fn read_rates_dps_g(path: impl AsRef<std::path::Path>, gaps: CsvGaps) -> Res
 /// Parses a rates CSV; errors name `source_name`, the line and the field.
 pub fn parse_rates_dps_g(bytes: &[u8], source_name: &str, gaps: CsvGaps) -> Result<IncrementCsv> {
     let text = crate::text::utf8_text(bytes, source_name)?;
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .map(|(k, l)| (k + 1, l.trim_end_matches('\r')))
-        .filter(|(_, l)| !l.trim().is_empty());
-    let Some((header_line, header)) = lines.next() else {
-        return Err(parse_error(source_name, 1, "empty file: no header"));
-    };
+    let mut lines = crate::text::numbered_lines(text);
+    let (header_line, header) = crate::text::csv_header(&mut lines, source_name)?;
     let names: Vec<&str> = header.split(',').map(str::trim).collect();
     if names != RATES_COLUMNS {
         return Err(parse_error(

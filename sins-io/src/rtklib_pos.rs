@@ -167,12 +167,7 @@ pub fn parse_rtklib_pos(
 ) -> Result<RtklibPos> {
     check_options(options)?;
     let text = crate::text::utf8_text(bytes, source_name)?;
-    let lines: Vec<(usize, &str)> = text
-        .lines()
-        .enumerate()
-        .map(|(k, l)| (k + 1, l.trim_end_matches('\r')))
-        .filter(|(_, l)| !l.trim().is_empty())
-        .collect();
+    let lines: Vec<(usize, &str)> = crate::text::numbered_lines(text).collect();
     let first_data = lines
         .iter()
         .position(|(_, l)| !l.starts_with('%'))

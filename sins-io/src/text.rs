@@ -75,6 +75,26 @@ pub(crate) fn utf8_text<'a>(bytes: &'a [u8], source_name: &str) -> Result<&'a st
     Ok(text.strip_prefix('\u{feff}').unwrap_or(text))
 }
 
+/// The non-blank lines of a text with their 1-based numbers, without a trailing `\r` (CR LF
+/// files, as RTKLIB writes them).
+pub(crate) fn numbered_lines(text: &str) -> impl Iterator<Item = (usize, &str)> {
+    text.lines()
+        .enumerate()
+        .map(|(k, l)| (k + 1, l.trim_end_matches('\r')))
+        .filter(|(_, l)| !l.trim().is_empty())
+}
+
+/// The header of a CSV: the first of `lines` ([`numbered_lines`]), or an error naming the empty
+/// file.
+pub(crate) fn csv_header<'a>(
+    lines: &mut impl Iterator<Item = (usize, &'a str)>,
+    source_name: &str,
+) -> Result<(usize, &'a str)> {
+    lines
+        .next()
+        .ok_or_else(|| parse_error(source_name, 1, "empty file: no header"))
+}
+
 /// Reads and parses a JSON file (see [`parse_json`]).
 pub fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
     parse_json(&read_text(path)?, &path.display().to_string())

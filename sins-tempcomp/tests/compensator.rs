@@ -195,6 +195,19 @@ struct Workload {
     t: Vec<f64>,
 }
 
+impl Workload {
+    /// Sample `k` for the per-sample path: 10 ms increments.
+    fn sample(&self, k: usize) -> IncrementSample {
+        IncrementSample::new(
+            (k as i64 + 1) * 10_000_000,
+            10_000_000,
+            Vector3::new(self.g[0][k], self.g[1][k], self.g[2][k]),
+            Vector3::new(self.a[0][k], self.a[1][k], self.a[2][k]),
+            SensorTemperature::Imu(Celsius(self.t[k])),
+        )
+    }
+}
+
 fn workload(n: usize) -> Workload {
     let mut rng = Rng(12345);
     let mut w = Workload {
@@ -253,13 +266,7 @@ fn batch_f64_is_bit_identical_to_the_per_sample_path_for_every_model() {
             "the workload leaves the table now and then"
         );
         for k in 0..n {
-            let s = IncrementSample::new(
-                (k as i64 + 1) * 10_000_000,
-                10_000_000,
-                Vector3::new(w.g[0][k], w.g[1][k], w.g[2][k]),
-                Vector3::new(w.a[0][k], w.a[1][k], w.a[2][k]),
-                SensorTemperature::Imu(Celsius(w.t[k])),
-            );
+            let s = w.sample(k);
             let r = single.compensate(&s);
             for i in 0..3 {
                 assert_eq!(
@@ -327,17 +334,9 @@ fn bad_samples_inside_the_fused_path_are_flagged_as_on_the_per_sample_path() {
         );
         let same = |a: f64, b: f64| a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan());
         for k in 0..n {
-            let dt_ns = (weights[k] * 1e9) as i64;
-            let s = IncrementSample::new(
-                (k as i64 + 1) * 10_000_000,
-                10_000_000,
-                Vector3::new(w.g[0][k], w.g[1][k], w.g[2][k]),
-                Vector3::new(w.a[0][k], w.a[1][k], w.a[2][k]),
-                SensorTemperature::Imu(Celsius(w.t[k])),
-            );
-            // The per-sample path's own interval is the sample's: compare the weights' flags
-            // through the batch's general definition on a clean interval, the rest bit for bit.
-            let r = single.compensate(&s);
+            // The per-sample path's weight is the sample's 10 ms interval: samples with another
+            // weight are checked for their flag, the others bit for bit.
+            let r = single.compensate(&w.sample(k));
             if weights[k] == 0.01 {
                 for i in 0..3 {
                     assert!(
@@ -353,8 +352,9 @@ fn bad_samples_inside_the_fused_path_are_flagged_as_on_the_per_sample_path() {
             } else {
                 assert!(
                     flags[k].contains(F::BAD_INTERVAL),
-                    "{name} {arithmetic:?} sample {k}: {:?} ({dt_ns} ns)",
-                    flags[k]
+                    "{name} {arithmetic:?} sample {k}: {:?} (weight {} s)",
+                    flags[k],
+                    weights[k]
                 );
             }
             if !faulty.contains(&k) {

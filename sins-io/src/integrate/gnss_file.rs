@@ -61,14 +61,8 @@ pub fn read_gnss_csv(path: impl AsRef<std::path::Path>) -> Result<GnssFile> {
 /// Parses GNSS CSV text; errors name `source_name`, the line and the column.
 pub fn parse_gnss_csv(bytes: &[u8], source_name: &str) -> Result<GnssFile> {
     let text = crate::text::utf8_text(bytes, source_name)?;
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .map(|(k, l)| (k + 1, l.trim_end_matches('\r')))
-        .filter(|(_, l)| !l.trim().is_empty());
-    let Some((header_line, header)) = lines.next() else {
-        return Err(parse_error(source_name, 1, "empty file: no header"));
-    };
+    let mut lines = crate::text::numbered_lines(text);
+    let (header_line, header) = crate::text::csv_header(&mut lines, source_name)?;
     let names: Vec<&str> = header.split(',').map(str::trim).collect();
     let with_velocity = names.len() > GNSS_COLUMNS.len();
     let expected: Vec<&str> = if with_velocity {

@@ -280,11 +280,10 @@ impl GnssIns {
         } else if reason.is_some()
             && (beyond_linear || (heading_change_rad == 0.0 && after.ground_speed_mps() < 1.0))
         {
-            // A heading sigma beyond the linear filter's reach (after an IMU gap too long to
-            // bridge, the restart's) is never linearised: it is aligned again in motion, as at
-            // the start (docs/filter.md §8.12).
-            // A reset at rest has no evidence of the heading, which may be what was wrong (it
-            // shows only in motion): it is aligned again once moving.
+            // A heading sigma beyond the linear filter's reach (the restart's after an IMU gap
+            // too long to bridge) is never linearised, and a reset at rest has no evidence of
+            // the heading, which may be what was wrong (it shows only in motion): either way it
+            // is aligned again in motion, as at the start (docs/filter.md §8.12).
             self.recovery.heading = HeadingStatus::Unknown { anchor: None };
             // The velocity changes so far stay evidence; the track restarts.
             self.recovery.velocity_evidence.last = None;
