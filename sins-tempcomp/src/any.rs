@@ -180,13 +180,14 @@ impl<const P: usize, F: Real> ChunkKernel<P> for AnyModel<P, F> {
         &self,
         cursor: &mut SegmentCursor<F>,
         t: &[F],
+        range: (F, F),
     ) -> Option<LocalPolynomial<F, P>> {
         match self {
-            AnyModel::Linear(m) => m.local_polynomial(&mut (), t),
-            AnyModel::Pwl(m) => m.local_polynomial(cursor, t),
-            AnyModel::Poly(m) => m.local_polynomial(&mut (), t),
-            AnyModel::Rbf(m) => m.local_polynomial(&mut (), t),
-            AnyModel::Pchip(m) => m.local_polynomial(cursor, t),
+            AnyModel::Linear(m) => m.local_polynomial(&mut (), t, range),
+            AnyModel::Pwl(m) => m.local_polynomial(cursor, t, range),
+            AnyModel::Poly(m) => m.local_polynomial(&mut (), t, range),
+            AnyModel::Rbf(m) => m.local_polynomial(&mut (), t, range),
+            AnyModel::Pchip(m) => m.local_polynomial(cursor, t, range),
         }
     }
 }

@@ -2,9 +2,10 @@
 //!
 //! Samples are processed in blocks of 512. When every temperature of a block is inside the nodes
 //! and one polynomial describes the model over it (one segment of a piecewise model, or a global
-//! fit: [`crate::LocalPolynomial`]), a single fused loop evaluates the parameters by Horner's rule
-//! and applies the fast kernel, with loop-invariant coefficients and matrices, which the compiler
-//! vectorises. Otherwise chunks of [`CHUNK`] go through the general path: the out-of-range policy
+//! fit: [`crate::LocalPolynomial`]; one pass over the temperatures tests both), a single fused
+//! loop evaluates the parameters by Horner's rule and applies the fast kernel, with
+//! loop-invariant coefficients and matrices, which the compiler vectorises; its flags are proven
+//! clean per block, or built sample by sample when they are not (docs/temperature.md §3.5.3). Otherwise chunks of [`CHUNK`] go through the general path: the out-of-range policy
 //! per sample, the model into a caller-owned scratch block ([`BatchScratch`], `params[j][i]`),
 //! then the kernel. The arithmetic is the per-sample path's, operation for operation, so an `f64`
 //! batch is **bit-identical** to compensating the samples one by one, and every path raises the
@@ -14,7 +15,9 @@
 use sins_model::CompensationFlags;
 
 use crate::arithmetic::{Arithmetic, FusedOps, Ops, SeparateOps};
-use crate::compensator::{ThermalCompensator, fast_kernel, sample_flags};
+use crate::compensator::{
+    ThermalCompensator, fast_kernel, input_and_output_sum, sample_flags, weight_ok,
+};
 use crate::error::{Error, Result};
 use crate::model::{CHUNK, ChunkKernel, LocalPolynomial, MAX_DEGREE, TemperatureModel};
 use crate::real::Real;
@@ -193,17 +196,9 @@ impl<M: ChunkKernel<P>, const P: usize> ThermalCompensator<M, P> {
             return None;
         }
         let t = &input.temperature_c[start..start + len];
-        let (lo, hi) = self.guard.node_range();
-        // Counting (an integer sum) rather than and-ing booleans lets the compiler vectorise.
-        let in_range = t
-            .iter()
-            .map(|&x| ((x >= lo) & (x <= hi)) as u32)
-            .sum::<u32>() as usize
-            == t.len();
-        if !in_range {
-            return None;
-        }
-        let poly = self.model.local_polynomial(&mut self.cursors[0], t)?;
+        let poly = self
+            .model
+            .local_polynomial(&mut self.cursors[0], t, self.guard.node_range())?;
         match poly.degree {
             1 => Some(self.fused::<1, O>(&poly, input, output, start, len)),
             2 => Some(self.fused::<2, O>(&poly, input, output, start, len)),
@@ -337,6 +332,7 @@ impl<M: ChunkKernel<P>, const P: usize> ThermalCompensator<M, P> {
                 outs,
                 flags,
                 |_| w,
+                weight_ok(w),
             ),
             (None, BiasWeight::PerSample(w)) => {
                 let w = &w[range];
@@ -349,17 +345,45 @@ impl<M: ChunkKernel<P>, const P: usize> ThermalCompensator<M, P> {
                     outs,
                     flags,
                     |i| w[i],
+                    weights_ok(w),
                 )
             }
-            (Some((from, k2)), BiasWeight::Constant(w)) => {
-                fused_loop::<_, O, D, true>(&lower, k2, *from, t, x, outs, flags, |_| w)
-            }
+            (Some((from, k2)), BiasWeight::Constant(w)) => fused_loop::<_, O, D, true>(
+                &lower,
+                k2,
+                *from,
+                t,
+                x,
+                outs,
+                flags,
+                |_| w,
+                weight_ok(w),
+            ),
             (Some((from, k2)), BiasWeight::PerSample(w)) => {
                 let w = &w[range];
-                fused_loop::<_, O, D, true>(&lower, k2, *from, t, x, outs, flags, |i| w[i])
+                fused_loop::<_, O, D, true>(
+                    &lower,
+                    k2,
+                    *from,
+                    t,
+                    x,
+                    outs,
+                    flags,
+                    |i| w[i],
+                    weights_ok(w),
+                )
             }
         }
     }
+}
+
+/// True when every bias weight is good (one counting pass, which the compiler vectorises).
+#[inline(always)]
+fn weights_ok<F: Real>(w: &[F]) -> bool {
+    w.iter()
+        .map(|&w| F::count(!weight_ok(w)))
+        .fold(F::Count::default(), |a, b| a + b)
+        == F::Count::default()
 }
 
 /// The loop-invariant data of the fused kernel.
@@ -386,6 +410,7 @@ fn fused_loop<F: Real, O: Ops, const D: usize, const TWO: bool>(
     outs: [&mut [F]; 6],
     flags: &mut [CompensationFlags],
     weight: impl Fn(usize) -> F,
+    weights_ok: bool,
 ) -> CompensationFlags {
     let len = t.len();
     let x: [&[F]; 6] = x.map(|s| &s[..len]);
@@ -400,7 +425,12 @@ fn fused_loop<F: Real, O: Ops, const D: usize, const TWO: bool>(
         &mut o5[..len],
     );
     let flags = &mut flags[..len];
-    let mut union = CompensationFlags::empty();
+    // The flags are not built in the loop. In range, a sample has a flag only when the sum of its
+    // inputs or of its outputs is not finite, or its weight is bad: the loop counts the samples
+    // whose two sums add up to a number that is not finite (a superset), and only a block with
+    // such a sample or a bad weight has its flags built sample by sample, by the function every
+    // other path uses ([`sample_flags`]).
+    let mut suspects = F::Count::default();
     for i in 0..len {
         let hi = TWO && t[i] >= from;
         let center = if hi { k2.center } else { k.center };
@@ -418,8 +448,20 @@ fn fused_loop<F: Real, O: Ops, const D: usize, const TWO: bool>(
         let (g, a) = fast_kernel::<F, O>(&k.kg, &k.mi, v, gyro, accel, w);
         (o0[i], o1[i], o2[i]) = (g[0], g[1], g[2]);
         (o3[i], o4[i], o5[i]) = (a[0], a[1], a[2]);
-        flags[i] = sample_flags(CompensationFlags::empty(), gyro, accel, w, g, a);
-        union |= flags[i];
+        let sum = input_and_output_sum(gyro, accel, g, a);
+        suspects = suspects + F::count(!sum.is_finite());
+    }
+    if suspects == F::Count::default() && weights_ok {
+        flags.fill(CompensationFlags::empty());
+        return CompensationFlags::empty();
+    }
+    let mut union = CompensationFlags::empty();
+    for (i, flag) in flags.iter_mut().enumerate() {
+        let gyro = [x[0][i], x[1][i], x[2][i]];
+        let accel = [x[3][i], x[4][i], x[5][i]];
+        let (g, a) = ([o0[i], o1[i], o2[i]], [o3[i], o4[i], o5[i]]);
+        *flag = sample_flags(CompensationFlags::empty(), gyro, accel, weight(i), g, a);
+        union |= *flag;
     }
     union
 }

@@ -101,19 +101,42 @@ pub(crate) fn sample_flags<F: Real>(
     g: [F; 3],
     a: [F; 3],
 ) -> CompensationFlags {
-    let input_sum = gyro[0] + gyro[1] + gyro[2] + accel[0] + accel[1] + accel[2];
-    let output_sum = g[0] + g[1] + g[2] + a[0] + a[1] + a[2];
-    let bad_input = !input_sum.is_finite();
-    let bad_weight = !((w > F::ZERO) & (w <= F::from_f64(MAX_INTERVAL_S)));
+    let bad_input = !sum6(gyro, accel).is_finite();
+    let bad_weight = !weight_ok(w);
     let bad_temperature = range.intersects(
         CompensationFlags::NON_FINITE_TEMPERATURE | CompensationFlags::MISSING_TEMPERATURE,
     );
-    let invalid = !output_sum.is_finite() & !bad_input & !bad_temperature;
+    let invalid = !sum6(g, a).is_finite() & !bad_input & !bad_temperature;
     let bits = range.bits()
         | (bad_input as u8 * CompensationFlags::NON_FINITE_INPUT.bits())
         | (bad_weight as u8 * CompensationFlags::BAD_INTERVAL.bits())
         | (invalid as u8 * CompensationFlags::INVALID_PARAMETERS.bits());
     CompensationFlags::from_bits(bits)
+}
+
+/// The sum of a sample's six values, left to right (infinite or NaN when one of them is, or when
+/// they are so large that the sum overflows).
+#[inline(always)]
+fn sum6<F: Real>(gyro: [F; 3], accel: [F; 3]) -> F {
+    gyro[0] + gyro[1] + gyro[2] + accel[0] + accel[1] + accel[2]
+}
+
+/// True when a bias weight is in `(0, MAX_INTERVAL_S]`.
+#[inline(always)]
+pub(crate) fn weight_ok<F: Real>(w: F) -> bool {
+    (w > F::ZERO) & (w <= F::from_f64(MAX_INTERVAL_S))
+}
+
+/// The input sum plus the output sum of [`sample_flags`]: not finite whenever either is, so a
+/// sample whose value is finite, with a good weight and an in-range temperature, has no flag.
+#[inline(always)]
+pub(crate) fn input_and_output_sum<F: Real>(
+    gyro: [F; 3],
+    accel: [F; 3],
+    g: [F; 3],
+    a: [F; 3],
+) -> F {
+    sum6(gyro, accel) + sum6(g, a)
 }
 
 /// `[S(I+E)]⁻¹` from the 12 triad parameters, by cofactors; `None` when singular or non-finite.

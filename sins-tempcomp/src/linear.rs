@@ -6,6 +6,7 @@ use crate::arithmetic::Arithmetic;
 use crate::error::Result;
 use crate::model::{
     CHUNK, ChunkKernel, LocalPolynomial, MAX_DEGREE, ModelBasis, ModelInfo, TemperatureModel,
+    all_within,
 };
 use crate::real::Real;
 use crate::table::NodeTable;
@@ -101,7 +102,15 @@ impl<const P: usize, F: Real> ChunkKernel<P> for LinearFit<P, F> {
     }
 
     #[inline(always)]
-    fn local_polynomial(&self, _: &mut (), _: &[F]) -> Option<LocalPolynomial<F, P>> {
+    fn local_polynomial(
+        &self,
+        _: &mut (),
+        t: &[F],
+        range: (F, F),
+    ) -> Option<LocalPolynomial<F, P>> {
+        if !all_within(t, range, -F::INFINITY, F::INFINITY) {
+            return None;
+        }
         let mut coefficients = [[F::ZERO; MAX_DEGREE + 1]; P];
         for j in 0..P {
             coefficients[j][0] = self.mean[j];

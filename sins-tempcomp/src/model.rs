@@ -137,19 +137,33 @@ pub trait ChunkKernel<const P: usize>: TemperatureModel<P> {
         }
     }
 
-    /// When every temperature of `t_c` (already inside the node range) is described by one
-    /// polynomial — one segment of a piecewise model, or a global fit — that polynomial, with the
-    /// cursor left where `evaluate` would leave it after the last sample. `None` (the default)
-    /// sends the batch through the general chunk path.
+    /// When every temperature of `t_c` is inside the node range `range_c` (`lo ≤ t ≤ hi`, so no
+    /// NaN) and is described by one polynomial — one segment of a piecewise model, or a global
+    /// fit — that polynomial, with the cursor left where `evaluate` would leave it after the last
+    /// sample. `None` (the default) sends the batch through the general chunk path. The common
+    /// case (one segment) costs one pass over `t_c`, which tests the range and the segment at
+    /// once.
     #[inline(always)]
     fn local_polynomial(
         &self,
         cursor: &mut Self::Cursor,
         t_c: &[Self::Scalar],
+        range_c: (Self::Scalar, Self::Scalar),
     ) -> Option<LocalPolynomial<Self::Scalar, P>> {
-        let _ = (cursor, t_c);
+        let _ = (cursor, t_c, range_c);
         None
     }
+}
+
+/// True when every `t` is in `[lo, hi]` and in `[from, below)` (false for NaN): one pass, with
+/// a count the compiler vectorises in the lanes of `F` (and-ing booleans it does not).
+#[inline(always)]
+pub(crate) fn all_within<F: Real>(t: &[F], (lo, hi): (F, F), from: F, below: F) -> bool {
+    let inside = t
+        .iter()
+        .map(|&x| F::count((x >= lo) & (x <= hi) & (x >= from) & (x < below)))
+        .fold(F::Count::default(), |a, b| a + b);
+    inside == F::count_of(t.len())
 }
 
 /// A model's name and cost, for comparison reports.

@@ -17,7 +17,7 @@
 use crate::arithmetic::Arithmetic;
 use crate::error::Result;
 use crate::model::{
-    ChunkKernel, LocalPolynomial, MAX_DEGREE, ModelBasis, ModelInfo, TemperatureModel,
+    ChunkKernel, LocalPolynomial, MAX_DEGREE, ModelBasis, ModelInfo, TemperatureModel, all_within,
 };
 use crate::real::Real;
 use crate::segments::{Breakpoints, SegmentCursor};
@@ -155,18 +155,14 @@ impl<const P: usize, F: Real> ChunkKernel<P> for Pchip<P, F> {
         &self,
         cursor: &mut SegmentCursor<F>,
         t: &[F],
+        range: (F, F),
     ) -> Option<LocalPolynomial<F, P>> {
         let &first = t.first()?;
         let k = self.nodes.segment_from(cursor, first) & (MAX_NODES - 1);
         let tau = self.nodes.tau(k);
-        // Below the first node PCHIP is a line, not the first cubic.
-        let cached = *cursor;
-        let inside = t
-            .iter()
-            .map(|&x| (cached.contains(x) & (x >= tau)) as u32)
-            .sum::<u32>() as usize
-            == t.len();
-        if !inside {
+        // Below the first node PCHIP is a line, not the first cubic: from `τ_k` on only.
+        let (_, hi) = self.nodes.bounds(k);
+        if !all_within(t, range, tau, hi) {
             return None;
         }
         let mut coefficients = [[F::ZERO; MAX_DEGREE + 1]; P];

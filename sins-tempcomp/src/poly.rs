@@ -10,6 +10,7 @@ use crate::arithmetic::Arithmetic;
 use crate::error::{Error, Result};
 use crate::model::{
     CHUNK, ChunkKernel, LocalPolynomial, MAX_DEGREE, ModelBasis, ModelInfo, TemperatureModel,
+    all_within,
 };
 use crate::real::Real;
 use crate::table::NodeTable;
@@ -143,7 +144,15 @@ impl<const P: usize, F: Real> ChunkKernel<P> for PolynomialFit<P, F> {
     }
 
     #[inline(always)]
-    fn local_polynomial(&self, _: &mut (), _: &[F]) -> Option<LocalPolynomial<F, P>> {
+    fn local_polynomial(
+        &self,
+        _: &mut (),
+        t: &[F],
+        range: (F, F),
+    ) -> Option<LocalPolynomial<F, P>> {
+        if !all_within(t, range, -F::INFINITY, F::INFINITY) {
+            return None;
+        }
         Some(LocalPolynomial {
             center: self.center,
             scale: self.inv_scale,

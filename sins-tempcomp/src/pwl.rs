@@ -13,7 +13,7 @@ use crate::arithmetic::Arithmetic;
 use crate::error::Result;
 use crate::model::{
     CHUNK, ChunkKernel, LocalPolynomial, MAX_DEGREE, ModelBasis, ModelInfo, TemperatureModel,
-    UpperPiece,
+    UpperPiece, all_within,
 };
 use crate::real::Real;
 use crate::segments::{Breakpoints, SegmentCursor};
@@ -71,6 +71,18 @@ impl<const P: usize, F: Real> PiecewiseLinear<P, F> {
     /// The breakpoints (node temperatures) and their segment search.
     pub fn breakpoints(&self) -> &Breakpoints<F> {
         &self.nodes
+    }
+
+    /// Segment `k` as polynomial coefficients `[p_k, s_k]` in `t − τ_k`.
+    #[inline(always)]
+    fn piece(&self, k: usize) -> [[F; MAX_DEGREE + 1]; P] {
+        let k = k & (MAX_NODES - 1);
+        let mut c = [[F::ZERO; MAX_DEGREE + 1]; P];
+        for j in 0..P {
+            c[j][0] = self.values[k][j];
+            c[j][1] = self.slopes[k][j];
+        }
+        c
     }
 
     /// `p_k + s_k (t − τ_k)` in segment `k` (the multiply-add in `arithmetic`).
@@ -172,49 +184,41 @@ impl<const P: usize, F: Real> ChunkKernel<P> for PiecewiseLinear<P, F> {
         &self,
         cursor: &mut SegmentCursor<F>,
         t: &[F],
+        range: (F, F),
     ) -> Option<LocalPolynomial<F, P>> {
         let (&first, &last) = (t.first()?, t.last()?);
         let k = self.nodes.segment_from(cursor, first) & (MAX_NODES - 1);
         let (lo, hi) = self.nodes.bounds(k);
-        // Counting (an integer sum) lets the compiler vectorise the tests.
-        let below = t.iter().map(|&x| (x < lo) as u32).sum::<u32>();
-        let above = t.iter().map(|&x| (x >= hi) as u32).sum::<u32>();
-        let finite = t.iter().map(|&x| (!x.is_nan()) as u32).sum::<u32>() as usize == t.len();
-        let pair = match (below, above) {
-            (0, 0) => None,
-            (0, _) if k + 1 < self.nodes.len() => Some(k),
-            (_, 0) if k > 0 => Some(k - 1),
+        // The usual case, in one pass: the whole block in range and in the cached segment.
+        let one = |k: usize| LocalPolynomial {
+            center: self.nodes.tau(k),
+            scale: F::ONE,
+            degree: 1,
+            coefficients: self.piece(k),
+            upper: None,
+        };
+        if all_within(t, range, lo, hi) {
+            return Some(one(k));
+        }
+        // Otherwise two adjacent segments split at their common node, when they cover the block
+        // (rare: the temperature crosses a node). The counts vectorise.
+        let below = t
+            .iter()
+            .map(|&x| F::count(x < lo))
+            .fold(F::Count::default(), |a, b| a + b);
+        let above = t
+            .iter()
+            .map(|&x| F::count(x >= hi))
+            .fold(F::Count::default(), |a, b| a + b);
+        let none = F::Count::default();
+        let a = match (below == none, above == none) {
+            (true, false) if k + 1 < self.nodes.len() => k,
+            (false, true) if k > 0 => k - 1,
             _ => return None,
         };
-        if !finite {
-            return None;
-        }
-        let piece = |k: usize| -> [[F; MAX_DEGREE + 1]; P] {
-            let mut c = [[F::ZERO; MAX_DEGREE + 1]; P];
-            for j in 0..P {
-                c[j][0] = self.values[k][j];
-                c[j][1] = self.slopes[k][j];
-            }
-            c
-        };
-        let Some(a) = pair else {
-            return Some(LocalPolynomial {
-                center: self.nodes.tau(k),
-                scale: F::ONE,
-                degree: 1,
-                coefficients: piece(k),
-                upper: None,
-            });
-        };
-        // The pair must cover the block: no sample outside [lo(a), hi(a + 1)).
         let (lo_a, _) = self.nodes.bounds(a);
         let (_, hi_b) = self.nodes.bounds(a + 1);
-        let covered = t
-            .iter()
-            .map(|&x| ((x >= lo_a) & (x < hi_b)) as u32)
-            .sum::<u32>() as usize
-            == t.len();
-        if !covered {
+        if !all_within(t, range, lo_a, hi_b) {
             return None;
         }
         let _ = self.nodes.segment_from(cursor, last);
@@ -223,11 +227,11 @@ impl<const P: usize, F: Real> ChunkKernel<P> for PiecewiseLinear<P, F> {
             center: self.nodes.tau(a),
             scale: F::ONE,
             degree: 1,
-            coefficients: piece(a & (MAX_NODES - 1)),
+            coefficients: self.piece(a & (MAX_NODES - 1)),
             upper: Some(UpperPiece {
                 from: self.nodes.tau(b),
                 center: self.nodes.tau(b),
-                coefficients: piece(b),
+                coefficients: self.piece(b),
             }),
         })
     }

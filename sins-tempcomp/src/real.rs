@@ -40,6 +40,13 @@ pub trait Real:
     fn is_finite(self) -> bool;
     /// True for NaN.
     fn is_nan(self) -> bool;
+    /// An unsigned integer as wide as this type, for counts the compiler keeps in the lanes of
+    /// this type's vectors (a count of `u32` over `f64` lanes costs a narrowing per vector).
+    type Count: Copy + Default + PartialEq + Add<Output = Self::Count>;
+    /// 1 for `true`, 0 for `false`.
+    fn count(b: bool) -> Self::Count;
+    /// `n` as a count (slices here are far shorter than `u32::MAX`).
+    fn count_of(n: usize) -> Self::Count;
 }
 
 impl Real for f64 {
@@ -77,6 +84,15 @@ impl Real for f64 {
     #[inline]
     fn is_nan(self) -> bool {
         f64::is_nan(self)
+    }
+    type Count = u64;
+    #[inline(always)]
+    fn count(b: bool) -> u64 {
+        b as u64
+    }
+    #[inline(always)]
+    fn count_of(n: usize) -> u64 {
+        n as u64
     }
 }
 
@@ -122,5 +138,14 @@ impl Real for f32 {
     #[inline]
     fn is_nan(self) -> bool {
         f32::is_nan(self)
+    }
+    type Count = u32;
+    #[inline(always)]
+    fn count(b: bool) -> u32 {
+        b as u32
+    }
+    #[inline(always)]
+    fn count_of(n: usize) -> u32 {
+        n as u32
     }
 }
