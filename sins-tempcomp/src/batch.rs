@@ -5,9 +5,10 @@
 //! fit: [`crate::LocalPolynomial`]; one pass over the temperatures tests both), a single fused
 //! loop evaluates the parameters by Horner's rule and applies the fast kernel, with
 //! loop-invariant coefficients and matrices, which the compiler vectorises; its flags are proven
-//! clean per block, or built sample by sample when they are not (docs/temperature.md §3.5.3). Otherwise chunks of [`CHUNK`] go through the general path: the out-of-range policy
-//! per sample, the model into a caller-owned scratch block ([`BatchScratch`], `params[j][i]`),
-//! then the kernel. The arithmetic is the per-sample path's, operation for operation, so an `f64`
+//! clean per block, or built sample by sample when they are not (docs/temperature.md §3.5.3).
+//! Otherwise chunks of [`CHUNK`] go through the general path: the out-of-range policy per
+//! sample, the model into a caller-owned scratch block ([`BatchScratch`], `params[j][i]`), then
+//! the kernel. The arithmetic is the per-sample path's, operation for operation, so an `f64`
 //! batch is **bit-identical** to compensating the samples one by one, and every path raises the
 //! same flags for the same sample ([`crate::compensator::sample_flags`]). One IMU temperature per
 //! sample (per-sensor temperatures go through the per-sample path).
