@@ -205,6 +205,44 @@ fn batch_bias_weights_that_are_not_intervals_are_flagged() {
     }
 }
 
+/// A constant weight that is not an interval, over in-range blocks (the fused loop, where the
+/// outputs stay finite and only the block's weight test can raise the flag): every sample is
+/// flagged; a good one flags none.
+#[test]
+fn a_constant_bias_weight_that_is_not_an_interval_is_flagged_on_every_sample() {
+    let table = truth_table();
+    let n = 600;
+    let x = vec![1e-6; n];
+    let t = vec![25.0; n];
+    for (w, bad) in [(0.01, false), (0.0, true), (-0.01, true), (7200.0, true)] {
+        let mut c = ModelSpec::PiecewiseLinear
+            .compensator(&table, OutOfRange::default())
+            .unwrap();
+        let mut out: [Vec<f64>; 6] = core::array::from_fn(|_| vec![0.0; n]);
+        let mut flags = vec![F::from_bits(0xff); n];
+        let union = run_batch(
+            &mut c,
+            [&x, &x, &x],
+            [&x, &x, &x],
+            &t,
+            BiasWeight::Constant(w),
+            &mut out,
+            &mut flags,
+        )
+        .unwrap();
+        assert!(out.iter().flatten().all(|v| v.is_finite()), "weight {w}");
+        assert_eq!(
+            union.contains(F::BAD_INTERVAL),
+            bad,
+            "weight {w}: {union:?}"
+        );
+        for (k, f) in flags.iter().enumerate() {
+            let expected = if bad { F::BAD_INTERVAL } else { F::empty() };
+            assert_eq!(*f, expected, "weight {w} sample {k}");
+        }
+    }
+}
+
 #[test]
 fn node_tables_refuse_what_they_cannot_represent() {
     let truth = ThermalTruth::new(2.0);
