@@ -190,6 +190,22 @@ impl<const P: usize, F: Real> ChunkKernel<P> for AnyModel<P, F> {
             AnyModel::Pchip(m) => m.local_polynomial(cursor, t, range),
         }
     }
+
+    #[inline(always)]
+    fn candidate_polynomial(
+        &self,
+        cursor: &mut SegmentCursor<F>,
+        first: F,
+        range: (F, F),
+    ) -> Option<LocalPolynomial<F, P>> {
+        match self {
+            AnyModel::Linear(m) => m.candidate_polynomial(&mut (), first, range),
+            AnyModel::Pwl(m) => m.candidate_polynomial(cursor, first, range),
+            AnyModel::Poly(m) => m.candidate_polynomial(&mut (), first, range),
+            AnyModel::Rbf(m) => m.candidate_polynomial(&mut (), first, range),
+            AnyModel::Pchip(m) => m.candidate_polynomial(cursor, first, range),
+        }
+    }
 }
 
 impl<const P: usize, F: Real> ModelInfo for AnyModel<P, F> {

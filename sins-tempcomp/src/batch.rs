@@ -1,23 +1,27 @@
 //! The batch entry point: structure-of-arrays slices, in `f64` or `f32`.
 //!
-//! Samples are processed in blocks of 512. When every temperature of a block is inside the nodes
-//! and one polynomial describes the model over it (one segment of a piecewise model, or a global
-//! fit: [`crate::LocalPolynomial`]; one pass over the temperatures tests both), a single fused
-//! loop evaluates the parameters by Horner's rule and applies the fast kernel, with
-//! loop-invariant coefficients and matrices, which the compiler vectorises; its flags are proven
-//! clean per block, or built sample by sample when they are not (docs/temperature.md §3.5.3).
-//! Otherwise chunks of [`CHUNK`] go through the general path: the out-of-range policy per
-//! sample, the model into a caller-owned scratch block ([`BatchScratch`], `params[j][i]`), then
-//! the kernel. The arithmetic is the per-sample path's, operation for operation, so an `f64`
-//! batch is **bit-identical** to compensating the samples one by one, and every path raises the
-//! same flags for the same sample ([`crate::compensator::sample_flags`]). One IMU temperature per
-//! sample (per-sensor temperatures go through the per-sample path).
+//! Samples are processed in blocks of 512. Where the temperatures stay inside the nodes on one
+//! polynomial of the model (one segment of a piecewise model, or a global fit:
+//! [`crate::LocalPolynomial`]), fused loops evaluate the parameters by Horner's rule and apply
+//! the fast kernel, vectorised by the compiler, over as many blocks as stay on it: the
+//! polynomial is the model's candidate for the first temperature
+//! ([`crate::ChunkKernel::candidate_polynomial`]), set up once per run, and the loops check every
+//! temperature against its valid interval as they go. A block that leaves it is tried with the
+//! polynomial the model finds for the whole block (two pieces across a node); the flags of a fused
+//! block are proven clean, or built sample by sample when they are not (docs/temperature.md
+//! §3.5.3). Otherwise chunks of [`CHUNK`] go through the general path: the out-of-range policy
+//! per sample, the model into a scratch block ([`BatchScratch`], `params[j][i]`, the caller's or
+//! made on first use), then the kernel. The arithmetic is the per-sample path's, operation for
+//! operation, so an `f64` batch is **bit-identical** to compensating the samples one by one, and
+//! every path raises the same flags for the same sample ([`crate::compensator::sample_flags`]).
+//! One IMU temperature per sample (per-sensor temperatures go through the per-sample path).
 
 use sins_model::CompensationFlags;
 
 use crate::arithmetic::{Arithmetic, FusedOps, Ops, SeparateOps};
 use crate::compensator::{
-    ThermalCompensator, fast_kernel, input_and_output_sum, sample_flags, weight_ok,
+    ThermalCompensator, accel_kernel, accel_scaled, fast_kernel, gyro_kernel, gyro_unbiased,
+    mat_vec, sample_flags, sum3, weight_ok,
 };
 use crate::error::{Error, Result};
 use crate::model::{CHUNK, ChunkKernel, LocalPolynomial, MAX_DEGREE, TemperatureModel};
@@ -112,6 +116,10 @@ fn output_slices<'o, F>(
     )
 }
 
+/// A fused run longer than this (about 430 KiB of `f64` samples, in and out: more than a core's
+/// L2 cache) is streamed from memory, with fewer passes over each block.
+const STREAMING_SAMPLES: usize = 4096;
+
 /// Samples per block of the fused path (no scratch memory, so it can be long: the per-block
 /// tests and coefficient set-up are then negligible).
 const FUSED_BLOCK: usize = 512;
@@ -129,15 +137,16 @@ fn check(what: &'static str, found: usize, expected: usize) -> Result<()> {
 }
 
 impl<M: ChunkKernel<P>, const P: usize> ThermalCompensator<M, P> {
-    /// Compensates a batch with scratch on the stack; see
+    /// Compensates a batch with scratch on the stack, made only when a block needs the general
+    /// path (zeroing it costs as much as compensating a hundred samples); see
     /// [`ThermalCompensator::compensate_batch_with_scratch`].
     pub fn compensate_batch(
         &mut self,
         input: &BatchInput<'_, M::Scalar>,
         output: &mut BatchOutput<'_, M::Scalar>,
     ) -> Result<CompensationFlags> {
-        let mut scratch = BatchScratch::default();
-        self.compensate_batch_with_scratch(input, output, &mut scratch)
+        let mut own = None;
+        self.batch(input, output, Scratch::Own(&mut own))
     }
 
     /// Compensates a batch; returns the union of the flags. Slices of different lengths are an
@@ -148,6 +157,16 @@ impl<M: ChunkKernel<P>, const P: usize> ThermalCompensator<M, P> {
         input: &BatchInput<'_, M::Scalar>,
         output: &mut BatchOutput<'_, M::Scalar>,
         scratch: &mut BatchScratch<M::Scalar, P>,
+    ) -> Result<CompensationFlags> {
+        self.batch(input, output, Scratch::Caller(scratch))
+    }
+
+    /// The checks and the dispatch of both entry points.
+    fn batch(
+        &mut self,
+        input: &BatchInput<'_, M::Scalar>,
+        output: &mut BatchOutput<'_, M::Scalar>,
+        scratch: Scratch<'_, M::Scalar, P>,
     ) -> Result<CompensationFlags> {
         let n = input.temperature_c.len();
         for (name, len) in [
@@ -183,10 +202,45 @@ impl<M: ChunkKernel<P>, const P: usize> ThermalCompensator<M, P> {
         }))
     }
 
-    /// The common case over a block: every temperature inside the nodes and one polynomial for
-    /// the whole block (one segment, or a global fit): a single fused loop, no scratch.
+    /// The common case: every temperature inside the nodes and one polynomial for many blocks
+    /// (one segment, or a global fit), fused, no scratch. The model's candidate (the segment of
+    /// the first temperature) is set up once for as many blocks as stay on it, the fused loop
+    /// checking the temperatures as it goes; when the first block leaves it, that block is
+    /// tried with the polynomial [`ChunkKernel::local_polynomial`] finds by looking at the whole
+    /// block (two pieces across a node). Returns how many samples from `start` are done (0:
+    /// none, the first block needs the general path) and the union of their flags.
     #[inline(always)]
-    fn try_fused<O: Ops>(
+    fn try_fused_run<O: Ops>(
+        &mut self,
+        input: &BatchInput<'_, M::Scalar>,
+        output: &mut BatchOutput<'_, M::Scalar>,
+        start: usize,
+        len: usize,
+    ) -> (usize, CompensationFlags) {
+        let none = (0, CompensationFlags::empty());
+        if !self.fast || len == 0 {
+            return none;
+        }
+        let range = self.guard.node_range();
+        let first = input.temperature_c[start];
+        if let Some(poly) = self
+            .model
+            .candidate_polynomial(&mut self.cursors[0], first, range)
+        {
+            let run = self.fused_any::<O>(&poly, input, output, start, len);
+            if run.0 > 0 {
+                return run;
+            }
+        }
+        let block = FUSED_BLOCK.min(len);
+        self.try_fused_exact::<O>(input, output, start, block)
+            .map_or(none, |flags| (block, flags))
+    }
+
+    /// `[start, start + len)` fused with the polynomial [`ChunkKernel::local_polynomial`] finds
+    /// for it, or `None` (nothing usable written).
+    #[inline(always)]
+    fn try_fused_exact<O: Ops>(
         &mut self,
         input: &BatchInput<'_, M::Scalar>,
         output: &mut BatchOutput<'_, M::Scalar>,
@@ -200,11 +254,25 @@ impl<M: ChunkKernel<P>, const P: usize> ThermalCompensator<M, P> {
         let poly = self
             .model
             .local_polynomial(&mut self.cursors[0], t, self.guard.node_range())?;
+        let (done, flags) = self.fused_any::<O>(&poly, input, output, start, len);
+        (done == len).then_some(flags)
+    }
+
+    /// [`Self::fused`] at the polynomial's degree.
+    #[inline(always)]
+    fn fused_any<O: Ops>(
+        &self,
+        poly: &LocalPolynomial<M::Scalar, P>,
+        input: &BatchInput<'_, M::Scalar>,
+        output: &mut BatchOutput<'_, M::Scalar>,
+        start: usize,
+        len: usize,
+    ) -> (usize, CompensationFlags) {
         match poly.degree {
-            1 => Some(self.fused::<1, O>(&poly, input, output, start, len)),
-            2 => Some(self.fused::<2, O>(&poly, input, output, start, len)),
-            3 => Some(self.fused::<3, O>(&poly, input, output, start, len)),
-            _ => None,
+            1 => self.fused::<1, O>(poly, input, output, start, len),
+            2 => self.fused::<2, O>(poly, input, output, start, len),
+            3 => self.fused::<3, O>(poly, input, output, start, len),
+            _ => (0, CompensationFlags::empty()),
         }
     }
 
@@ -276,8 +344,9 @@ impl<M: ChunkKernel<P>, const P: usize> ThermalCompensator<M, P> {
         union
     }
 
-    /// Parameters by Horner's rule of degree `D`, the fast kernel and the flags, in one loop over
-    /// the block (fast path only, so `P = 9`).
+    /// Parameters by Horner's rule of degree `D`, the fast kernel and the flags, fused over the
+    /// blocks of `[start, start + len)` (fast path only, so `P = 9`) up to the first block with
+    /// a temperature outside the polynomial's valid interval: the samples done, and their flags.
     #[inline(always)]
     fn fused<const D: usize, O: Ops>(
         &self,
@@ -286,7 +355,7 @@ impl<M: ChunkKernel<P>, const P: usize> ThermalCompensator<M, P> {
         output: &mut BatchOutput<'_, M::Scalar>,
         start: usize,
         len: usize,
-    ) -> CompensationFlags {
+    ) -> (usize, CompensationFlags) {
         let range = start..start + len;
         let split =
             |c: &[[M::Scalar; MAX_DEGREE + 1]; P]| -> ([[M::Scalar; D]; 9], [M::Scalar; 9]) {
@@ -322,69 +391,139 @@ impl<M: ChunkKernel<P>, const P: usize> ThermalCompensator<M, P> {
         let t = &input.temperature_c[range.clone()];
         let x = input_slices(input, range.clone());
         let (outs, flags) = output_slices(output, range.clone());
+        let valid = poly.valid;
         // Two instantiations of the loop: one segment (no selects at all), or two pieces.
         match (&upper, input.bias_weight) {
-            (None, BiasWeight::Constant(w)) => fused_loop::<_, O, D, false>(
+            (None, BiasWeight::Constant(w)) => fused_run::<_, O, D, false, _>(
                 &lower,
                 &lower,
                 M::Scalar::INFINITY,
+                valid,
                 t,
                 x,
                 outs,
                 flags,
-                |_| w,
-                weight_ok(w),
+                ConstantWeight(w),
             ),
-            (None, BiasWeight::PerSample(w)) => {
-                let w = &w[range];
-                fused_loop::<_, O, D, false>(
-                    &lower,
-                    &lower,
-                    M::Scalar::INFINITY,
-                    t,
-                    x,
-                    outs,
-                    flags,
-                    |i| w[i],
-                    weights_ok(w),
-                )
-            }
-            (Some((from, k2)), BiasWeight::Constant(w)) => fused_loop::<_, O, D, true>(
+            (None, BiasWeight::PerSample(w)) => fused_run::<_, O, D, false, _>(
+                &lower,
+                &lower,
+                M::Scalar::INFINITY,
+                valid,
+                t,
+                x,
+                outs,
+                flags,
+                &w[range],
+            ),
+            (Some((from, k2)), BiasWeight::Constant(w)) => fused_run::<_, O, D, true, _>(
                 &lower,
                 k2,
                 *from,
+                valid,
                 t,
                 x,
                 outs,
                 flags,
-                |_| w,
-                weight_ok(w),
+                ConstantWeight(w),
             ),
-            (Some((from, k2)), BiasWeight::PerSample(w)) => {
-                let w = &w[range];
-                fused_loop::<_, O, D, true>(
-                    &lower,
-                    k2,
-                    *from,
-                    t,
-                    x,
-                    outs,
-                    flags,
-                    |i| w[i],
-                    weights_ok(w),
-                )
-            }
+            (Some((from, k2)), BiasWeight::PerSample(w)) => fused_run::<_, O, D, true, _>(
+                &lower, k2, *from, valid, t, x, outs, flags, &w[range],
+            ),
         }
     }
 }
 
-/// True when every bias weight is good (one counting pass, which the compiler vectorises).
+/// The bias weights of a fused run: one for all, or one per sample.
+trait Weights<F>: Copy {
+    /// The weight of sample `i`.
+    fn at(&self, i: usize) -> F;
+    /// The weights of samples `range`.
+    fn sub(self, range: core::ops::Range<usize>) -> Self;
+}
+
+/// One weight for every sample.
+#[derive(Clone, Copy)]
+struct ConstantWeight<F>(F);
+
+impl<F: Real> Weights<F> for ConstantWeight<F> {
+    #[inline(always)]
+    fn at(&self, _: usize) -> F {
+        self.0
+    }
+
+    #[inline(always)]
+    fn sub(self, _: core::ops::Range<usize>) -> Self {
+        self
+    }
+}
+
+impl<F: Real> Weights<F> for &[F] {
+    #[inline(always)]
+    fn at(&self, i: usize) -> F {
+        self[i]
+    }
+
+    #[inline(always)]
+    fn sub(self, range: core::ops::Range<usize>) -> Self {
+        &self[range]
+    }
+}
+
+/// [`fused_loop`] over the blocks of a run, with its coefficients set up once, up to the first
+/// block with a temperature outside `valid`: the samples done, and the union of their flags.
 #[inline(always)]
-fn weights_ok<F: Real>(w: &[F]) -> bool {
-    w.iter()
-        .map(|&w| F::count(!weight_ok(w)))
-        .fold(F::Count::default(), |a, b| a + b)
-        == F::Count::default()
+#[allow(clippy::too_many_arguments)] // the loop's data, kept in locals for the vectoriser
+fn fused_run<F: Real, O: Ops, const D: usize, const TWO: bool, W: Weights<F>>(
+    k: &FusedCoefficients<F, D>,
+    k2: &FusedCoefficients<F, D>,
+    from: F,
+    valid: (F, F),
+    t: &[F],
+    x: [&[F]; 6],
+    outs: [&mut [F]; 6],
+    flags: &mut [CompensationFlags],
+    weights: W,
+) -> (usize, CompensationFlags) {
+    let n = t.len();
+    let streaming = n > STREAMING_SAMPLES;
+    let [o0, o1, o2, o3, o4, o5] = outs;
+    let (mut done, mut union) = (0, CompensationFlags::empty());
+    while done < n {
+        let r = done..done + FUSED_BLOCK.min(n - done);
+        let block = fused_loop::<F, O, D, TWO>(
+            k,
+            k2,
+            from,
+            valid,
+            &t[r.clone()],
+            [
+                &x[0][r.clone()],
+                &x[1][r.clone()],
+                &x[2][r.clone()],
+                &x[3][r.clone()],
+                &x[4][r.clone()],
+                &x[5][r.clone()],
+            ],
+            [
+                &mut o0[r.clone()],
+                &mut o1[r.clone()],
+                &mut o2[r.clone()],
+                &mut o3[r.clone()],
+                &mut o4[r.clone()],
+                &mut o5[r.clone()],
+            ],
+            &mut flags[r.clone()],
+            weights.sub(r.clone()),
+            streaming,
+        );
+        match block {
+            Some(f) => union |= f,
+            None => break,
+        }
+        done = r.end;
+    }
+    (done, union)
 }
 
 /// The loop-invariant data of the fused kernel.
@@ -397,23 +536,35 @@ struct FusedCoefficients<F: Real, const D: usize> {
     mi: crate::compensator::M3<F>,
 }
 
-/// The fused loop: every slice has the block's length, so there are no bounds checks and the
-/// compiler vectorises across samples. With `TWO`, samples from `from` on use the second piece
-/// `k2` (branch-free selects); without, there is one piece and no select at all.
+/// The fused loop over one block: every slice has the block's length, so there are no bounds
+/// checks and the compiler vectorises across samples. With `TWO`, samples from `from` on use
+/// the second piece `k2` (branch-free selects); without, there is one piece and no select.
+///
+/// In cache, four loops, two per triad, so that each one's loop-invariant coefficients fit in
+/// the vector registers (one loop over the whole kernel spills them; docs/temperature.md
+/// §3.5.3): the parameters and the unbiased (and, for the accelerometer, scaled) input, written
+/// to the outputs, then the matrix product in place. A `streaming` run (from memory) makes one
+/// loop per triad instead: a pass less over the outputs costs more there than the spills. The
+/// first loop also counts the temperatures outside `valid`: any, and the block is left to the
+/// caller (`None`). Each operation is the per-sample kernel's ([`fast_kernel`]), in its order,
+/// so the bits are the same.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)] // the loop's data, kept in locals for the vectoriser
 fn fused_loop<F: Real, O: Ops, const D: usize, const TWO: bool>(
     k: &FusedCoefficients<F, D>,
     k2: &FusedCoefficients<F, D>,
     from: F,
+    valid: (F, F),
     t: &[F],
     x: [&[F]; 6],
     outs: [&mut [F]; 6],
     flags: &mut [CompensationFlags],
-    weight: impl Fn(usize) -> F,
-    weights_ok: bool,
-) -> CompensationFlags {
+    weights: impl Weights<F>,
+    streaming: bool,
+) -> Option<CompensationFlags> {
     let len = t.len();
+    let weights = weights.sub(0..len);
+    let weight = |i: usize| weights.at(i);
     let x: [&[F]; 6] = x.map(|s| &s[..len]);
     // Spelled out: `outs.map(|o| &mut o[..len])` measured 4-15% slower here.
     let [o0, o1, o2, o3, o4, o5] = outs;
@@ -426,35 +577,71 @@ fn fused_loop<F: Real, O: Ops, const D: usize, const TWO: bool>(
         &mut o5[..len],
     );
     let flags = &mut flags[..len];
-    // The flags are not built in the loop. In range, a sample has a flag only when the sum of its
-    // inputs or of its outputs is not finite, or its weight is bad: the loop counts the samples
-    // whose two sums add up to a number that is not finite (a superset), and only a block with
-    // such a sample or a bad weight has its flags built sample by sample, by the function every
-    // other path uses ([`sample_flags`]).
-    let mut suspects = F::Count::default();
-    for i in 0..len {
-        let hi = TWO && t[i] >= from;
-        let center = if hi { k2.center } else { k.center };
-        let u = (t[i] - center) * k.scale;
-        let v: [F; 9] = core::array::from_fn(|j| {
-            let mut p = if hi { k2.top[j] } else { k.top[j] };
-            for m in (0..D).rev() {
-                p = O::fma(p, u, if hi { k2.c[j][m] } else { k.c[j][m] });
-            }
-            p
-        });
-        let gyro = [x[0][i], x[1][i], x[2][i]];
-        let accel = [x[3][i], x[4][i], x[5][i]];
-        let w = weight(i);
-        let (g, a) = fast_kernel::<F, O>(&k.kg, &k.mi, v, gyro, accel, w);
-        (o0[i], o1[i], o2[i]) = (g[0], g[1], g[2]);
-        (o3[i], o4[i], o5[i]) = (a[0], a[1], a[2]);
-        let sum = input_and_output_sum(gyro, accel, g, a);
-        suspects = suspects + F::count(!sum.is_finite());
+    let none = F::Count::default();
+    let (mut outside, mut suspects, mut bad_weights) = (none, none, none);
+    // The flags are not built in the loops. In range, a sample with a good weight has a flag only
+    // when the sum of a triad's outputs is not finite (`sample_flags`: a NaN or infinite input
+    // makes its whole triad's output so): the loops count those sums and the bad weights, and
+    // only a block with a count has its flags built sample by sample, by the function every other
+    // path uses.
+    if streaming {
+        for i in 0..len {
+            let hi = TWO && t[i] >= from;
+            let u = local_u(k, k2, hi, t[i]);
+            let b: [F; 3] = core::array::from_fn(|j| horner::<F, O, D>(k, k2, hi, j, u));
+            let g = gyro_kernel::<F, O>(&k.kg, b, [x[0][i], x[1][i], x[2][i]], weight(i));
+            (o0[i], o1[i], o2[i]) = (g[0], g[1], g[2]);
+            outside = outside + F::count(!((t[i] >= valid.0) & (t[i] < valid.1)));
+            suspects = suspects + F::count(!sum3(g).is_finite());
+        }
+        if outside != none {
+            return None;
+        }
+        for i in 0..len {
+            let hi = TWO && t[i] >= from;
+            let u = local_u(k, k2, hi, t[i]);
+            let v: [F; 6] = core::array::from_fn(|j| horner::<F, O, D>(k, k2, hi, j + 3, u));
+            let w = weight(i);
+            let a = accel_kernel::<F, O>(&k.mi, v, [x[3][i], x[4][i], x[5][i]], w);
+            (o3[i], o4[i], o5[i]) = (a[0], a[1], a[2]);
+            suspects = suspects + F::count(!sum3(a).is_finite());
+            bad_weights = bad_weights + F::count(!weight_ok(w));
+        }
+    } else {
+        for i in 0..len {
+            let hi = TWO && t[i] >= from;
+            let u = local_u(k, k2, hi, t[i]);
+            let b: [F; 3] = core::array::from_fn(|j| horner::<F, O, D>(k, k2, hi, j, u));
+            let ug = gyro_unbiased::<F, O>(b, [x[0][i], x[1][i], x[2][i]], weight(i));
+            (o0[i], o1[i], o2[i]) = (ug[0], ug[1], ug[2]);
+            outside = outside + F::count(!((t[i] >= valid.0) & (t[i] < valid.1)));
+        }
+        if outside != none {
+            return None;
+        }
+        for i in 0..len {
+            let g = mat_vec::<F, O>(&k.kg, [o0[i], o1[i], o2[i]]);
+            (o0[i], o1[i], o2[i]) = (g[0], g[1], g[2]);
+            suspects = suspects + F::count(!sum3(g).is_finite());
+        }
+        for i in 0..len {
+            let hi = TWO && t[i] >= from;
+            let u = local_u(k, k2, hi, t[i]);
+            let v: [F; 6] = core::array::from_fn(|j| horner::<F, O, D>(k, k2, hi, j + 3, u));
+            let w = weight(i);
+            let ua = accel_scaled::<F, O>(v, [x[3][i], x[4][i], x[5][i]], w);
+            (o3[i], o4[i], o5[i]) = (ua[0], ua[1], ua[2]);
+            bad_weights = bad_weights + F::count(!weight_ok(w));
+        }
+        for i in 0..len {
+            let a = mat_vec::<F, O>(&k.mi, [o3[i], o4[i], o5[i]]);
+            (o3[i], o4[i], o5[i]) = (a[0], a[1], a[2]);
+            suspects = suspects + F::count(!sum3(a).is_finite());
+        }
     }
-    if suspects == F::Count::default() && weights_ok {
+    if suspects == none && bad_weights == none {
         flags.fill(CompensationFlags::empty());
-        return CompensationFlags::empty();
+        return Some(CompensationFlags::empty());
     }
     let mut union = CompensationFlags::empty();
     for (i, flag) in flags.iter_mut().enumerate() {
@@ -464,13 +651,41 @@ fn fused_loop<F: Real, O: Ops, const D: usize, const TWO: bool>(
         *flag = sample_flags(CompensationFlags::empty(), gyro, accel, weight(i), g, a);
         union |= *flag;
     }
-    union
+    Some(union)
+}
+
+/// The local variable of the sample's piece.
+#[inline(always)]
+fn local_u<F: Real, const D: usize>(
+    k: &FusedCoefficients<F, D>,
+    k2: &FusedCoefficients<F, D>,
+    hi: bool,
+    t: F,
+) -> F {
+    let center = if hi { k2.center } else { k.center };
+    (t - center) * k.scale
+}
+
+/// Parameter `j` by Horner's rule in `u`, from the sample's piece.
+#[inline(always)]
+fn horner<F: Real, O: Ops, const D: usize>(
+    k: &FusedCoefficients<F, D>,
+    k2: &FusedCoefficients<F, D>,
+    hi: bool,
+    j: usize,
+    u: F,
+) -> F {
+    let mut p = if hi { k2.top[j] } else { k.top[j] };
+    for m in (0..D).rev() {
+        p = O::fma(p, u, if hi { k2.c[j][m] } else { k.c[j][m] });
+    }
+    p
 }
 
 /// The whole batch as one operation for [`pulp::Arch::dispatch`].
 struct BatchOp<'c, 's, 'i, 'b, 'o, 'p, M: TemperatureModel<P>, const P: usize> {
     comp: &'c mut ThermalCompensator<M, P>,
-    scratch: &'s mut BatchScratch<M::Scalar, P>,
+    scratch: Scratch<'s, M::Scalar, P>,
     input: &'i BatchInput<'b, M::Scalar>,
     output: &'o mut BatchOutput<'p, M::Scalar>,
     n: usize,
@@ -490,34 +705,60 @@ impl<M: ChunkKernel<P>, const P: usize> pulp::WithSimd for BatchOp<'_, '_, '_, '
 }
 
 impl<M: ChunkKernel<P>, const P: usize> BatchOp<'_, '_, '_, '_, '_, '_, M, P> {
-    /// The batch, block by block, in the arithmetic `O`.
+    /// The batch in the arithmetic `O`: fused runs where they apply, otherwise one block at a
+    /// time in chunks, each fused if one polynomial covers it or by the general path.
     #[inline(always)]
-    fn blocks<O: Ops>(self) -> CompensationFlags {
+    fn blocks<O: Ops>(mut self) -> CompensationFlags {
         let mut all = CompensationFlags::empty();
         let mut block = 0;
         while block < self.n {
+            let (done, flags) =
+                self.comp
+                    .try_fused_run::<O>(self.input, self.output, block, self.n - block);
+            all |= flags;
+            if done > 0 {
+                block += done;
+                continue;
+            }
             let block_len = FUSED_BLOCK.min(self.n - block);
-            if let Some(flags) = self
-                .comp
-                .try_fused::<O>(self.input, self.output, block, block_len)
-            {
-                all |= flags;
-            } else {
-                let mut start = block;
-                while start < block + block_len {
-                    let len = CHUNK.min(block + block_len - start);
-                    all |= self
-                        .comp
-                        .try_fused::<O>(self.input, self.output, start, len)
-                        .unwrap_or_else(|| {
-                            self.comp
-                                .chunk::<O>(self.scratch, self.input, self.output, start, len)
-                        });
-                    start += len;
-                }
+            let mut start = block;
+            while start < block + block_len {
+                let len = CHUNK.min(block + block_len - start);
+                all |= match self
+                    .comp
+                    .try_fused_exact::<O>(self.input, self.output, start, len)
+                {
+                    Some(flags) => flags,
+                    None => self.comp.chunk::<O>(
+                        self.scratch.get(),
+                        self.input,
+                        self.output,
+                        start,
+                        len,
+                    ),
+                };
+                start += len;
             }
             block += block_len;
         }
         all
+    }
+}
+
+/// The general path's scratch: the caller's, or made on first use.
+enum Scratch<'s, F: Real, const P: usize> {
+    /// Given by the caller.
+    Caller(&'s mut BatchScratch<F, P>),
+    /// Made when a chunk first needs it (in the caller's frame: never moved).
+    Own(&'s mut Option<BatchScratch<F, P>>),
+}
+
+impl<F: Real, const P: usize> Scratch<'_, F, P> {
+    #[inline(always)]
+    fn get(&mut self) -> &mut BatchScratch<F, P> {
+        match self {
+            Scratch::Caller(s) => s,
+            Scratch::Own(own) => own.get_or_insert_with(BatchScratch::default),
+        }
     }
 }

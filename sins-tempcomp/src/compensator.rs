@@ -61,14 +61,57 @@ pub(crate) fn fast_kernel<F: Real, O: Ops>(
     accel: [F; 3],
     w: F,
 ) -> ([F; 3], [F; 3]) {
-    // `x − v w` as `(−v) w + x`: the same bits as the subtraction when not fused.
-    let less_bias = |x: F, b: F| O::fma(-b, w, x);
-    let ug = [
-        less_bias(gyro[0], v[0]),
-        less_bias(gyro[1], v[1]),
-        less_bias(gyro[2], v[2]),
-    ];
-    let (sx, sy, sz) = (v[6], v[7], v[8]);
+    let [g0, g1, g2, a0, a1, a2, sx, sy, sz] = v;
+    (
+        gyro_kernel::<F, O>(kg_inv, [g0, g1, g2], gyro, w),
+        accel_kernel::<F, O>(m_inv, [a0, a1, a2, sx, sy, sz], accel, w),
+    )
+}
+
+/// `x − b w` as `(−b) w + x`: the same bits as the subtraction when not fused.
+#[inline(always)]
+fn less_bias<F: Real, O: Ops>(x: F, b: F, w: F) -> F {
+    O::fma(-b, w, x)
+}
+
+/// The gyro half of [`fast_kernel`]: `K_g⁻¹ (ΔN_g − G_b w)`.
+#[inline(always)]
+pub(crate) fn gyro_kernel<F: Real, O: Ops>(
+    kg_inv: &M3<F>,
+    bias: [F; 3],
+    gyro: [F; 3],
+    w: F,
+) -> [F; 3] {
+    mat_vec::<F, O>(kg_inv, gyro_unbiased::<F, O>(bias, gyro, w))
+}
+
+/// `ΔN_g − G_b w`, the gyro input of the matrix product.
+#[inline(always)]
+pub(crate) fn gyro_unbiased<F: Real, O: Ops>(bias: [F; 3], gyro: [F; 3], w: F) -> [F; 3] {
+    [
+        less_bias::<F, O>(gyro[0], bias[0], w),
+        less_bias::<F, O>(gyro[1], bias[1], w),
+        less_bias::<F, O>(gyro[2], bias[2], w),
+    ]
+}
+
+/// The accelerometer half of [`fast_kernel`]: `(I+M)⁻¹ diag(1/S_a) (ΔN_a − A_b w)`, with
+/// `v = [A_b(3), S_a(3)]`.
+#[inline(always)]
+pub(crate) fn accel_kernel<F: Real, O: Ops>(
+    m_inv: &M3<F>,
+    v: [F; 6],
+    accel: [F; 3],
+    w: F,
+) -> [F; 3] {
+    mat_vec::<F, O>(m_inv, accel_scaled::<F, O>(v, accel, w))
+}
+
+/// `diag(1/S_a) (ΔN_a − A_b w)`, the accelerometer input of the matrix product, with
+/// `v = [A_b(3), S_a(3)]`.
+#[inline(always)]
+pub(crate) fn accel_scaled<F: Real, O: Ops>(v: [F; 6], accel: [F; 3], w: F) -> [F; 3] {
+    let (sx, sy, sz) = (v[3], v[4], v[5]);
     let syz = sy * sz;
     let positive = (sx > F::ZERO) & (sy > F::ZERO) & (sz > F::ZERO);
     let r = if positive {
@@ -76,22 +119,26 @@ pub(crate) fn fast_kernel<F: Real, O: Ops>(
     } else {
         F::NAN
     };
-    let ua = [
-        less_bias(accel[0], v[3]) * (syz * r),
-        less_bias(accel[1], v[4]) * (sx * sz * r),
-        less_bias(accel[2], v[5]) * (sx * sy * r),
-    ];
-    (mat_vec::<F, O>(kg_inv, ug), mat_vec::<F, O>(m_inv, ua))
+    [
+        less_bias::<F, O>(accel[0], v[0], w) * (syz * r),
+        less_bias::<F, O>(accel[1], v[1], w) * (sx * sz * r),
+        less_bias::<F, O>(accel[2], v[2], w) * (sx * sy * r),
+    ]
 }
 
 /// The flags of one compensated sample, the same on every path (per sample, batch, fused):
 /// the range flags of its temperature, plus
-/// * [`CompensationFlags::NON_FINITE_INPUT`] when an input is NaN or infinite (or so large that
-///   their sum overflows);
+/// * [`CompensationFlags::NON_FINITE_INPUT`] when an input is NaN or infinite, or when a triad's
+///   inputs are so large that the sum of its outputs and the sum of its inputs both overflow;
 /// * [`CompensationFlags::BAD_INTERVAL`] when the bias weight `w` is not in `(0, MAX_INTERVAL_S]`
 ///   (for increments the weight is the interval);
-/// * [`CompensationFlags::INVALID_PARAMETERS`] when the output is not finite although the input
-///   and the temperature are (parameters that do not form a usable model there).
+/// * [`CompensationFlags::INVALID_PARAMETERS`] when the sum of a triad's outputs is not finite
+///   (an output NaN or infinite, or so large that the sum overflows) although the inputs and
+///   the temperature are good (parameters that do not form a usable model there).
+///
+/// A sample with a flag other than the range's or the interval's therefore always has a triad
+/// whose output sum is not finite (a NaN or infinite input makes every output of its triad NaN or
+/// infinite, through finite matrices): the fused batch loop counts only those sums.
 #[inline(always)]
 pub(crate) fn sample_flags<F: Real>(
     range: CompensationFlags,
@@ -101,12 +148,16 @@ pub(crate) fn sample_flags<F: Real>(
     g: [F; 3],
     a: [F; 3],
 ) -> CompensationFlags {
-    let bad_input = !sum6(gyro, accel).is_finite();
+    let finite = |v: [F; 3]| v[0].is_finite() & v[1].is_finite() & v[2].is_finite();
+    let overflowing =
+        |input: [F; 3], output: [F; 3]| !sum3(input).is_finite() & !sum3(output).is_finite();
+    let bad_input = !finite(gyro) | !finite(accel) | overflowing(gyro, g) | overflowing(accel, a);
     let bad_weight = !weight_ok(w);
     let bad_temperature = range.intersects(
         CompensationFlags::NON_FINITE_TEMPERATURE | CompensationFlags::MISSING_TEMPERATURE,
     );
-    let invalid = !sum6(g, a).is_finite() & !bad_input & !bad_temperature;
+    let bad_output = !(sum3(g).is_finite() & sum3(a).is_finite());
+    let invalid = bad_output & !bad_input & !bad_temperature;
     let bits = range.bits()
         | (bad_input as u8 * CompensationFlags::NON_FINITE_INPUT.bits())
         | (bad_weight as u8 * CompensationFlags::BAD_INTERVAL.bits())
@@ -114,29 +165,17 @@ pub(crate) fn sample_flags<F: Real>(
     CompensationFlags::from_bits(bits)
 }
 
-/// The sum of a sample's six values, left to right (infinite or NaN when one of them is, or when
-/// they are so large that the sum overflows).
+/// The sum of a triad's three values, left to right (infinite or NaN when one of them is, or
+/// when they are so large that the sum overflows).
 #[inline(always)]
-fn sum6<F: Real>(gyro: [F; 3], accel: [F; 3]) -> F {
-    gyro[0] + gyro[1] + gyro[2] + accel[0] + accel[1] + accel[2]
+pub(crate) fn sum3<F: Real>(v: [F; 3]) -> F {
+    v[0] + v[1] + v[2]
 }
 
 /// True when a bias weight is in `(0, MAX_INTERVAL_S]`.
 #[inline(always)]
 pub(crate) fn weight_ok<F: Real>(w: F) -> bool {
     (w > F::ZERO) & (w <= F::from_f64(MAX_INTERVAL_S))
-}
-
-/// The input sum plus the output sum of [`sample_flags`]: not finite whenever either is, so a
-/// sample whose value is finite, with a good weight and an in-range temperature, has no flag.
-#[inline(always)]
-pub(crate) fn input_and_output_sum<F: Real>(
-    gyro: [F; 3],
-    accel: [F; 3],
-    g: [F; 3],
-    a: [F; 3],
-) -> F {
-    sum6(gyro, accel) + sum6(g, a)
 }
 
 /// `[S(I+E)]⁻¹` from the 12 triad parameters, by cofactors; `None` when singular or non-finite.

@@ -101,7 +101,7 @@ pub use error::{Error, Result};
 pub use linear::LinearFit;
 pub use model::{
     CHUNK, ChunkKernel, LocalPolynomial, MAX_DEGREE, ModelBasis, ModelInfo, TemperatureModel,
-    UpperPiece,
+    UpperPiece, valid_interval,
 };
 pub use params::{FULL_LAYOUT, PAPER_LAYOUT, PARAM_NAMES, PARAM_SENSOR, ParameterSet};
 pub use pchip::Pchip;

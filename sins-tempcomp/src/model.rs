@@ -34,6 +34,11 @@ pub struct LocalPolynomial<F: Real, const P: usize> {
     /// A second piece used from a node on (`T ≥ from`), for a block that straddles one node of a
     /// piecewise model (a temperature crossing, or hovering at, a node).
     pub upper: Option<UpperPiece<F, P>>,
+    /// The temperatures the polynomial (with its upper piece) describes, `valid.0 ≤ T < valid.1`
+    /// \[°C\], inside the node range ([`valid_interval`]). The fused batch loop checks every
+    /// temperature of its block against it and hands a block with any other temperature (or a
+    /// NaN) to [`ChunkKernel::local_polynomial`] or the general path.
+    pub valid: (F, F),
 }
 
 /// The second piece of a [`LocalPolynomial`] (same degree and scale).
@@ -153,6 +158,32 @@ pub trait ChunkKernel<const P: usize>: TemperatureModel<P> {
         let _ = (cursor, t_c, range_c);
         None
     }
+
+    /// The polynomial a block that starts at `first_c` most likely lies on (the segment of
+    /// `first_c`, with the cursor moved there, or a global fit), without looking at the rest of
+    /// the block: its [`LocalPolynomial::valid`] interval is what the fused loop checks, as it
+    /// goes, instead of a separate pass over the temperatures. A block that leaves it is redone
+    /// through [`Self::local_polynomial`]. `None` (the default): the batch calls
+    /// [`Self::local_polynomial`] directly.
+    #[inline(always)]
+    fn candidate_polynomial(
+        &self,
+        cursor: &mut Self::Cursor,
+        first_c: Self::Scalar,
+        range_c: (Self::Scalar, Self::Scalar),
+    ) -> Option<LocalPolynomial<Self::Scalar, P>> {
+        let _ = (cursor, first_c, range_c);
+        None
+    }
+}
+
+/// The half-open interval `[lo, hi)` of the temperatures that are both in the node range
+/// `[range.0, range.1]` (closed) and in `[from, below)`.
+#[inline(always)]
+pub fn valid_interval<F: Real>(range: (F, F), from: F, below: F) -> (F, F) {
+    let lo = if from > range.0 { from } else { range.0 };
+    let top = range.1.next_up();
+    (lo, if below < top { below } else { top })
 }
 
 /// True when every `t` is in `[lo, hi]` and in `[from, below)` (false for NaN): one pass, with

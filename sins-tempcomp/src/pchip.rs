@@ -18,6 +18,7 @@ use crate::arithmetic::Arithmetic;
 use crate::error::Result;
 use crate::model::{
     ChunkKernel, LocalPolynomial, MAX_DEGREE, ModelBasis, ModelInfo, TemperatureModel, all_within,
+    valid_interval,
 };
 use crate::real::Real;
 use crate::segments::{Breakpoints, SegmentCursor};
@@ -158,13 +159,22 @@ impl<const P: usize, F: Real> ChunkKernel<P> for Pchip<P, F> {
         range: (F, F),
     ) -> Option<LocalPolynomial<F, P>> {
         let &first = t.first()?;
+        let cubic = self.candidate_polynomial(cursor, first, range)?;
+        all_within(t, range, cubic.valid.0, cubic.valid.1).then_some(cubic)
+    }
+
+    /// The cubic of the first temperature's segment (the cached one, two comparisons).
+    #[inline(always)]
+    fn candidate_polynomial(
+        &self,
+        cursor: &mut SegmentCursor<F>,
+        first: F,
+        range: (F, F),
+    ) -> Option<LocalPolynomial<F, P>> {
         let k = self.nodes.segment_from(cursor, first) & (MAX_NODES - 1);
         let tau = self.nodes.tau(k);
         // Below the first node PCHIP is a line, not the first cubic: from `τ_k` on only.
         let (_, hi) = self.nodes.bounds(k);
-        if !all_within(t, range, tau, hi) {
-            return None;
-        }
         let mut coefficients = [[F::ZERO; MAX_DEGREE + 1]; P];
         for j in 0..P {
             coefficients[j][..4].copy_from_slice(&self.coefficients[k][j]);
@@ -175,6 +185,7 @@ impl<const P: usize, F: Real> ChunkKernel<P> for Pchip<P, F> {
             degree: 3,
             coefficients,
             upper: None,
+            valid: valid_interval(range, tau, hi),
         })
     }
 }

@@ -10,7 +10,7 @@ use crate::arithmetic::Arithmetic;
 use crate::error::{Error, Result};
 use crate::model::{
     CHUNK, ChunkKernel, LocalPolynomial, MAX_DEGREE, ModelBasis, ModelInfo, TemperatureModel,
-    all_within,
+    all_within, valid_interval,
 };
 use crate::real::Real;
 use crate::table::NodeTable;
@@ -146,19 +146,30 @@ impl<const P: usize, F: Real> ChunkKernel<P> for PolynomialFit<P, F> {
     #[inline(always)]
     fn local_polynomial(
         &self,
-        _: &mut (),
+        cursor: &mut (),
         t: &[F],
         range: (F, F),
     ) -> Option<LocalPolynomial<F, P>> {
-        if !all_within(t, range, -F::INFINITY, F::INFINITY) {
-            return None;
-        }
+        let &first = t.first()?;
+        let fit = self.candidate_polynomial(cursor, first, range)?;
+        all_within(t, range, fit.valid.0, fit.valid.1).then_some(fit)
+    }
+
+    /// The fit itself, valid over the node range.
+    #[inline(always)]
+    fn candidate_polynomial(
+        &self,
+        _: &mut (),
+        _: F,
+        range: (F, F),
+    ) -> Option<LocalPolynomial<F, P>> {
         Some(LocalPolynomial {
             center: self.center,
             scale: self.inv_scale,
             degree: self.degree,
             coefficients: self.coefficients,
             upper: None,
+            valid: valid_interval(range, -F::INFINITY, F::INFINITY),
         })
     }
 }

@@ -13,7 +13,7 @@ use crate::arithmetic::Arithmetic;
 use crate::error::Result;
 use crate::model::{
     CHUNK, ChunkKernel, LocalPolynomial, MAX_DEGREE, ModelBasis, ModelInfo, TemperatureModel,
-    UpperPiece, all_within,
+    UpperPiece, all_within, valid_interval,
 };
 use crate::real::Real;
 use crate::segments::{Breakpoints, SegmentCursor};
@@ -187,21 +187,15 @@ impl<const P: usize, F: Real> ChunkKernel<P> for PiecewiseLinear<P, F> {
         range: (F, F),
     ) -> Option<LocalPolynomial<F, P>> {
         let (&first, &last) = (t.first()?, t.last()?);
-        let k = self.nodes.segment_from(cursor, first) & (MAX_NODES - 1);
-        let (lo, hi) = self.nodes.bounds(k);
+        let one = self.candidate_polynomial(cursor, first, range)?;
         // The usual case, in one pass: the whole block in range and in the cached segment.
-        let one = |k: usize| LocalPolynomial {
-            center: self.nodes.tau(k),
-            scale: F::ONE,
-            degree: 1,
-            coefficients: self.piece(k),
-            upper: None,
-        };
-        if all_within(t, range, lo, hi) {
-            return Some(one(k));
+        if all_within(t, range, one.valid.0, one.valid.1) {
+            return Some(one);
         }
         // Otherwise two adjacent segments split at their common node, when they cover the block
         // (rare: the temperature crosses a node). The counts vectorise.
+        let k = self.nodes.segment_from(cursor, first) & (MAX_NODES - 1);
+        let (lo, hi) = self.nodes.bounds(k);
         let below = t
             .iter()
             .map(|&x| F::count(x < lo))
@@ -233,6 +227,27 @@ impl<const P: usize, F: Real> ChunkKernel<P> for PiecewiseLinear<P, F> {
                 center: self.nodes.tau(b),
                 coefficients: self.piece(b),
             }),
+            valid: valid_interval(range, lo_a, hi_b),
+        })
+    }
+
+    /// The segment of the first temperature (the cached one, two comparisons).
+    #[inline(always)]
+    fn candidate_polynomial(
+        &self,
+        cursor: &mut SegmentCursor<F>,
+        first: F,
+        range: (F, F),
+    ) -> Option<LocalPolynomial<F, P>> {
+        let k = self.nodes.segment_from(cursor, first) & (MAX_NODES - 1);
+        let (lo, hi) = self.nodes.bounds(k);
+        Some(LocalPolynomial {
+            center: self.nodes.tau(k),
+            scale: F::ONE,
+            degree: 1,
+            coefficients: self.piece(k),
+            upper: None,
+            valid: valid_interval(range, lo, hi),
         })
     }
 }

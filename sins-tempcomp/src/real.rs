@@ -40,6 +40,8 @@ pub trait Real:
     fn is_finite(self) -> bool;
     /// True for NaN.
     fn is_nan(self) -> bool;
+    /// The least number greater than `self` (`f64::next_up`).
+    fn next_up(self) -> Self;
     /// An unsigned integer as wide as this type, for counts the compiler keeps in the lanes of
     /// this type's vectors (a count of `u32` over `f64` lanes costs a narrowing per vector).
     type Count: Copy + Default + PartialEq + Add<Output = Self::Count>;
@@ -84,6 +86,11 @@ impl Real for f64 {
     #[inline]
     fn is_nan(self) -> bool {
         f64::is_nan(self)
+    }
+
+    #[inline(always)]
+    fn next_up(self) -> Self {
+        f64::next_up(self)
     }
     type Count = u64;
     #[inline(always)]
@@ -138,6 +145,11 @@ impl Real for f32 {
     #[inline]
     fn is_nan(self) -> bool {
         f32::is_nan(self)
+    }
+
+    #[inline(always)]
+    fn next_up(self) -> Self {
+        f32::next_up(self)
     }
     type Count = u32;
     #[inline(always)]

@@ -289,7 +289,7 @@ fn batch_f64_is_bit_identical_to_the_per_sample_path_for_every_model() {
 
 /// Bad samples inside blocks whose temperatures are all inside the nodes (the batch's fused
 /// loop, not the general chunks that out-of-range temperatures send a block to): a NaN and an
-/// infinite input, two finite inputs whose sum overflows, inputs at the edge of the range, and
+/// infinite input, two finite inputs of a triad whose sum overflows, inputs at the edge of the range, and
 /// bias weights that are not intervals. Every output and flag as on the per-sample path, for every
 /// model and both arithmetics.
 #[test]
@@ -302,7 +302,7 @@ fn bad_samples_inside_the_fused_path_are_flagged_as_on_the_per_sample_path() {
     let mut weights = vec![0.01; n];
     w.g[0][100] = f64::NAN;
     w.a[1][777] = f64::NEG_INFINITY;
-    (w.g[1][1200], w.a[2][1200]) = (1.5e308, 1.5e308);
+    (w.g[1][1200], w.g[2][1200]) = (1.5e308, 1.5e308);
     w.a[0][1900] = -1.7e308;
     w.g[2][1901] = f64::MAX;
     weights[2500] = 0.0;
@@ -578,4 +578,109 @@ fn fused_and_separate_arithmetic_differ_within_the_documented_bound() {
             spec.name()
         );
     }
+}
+
+/// The batch with the caller's scratch and the batch that makes its own only when a chunk needs
+/// it (the general layout needs it for every block, the paper's layout for the blocks the spikes
+/// out of the table send to the general chunks) give the same bits and flags.
+#[test]
+fn the_callers_scratch_and_the_batchs_own_give_the_same_bits() {
+    let n = 4_000;
+    let w = workload(n);
+    let truth = ThermalTruth::new(2.0);
+    let nodes: Vec<_> = NODES_C
+        .iter()
+        .map(|&t| TemperatureNode::new(Celsius(t), truth.model_at(t).unwrap()))
+        .collect();
+    let full_table =
+        sins_tempcomp::NodeTable::new(&nodes, ParameterSet::ALL, sins_tempcomp::CloseNodes::Merge)
+            .unwrap();
+    let general = || {
+        ThermalCompensator::new(
+            ModelSpec::PiecewiseLinear
+                .build(&full_table, &FULL_LAYOUT)
+                .unwrap(),
+            OutOfRange::default(),
+        )
+        .unwrap()
+    };
+    let paper = || compensator(ModelSpec::PiecewiseLinear);
+    for (name, a, b) in [
+        (
+            "general",
+            run(&mut general(), &w, true),
+            run(&mut general(), &w, false),
+        ),
+        (
+            "paper",
+            run(&mut paper(), &w, true),
+            run(&mut paper(), &w, false),
+        ),
+    ] {
+        assert!(
+            a.2.contains(F::TEMPERATURE_OUT_OF_RANGE),
+            "{name}: the spikes"
+        );
+        assert_eq!(a.1, b.1, "{name}: flags");
+        assert_eq!(a.2, b.2, "{name}: union");
+        for i in 0..6 {
+            for k in 0..n {
+                assert_eq!(a.0[i][k].to_bits(), b.0[i][k].to_bits(), "{name} {i} {k}");
+            }
+        }
+    }
+}
+
+/// The workload in batch, with the batch's own scratch or the caller's.
+fn run<const P: usize>(
+    c: &mut ThermalCompensator<AnyModel<P>, P>,
+    w: &Workload,
+    own: bool,
+) -> ([Vec<f64>; 6], Vec<F>, F) {
+    let n = w.t.len();
+    let mut out: [Vec<f64>; 6] = core::array::from_fn(|_| vec![0.0; n]);
+    let mut flags = vec![F::from_bits(0xff); n];
+    let [o0, o1, o2, o3, o4, o5] = &mut out;
+    let input = BatchInput {
+        gyro: [&w.g[0], &w.g[1], &w.g[2]],
+        accel: [&w.a[0], &w.a[1], &w.a[2]],
+        temperature_c: &w.t,
+        bias_weight: BiasWeight::Constant(0.01),
+    };
+    let mut output = BatchOutput {
+        gyro: [o0, o1, o2],
+        accel: [o3, o4, o5],
+        flags: &mut flags,
+    };
+    let union = if own {
+        c.compensate_batch(&input, &mut output)
+    } else {
+        let mut scratch = sins_tempcomp::BatchScratch::new();
+        c.compensate_batch_with_scratch(&input, &mut output, &mut scratch)
+    }
+    .unwrap();
+    (out, flags, union)
+}
+
+/// `valid_interval`: the node range closed at both ends, the piece half-open, a NaN in neither.
+#[test]
+fn the_valid_interval_is_the_closed_node_range_within_the_half_open_piece() {
+    use sins_tempcomp::valid_interval;
+    let inside = |(lo, hi): (f64, f64), t: f64| t >= lo && t < hi;
+    // The top piece of a piecewise model is unbounded: the top node itself is inside.
+    let top = valid_interval((-13.0, 52.0), 42.0, f64::INFINITY);
+    assert!(inside(top, 52.0) && inside(top, 42.0));
+    assert!(!inside(top, 52.0f64.next_up()) && !inside(top, 42.0f64.next_down()));
+    // An interior piece ends before its upper node.
+    let mid = valid_interval((-13.0, 52.0), 17.0, 32.0);
+    assert!(inside(mid, 17.0) && !inside(mid, 32.0) && inside(mid, 32.0f64.next_down()));
+    // The bottom piece is unbounded below: the bottom node is where the range starts.
+    let bottom = valid_interval((-13.0, 52.0), f64::NEG_INFINITY, 2.0);
+    assert!(inside(bottom, -13.0) && !inside(bottom, (-13.0f64).next_down()));
+    for v in [top, mid, bottom] {
+        assert!(!inside(v, f64::NAN));
+    }
+    // In f32 too.
+    let top32 = valid_interval((-13.0f32, 52.0f32), 42.0, f32::INFINITY);
+    assert!(52.0 >= top32.0 && 52.0 < top32.1 && 52.0f32.next_up() >= top32.1);
 }
