@@ -6,7 +6,7 @@ use crate::arithmetic::Arithmetic;
 use crate::error::Result;
 use crate::model::{
     CHUNK, ChunkKernel, LocalPolynomial, MAX_DEGREE, ModelBasis, ModelInfo, TemperatureModel,
-    all_within, valid_interval,
+    valid_interval,
 };
 use crate::real::Real;
 use crate::table::NodeTable;
@@ -99,18 +99,6 @@ impl<const P: usize, F: Real> ChunkKernel<P> for LinearFit<P, F> {
                 *o = arithmetic.mul_add(sj, x - mean_t, mj);
             }
         }
-    }
-
-    #[inline(always)]
-    fn local_polynomial(
-        &self,
-        cursor: &mut (),
-        t: &[F],
-        range: (F, F),
-    ) -> Option<LocalPolynomial<F, P>> {
-        let &first = t.first()?;
-        let fit = self.candidate_polynomial(cursor, first, range)?;
-        all_within(t, range, fit.valid.0, fit.valid.1).then_some(fit)
     }
 
     /// The fit itself, valid over the node range.

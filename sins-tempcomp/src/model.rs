@@ -145,9 +145,10 @@ pub trait ChunkKernel<const P: usize>: TemperatureModel<P> {
     /// When every temperature of `t_c` is inside the node range `range_c` (`lo ≤ t ≤ hi`, so no
     /// NaN) and is described by one polynomial — one segment of a piecewise model, or a global
     /// fit — that polynomial, with the cursor left where `evaluate` would leave it after the last
-    /// sample. `None` (the default) sends the batch through the general chunk path. The common
-    /// case (one segment) costs one pass over `t_c`, which tests the range and the segment at
-    /// once.
+    /// sample. `None` sends the batch through the general chunk path. The default is
+    /// [`Self::candidate_polynomial`] for the first temperature, checked against every one in a
+    /// single pass (the range and the piece at once); a piecewise model that can also span two
+    /// pieces (a node crossing) overrides it.
     #[inline(always)]
     fn local_polynomial(
         &self,
@@ -155,16 +156,17 @@ pub trait ChunkKernel<const P: usize>: TemperatureModel<P> {
         t_c: &[Self::Scalar],
         range_c: (Self::Scalar, Self::Scalar),
     ) -> Option<LocalPolynomial<Self::Scalar, P>> {
-        let _ = (cursor, t_c, range_c);
-        None
+        let &first = t_c.first()?;
+        let poly = self.candidate_polynomial(cursor, first, range_c)?;
+        all_within(t_c, range_c, poly.valid.0, poly.valid.1).then_some(poly)
     }
 
     /// The polynomial a block that starts at `first_c` most likely lies on (the segment of
     /// `first_c`, with the cursor moved there, or a global fit), without looking at the rest of
     /// the block: its [`LocalPolynomial::valid`] interval is what the fused loop checks, as it
     /// goes, instead of a separate pass over the temperatures. A block that leaves it is redone
-    /// through [`Self::local_polynomial`]. `None` (the default): the batch calls
-    /// [`Self::local_polynomial`] directly.
+    /// through [`Self::local_polynomial`]. `None` (the default): no fused path, unless
+    /// [`Self::local_polynomial`] is overridden.
     #[inline(always)]
     fn candidate_polynomial(
         &self,

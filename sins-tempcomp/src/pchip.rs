@@ -17,7 +17,7 @@
 use crate::arithmetic::Arithmetic;
 use crate::error::Result;
 use crate::model::{
-    ChunkKernel, LocalPolynomial, MAX_DEGREE, ModelBasis, ModelInfo, TemperatureModel, all_within,
+    ChunkKernel, LocalPolynomial, MAX_DEGREE, ModelBasis, ModelInfo, TemperatureModel,
     valid_interval,
 };
 use crate::real::Real;
@@ -149,21 +149,9 @@ impl<const P: usize, F: Real> TemperatureModel<P> for Pchip<P, F> {
 }
 
 impl<const P: usize, F: Real> ChunkKernel<P> for Pchip<P, F> {
-    /// Horner `((c_3 d + c_2) d + m) d + p` is `p + d(m + d(c_2 + d c_3))` operation for
-    /// operation (IEEE addition and multiplication commute exactly).
-    #[inline(always)]
-    fn local_polynomial(
-        &self,
-        cursor: &mut SegmentCursor<F>,
-        t: &[F],
-        range: (F, F),
-    ) -> Option<LocalPolynomial<F, P>> {
-        let &first = t.first()?;
-        let cubic = self.candidate_polynomial(cursor, first, range)?;
-        all_within(t, range, cubic.valid.0, cubic.valid.1).then_some(cubic)
-    }
-
-    /// The cubic of the first temperature's segment (the cached one, two comparisons).
+    /// The cubic of the first temperature's segment (the cached one, two comparisons). Horner
+    /// `((c_3 d + c_2) d + m) d + p` is `p + d(m + d(c_2 + d c_3))` operation for operation
+    /// (IEEE addition and multiplication commute exactly).
     #[inline(always)]
     fn candidate_polynomial(
         &self,

@@ -10,7 +10,7 @@ use crate::arithmetic::Arithmetic;
 use crate::error::{Error, Result};
 use crate::model::{
     CHUNK, ChunkKernel, LocalPolynomial, MAX_DEGREE, ModelBasis, ModelInfo, TemperatureModel,
-    all_within, valid_interval,
+    valid_interval,
 };
 use crate::real::Real;
 use crate::table::NodeTable;
@@ -141,18 +141,6 @@ impl<const P: usize, F: Real> ChunkKernel<P> for PolynomialFit<P, F> {
                 *o = p;
             }
         }
-    }
-
-    #[inline(always)]
-    fn local_polynomial(
-        &self,
-        cursor: &mut (),
-        t: &[F],
-        range: (F, F),
-    ) -> Option<LocalPolynomial<F, P>> {
-        let &first = t.first()?;
-        let fit = self.candidate_polynomial(cursor, first, range)?;
-        all_within(t, range, fit.valid.0, fit.valid.1).then_some(fit)
     }
 
     /// The fit itself, valid over the node range.
