@@ -1,27 +1,29 @@
 //! The batch entry point: structure-of-arrays slices, in `f64` or `f32`.
 //!
-//! Samples are processed in blocks of 512. Where the temperatures stay inside the nodes on one
+//! Samples are processed in blocks of 1024. Where the temperatures stay inside the nodes on one
 //! polynomial of the model (one segment of a piecewise model, or a global fit:
 //! [`crate::LocalPolynomial`]), fused loops evaluate the parameters by Horner's rule and apply
 //! the fast kernel, vectorised by the compiler, over as many blocks as stay on it: the
 //! polynomial is the model's candidate for the first temperature
 //! ([`crate::ChunkKernel::candidate_polynomial`]), set up once per run, and the loops check every
 //! temperature against its valid interval as they go. A block that leaves it is tried with the
-//! polynomial the model finds for the whole block (two pieces across a node); the flags of a fused
-//! block are proven clean, or built sample by sample when they are not (docs/temperature.md
-//! §3.5.3). Otherwise chunks of [`CHUNK`] go through the general path: the out-of-range policy
-//! per sample, the model into a scratch block ([`BatchScratch`], `params[j][i]`, the caller's or
-//! made on first use), then the kernel. The arithmetic is the per-sample path's, operation for
-//! operation, so an `f64` batch is **bit-identical** to compensating the samples one by one, and
-//! every path raises the same flags for the same sample ([`crate::compensator::sample_flags`]).
+//! polynomial the model finds for the whole block (two pieces across a node); the accelerometer
+//! scale factors are proven positive over the run, so the loops divide without a test per
+//! sample; the flags of a fused block are proven clean, or built sample by sample when they are
+//! not (docs/temperature.md §3.5.3). Otherwise chunks of [`CHUNK`] go through the general path:
+//! the out-of-range policy per sample, the model into a scratch block ([`BatchScratch`],
+//! `params[j][i]`, the caller's or made on first use), then the kernel. The arithmetic is the
+//! per-sample path's, operation for operation, so an `f64` batch is **bit-identical** to
+//! compensating the samples one by one, and every path raises the same flags for the same sample
+//! ([`crate::compensator::sample_flags`]).
 //! One IMU temperature per sample (per-sensor temperatures go through the per-sample path).
 
 use sins_model::CompensationFlags;
 
 use crate::arithmetic::{Arithmetic, FusedOps, Ops, SeparateOps};
 use crate::compensator::{
-    ThermalCompensator, accel_kernel, accel_scaled, fast_kernel, gyro_kernel, gyro_unbiased,
-    mat_vec, sample_flags, sum3, weight_ok,
+    ThermalCompensator, accel_scaled_positive, fast_kernel, gyro_kernel, gyro_unbiased, mat_vec,
+    sample_flags, sum3, weight_ok,
 };
 use crate::error::{Error, Result};
 use crate::model::{CHUNK, ChunkKernel, LocalPolynomial, MAX_DEGREE, TemperatureModel};
@@ -116,13 +118,42 @@ fn output_slices<'o, F>(
     )
 }
 
-/// A fused run longer than this (about 430 KiB of `f64` samples, in and out: more than a core's
-/// L2 cache) is streamed from memory, with fewer passes over each block.
+/// A fused run longer than this (about 430 KiB of `f64` samples, in and out) is streamed from
+/// memory, with one loop per triad whatever the registers ([`BatchLoops`]).
 const STREAMING_SAMPLES: usize = 4096;
+
+/// How the fused batch loops split a triad's kernel for a run in cache (a run from memory, longer
+/// than 4096 samples, always makes one loop per triad: a pass less over the outputs is worth
+/// more there). The bits are the same either way; only the speed differs (docs/temperature.md
+/// §3.5.3).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum BatchLoops {
+    /// By the vector registers of the instruction set the batch is dispatched to: one loop per
+    /// triad with 32 (AVX-512), two with 16 (AVX2, SSE2).
+    #[default]
+    Auto,
+    /// Two loops per triad (the parameters and the unbiased input, then the matrix product in
+    /// place), so that each one's loop-invariant coefficients fit in 16 registers.
+    SplitTriad,
+    /// One loop per triad.
+    WholeTriad,
+}
+
+impl BatchLoops {
+    /// The shape for the instruction set `S`.
+    #[inline(always)]
+    fn resolve<S: pulp::Simd>(self) -> Self {
+        match self {
+            BatchLoops::Auto if S::REGISTER_COUNT >= 32 => BatchLoops::WholeTriad,
+            BatchLoops::Auto => BatchLoops::SplitTriad,
+            forced => forced,
+        }
+    }
+}
 
 /// Samples per block of the fused path (no scratch memory, so it can be long: the per-block
 /// tests and coefficient set-up are then negligible).
-const FUSED_BLOCK: usize = 512;
+const FUSED_BLOCK: usize = 1024;
 
 fn check(what: &'static str, found: usize, expected: usize) -> Result<()> {
     if found == expected {
@@ -216,6 +247,7 @@ impl<M: ChunkKernel<P>, const P: usize> ThermalCompensator<M, P> {
         output: &mut BatchOutput<'_, M::Scalar>,
         start: usize,
         len: usize,
+        shape: BatchLoops,
     ) -> (usize, CompensationFlags) {
         let none = (0, CompensationFlags::empty());
         if !self.fast || len == 0 {
@@ -227,13 +259,13 @@ impl<M: ChunkKernel<P>, const P: usize> ThermalCompensator<M, P> {
             .model
             .candidate_polynomial(&mut self.cursors[0], first, range)
         {
-            let run = self.fused_any::<O>(&poly, input, output, start, len);
+            let run = self.fused_any::<O>(&poly, input, output, start, len, shape);
             if run.0 > 0 {
                 return run;
             }
         }
         let block = FUSED_BLOCK.min(len);
-        self.try_fused_exact::<O>(input, output, start, block)
+        self.try_fused_exact::<O>(input, output, start, block, shape)
             .map_or(none, |flags| (block, flags))
     }
 
@@ -246,6 +278,7 @@ impl<M: ChunkKernel<P>, const P: usize> ThermalCompensator<M, P> {
         output: &mut BatchOutput<'_, M::Scalar>,
         start: usize,
         len: usize,
+        shape: BatchLoops,
     ) -> Option<CompensationFlags> {
         if !self.fast {
             return None;
@@ -254,7 +287,7 @@ impl<M: ChunkKernel<P>, const P: usize> ThermalCompensator<M, P> {
         let poly = self
             .model
             .local_polynomial(&mut self.cursors[0], t, self.guard.node_range())?;
-        let (done, flags) = self.fused_any::<O>(&poly, input, output, start, len);
+        let (done, flags) = self.fused_any::<O>(&poly, input, output, start, len, shape);
         (done == len).then_some(flags)
     }
 
@@ -267,11 +300,12 @@ impl<M: ChunkKernel<P>, const P: usize> ThermalCompensator<M, P> {
         output: &mut BatchOutput<'_, M::Scalar>,
         start: usize,
         len: usize,
+        shape: BatchLoops,
     ) -> (usize, CompensationFlags) {
         match poly.degree {
-            1 => self.fused::<1, O>(poly, input, output, start, len),
-            2 => self.fused::<2, O>(poly, input, output, start, len),
-            3 => self.fused::<3, O>(poly, input, output, start, len),
+            1 => self.fused::<1, O>(poly, input, output, start, len, shape),
+            2 => self.fused::<2, O>(poly, input, output, start, len, shape),
+            3 => self.fused::<3, O>(poly, input, output, start, len, shape),
             _ => (0, CompensationFlags::empty()),
         }
     }
@@ -355,7 +389,13 @@ impl<M: ChunkKernel<P>, const P: usize> ThermalCompensator<M, P> {
         output: &mut BatchOutput<'_, M::Scalar>,
         start: usize,
         len: usize,
+        shape: BatchLoops,
     ) -> (usize, CompensationFlags) {
+        // The accelerometer scale factors must be provably positive over the run, so that the
+        // loop divides without a per-sample test (else the general path tests each sample).
+        if !poly.positive_on_valid_all(6..9) {
+            return (0, CompensationFlags::empty());
+        }
         let range = start..start + len;
         let split =
             |c: &[[M::Scalar; MAX_DEGREE + 1]; P]| -> ([[M::Scalar; D]; 9], [M::Scalar; 9]) {
@@ -404,6 +444,7 @@ impl<M: ChunkKernel<P>, const P: usize> ThermalCompensator<M, P> {
                 outs,
                 flags,
                 ConstantWeight(w),
+                shape,
             ),
             (None, BiasWeight::PerSample(w)) => fused_run::<_, O, D, false, _>(
                 &lower,
@@ -415,6 +456,7 @@ impl<M: ChunkKernel<P>, const P: usize> ThermalCompensator<M, P> {
                 outs,
                 flags,
                 &w[range],
+                shape,
             ),
             (Some((from, k2)), BiasWeight::Constant(w)) => fused_run::<_, O, D, true, _>(
                 &lower,
@@ -426,9 +468,10 @@ impl<M: ChunkKernel<P>, const P: usize> ThermalCompensator<M, P> {
                 outs,
                 flags,
                 ConstantWeight(w),
+                shape,
             ),
             (Some((from, k2)), BiasWeight::PerSample(w)) => fused_run::<_, O, D, true, _>(
-                &lower, k2, *from, valid, t, x, outs, flags, &w[range],
+                &lower, k2, *from, valid, t, x, outs, flags, &w[range], shape,
             ),
         }
     }
@@ -436,6 +479,8 @@ impl<M: ChunkKernel<P>, const P: usize> ThermalCompensator<M, P> {
 
 /// The bias weights of a fused run: one for all, or one per sample.
 trait Weights<F>: Copy {
+    /// `Some(all good)` when every sample has the same weight (tested once, not per sample).
+    fn constant_ok(&self) -> Option<bool>;
     /// The weight of sample `i`.
     fn at(&self, i: usize) -> F;
     /// The weights of samples `range`.
@@ -448,6 +493,11 @@ struct ConstantWeight<F>(F);
 
 impl<F: Real> Weights<F> for ConstantWeight<F> {
     #[inline(always)]
+    fn constant_ok(&self) -> Option<bool> {
+        Some(weight_ok(self.0))
+    }
+
+    #[inline(always)]
     fn at(&self, _: usize) -> F {
         self.0
     }
@@ -459,6 +509,11 @@ impl<F: Real> Weights<F> for ConstantWeight<F> {
 }
 
 impl<F: Real> Weights<F> for &[F] {
+    #[inline(always)]
+    fn constant_ok(&self) -> Option<bool> {
+        None
+    }
+
     #[inline(always)]
     fn at(&self, i: usize) -> F {
         self[i]
@@ -484,9 +539,11 @@ fn fused_run<F: Real, O: Ops, const D: usize, const TWO: bool, W: Weights<F>>(
     outs: [&mut [F]; 6],
     flags: &mut [CompensationFlags],
     weights: W,
+    shape: BatchLoops,
 ) -> (usize, CompensationFlags) {
     let n = t.len();
-    let streaming = n > STREAMING_SAMPLES;
+    // One loop per triad from memory, or where the registers hold a whole triad's kernel.
+    let whole = n > STREAMING_SAMPLES || shape == BatchLoops::WholeTriad;
     let [o0, o1, o2, o3, o4, o5] = outs;
     let (mut done, mut union) = (0, CompensationFlags::empty());
     while done < n {
@@ -515,7 +572,7 @@ fn fused_run<F: Real, O: Ops, const D: usize, const TWO: bool, W: Weights<F>>(
             ],
             &mut flags[r.clone()],
             weights.sub(r.clone()),
-            streaming,
+            whole,
         );
         match block {
             Some(f) => union |= f,
@@ -527,6 +584,7 @@ fn fused_run<F: Real, O: Ops, const D: usize, const TWO: bool, W: Weights<F>>(
 }
 
 /// The loop-invariant data of the fused kernel.
+#[derive(Clone, Copy)]
 struct FusedCoefficients<F: Real, const D: usize> {
     c: [[F; D]; 9],
     top: [F; 9],
@@ -540,14 +598,16 @@ struct FusedCoefficients<F: Real, const D: usize> {
 /// checks and the compiler vectorises across samples. With `TWO`, samples from `from` on use
 /// the second piece `k2` (branch-free selects); without, there is one piece and no select.
 ///
-/// In cache, four loops, two per triad, so that each one's loop-invariant coefficients fit in
-/// the vector registers (one loop over the whole kernel spills them; docs/temperature.md
-/// §3.5.3): the parameters and the unbiased (and, for the accelerometer, scaled) input, written
-/// to the outputs, then the matrix product in place. A `streaming` run (from memory) makes one
-/// loop per triad instead: a pass less over the outputs costs more there than the spills. The
-/// first loop also counts the temperatures outside `valid`: any, and the block is left to the
-/// caller (`None`). Each operation is the per-sample kernel's ([`fast_kernel`]), in its order,
-/// so the bits are the same.
+/// With `whole`, one loop per triad (32 vector registers hold its invariants, or the run is
+/// streamed from memory, where a pass less over the outputs is worth more than spills);
+/// without, two loops per triad so that each one's loop-invariant coefficients fit in 16
+/// registers ([`BatchLoops`], docs/temperature.md §3.5.3): the parameters and the unbiased (and,
+/// for the accelerometer, scaled) input, written to the outputs, then the matrix product in
+/// place. The first loop also tests the temperatures against `valid`: one outside, and the
+/// block is left to the caller (`None`). The scale factors are divided by without a sign test:
+/// the caller has proven them positive ([`LocalPolynomial::positive_on_valid_all`]). Each
+/// operation is the per-sample kernel's ([`fast_kernel`]), in its order, so the bits are the
+/// same.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)] // the loop's data, kept in locals for the vectoriser
 fn fused_loop<F: Real, O: Ops, const D: usize, const TWO: bool>(
@@ -560,8 +620,11 @@ fn fused_loop<F: Real, O: Ops, const D: usize, const TWO: bool>(
     outs: [&mut [F]; 6],
     flags: &mut [CompensationFlags],
     weights: impl Weights<F>,
-    streaming: bool,
+    whole: bool,
 ) -> Option<CompensationFlags> {
+    // The pieces by value: a select between two of their coefficients is then a blend of two
+    // registers, where between two places in memory the compiler made it a gather.
+    let (k, k2) = (&{ *k }, &{ *k2 });
     let len = t.len();
     let weights = weights.sub(0..len);
     let weight = |i: usize| weights.at(i);
@@ -578,23 +641,28 @@ fn fused_loop<F: Real, O: Ops, const D: usize, const TWO: bool>(
     );
     let flags = &mut flags[..len];
     let none = F::Count::default();
-    let (mut outside, mut suspects, mut bad_weights) = (none, none, none);
+    // A constant weight is tested once; per-sample weights in the accelerometer loop.
+    let per_sample_weights = weights.constant_ok().is_none();
+    let mut bad_weights = F::count(weights.constant_ok() == Some(false));
+    let mut inside = true;
+    // OR of `non_finite_bits` of each triad's output sum: not zero when one is not finite.
+    let mut suspects = none;
     // The flags are not built in the loops. In range, a sample with a good weight has a flag only
     // when the sum of a triad's outputs is not finite (`sample_flags`: a NaN or infinite input
-    // makes its whole triad's output so): the loops count those sums and the bad weights, and
-    // only a block with a count has its flags built sample by sample, by the function every other
-    // path uses.
-    if streaming {
+    // makes its whole triad's output so): the loops test those sums and the bad weights, and
+    // only a block where one fails has its flags built sample by sample, by the function every
+    // other path uses.
+    if whole {
         for i in 0..len {
             let hi = TWO && t[i] >= from;
             let u = local_u(k, k2, hi, t[i]);
             let b: [F; 3] = core::array::from_fn(|j| horner::<F, O, D>(k, k2, hi, j, u));
             let g = gyro_kernel::<F, O>(&k.kg, b, [x[0][i], x[1][i], x[2][i]], weight(i));
             (o0[i], o1[i], o2[i]) = (g[0], g[1], g[2]);
-            outside = outside + F::count(!((t[i] >= valid.0) & (t[i] < valid.1)));
-            suspects = suspects + F::count(!sum3(g).is_finite());
+            inside &= (t[i] >= valid.0) & (t[i] < valid.1);
+            suspects = suspects | sum3(g).non_finite_bits();
         }
-        if outside != none {
+        if !inside {
             return None;
         }
         for i in 0..len {
@@ -602,10 +670,15 @@ fn fused_loop<F: Real, O: Ops, const D: usize, const TWO: bool>(
             let u = local_u(k, k2, hi, t[i]);
             let v: [F; 6] = core::array::from_fn(|j| horner::<F, O, D>(k, k2, hi, j + 3, u));
             let w = weight(i);
-            let a = accel_kernel::<F, O>(&k.mi, v, [x[3][i], x[4][i], x[5][i]], w);
+            let a = mat_vec::<F, O>(
+                &k.mi,
+                accel_scaled_positive::<F, O>(v, [x[3][i], x[4][i], x[5][i]], w),
+            );
             (o3[i], o4[i], o5[i]) = (a[0], a[1], a[2]);
-            suspects = suspects + F::count(!sum3(a).is_finite());
-            bad_weights = bad_weights + F::count(!weight_ok(w));
+            suspects = suspects | sum3(a).non_finite_bits();
+            if per_sample_weights {
+                bad_weights = bad_weights | F::count(!weight_ok(w));
+            }
         }
     } else {
         for i in 0..len {
@@ -614,29 +687,31 @@ fn fused_loop<F: Real, O: Ops, const D: usize, const TWO: bool>(
             let b: [F; 3] = core::array::from_fn(|j| horner::<F, O, D>(k, k2, hi, j, u));
             let ug = gyro_unbiased::<F, O>(b, [x[0][i], x[1][i], x[2][i]], weight(i));
             (o0[i], o1[i], o2[i]) = (ug[0], ug[1], ug[2]);
-            outside = outside + F::count(!((t[i] >= valid.0) & (t[i] < valid.1)));
+            inside &= (t[i] >= valid.0) & (t[i] < valid.1);
         }
-        if outside != none {
+        if !inside {
             return None;
         }
         for i in 0..len {
             let g = mat_vec::<F, O>(&k.kg, [o0[i], o1[i], o2[i]]);
             (o0[i], o1[i], o2[i]) = (g[0], g[1], g[2]);
-            suspects = suspects + F::count(!sum3(g).is_finite());
+            suspects = suspects | sum3(g).non_finite_bits();
         }
         for i in 0..len {
             let hi = TWO && t[i] >= from;
             let u = local_u(k, k2, hi, t[i]);
             let v: [F; 6] = core::array::from_fn(|j| horner::<F, O, D>(k, k2, hi, j + 3, u));
             let w = weight(i);
-            let ua = accel_scaled::<F, O>(v, [x[3][i], x[4][i], x[5][i]], w);
+            let ua = accel_scaled_positive::<F, O>(v, [x[3][i], x[4][i], x[5][i]], w);
             (o3[i], o4[i], o5[i]) = (ua[0], ua[1], ua[2]);
-            bad_weights = bad_weights + F::count(!weight_ok(w));
+            if per_sample_weights {
+                bad_weights = bad_weights | F::count(!weight_ok(w));
+            }
         }
         for i in 0..len {
             let a = mat_vec::<F, O>(&k.mi, [o3[i], o4[i], o5[i]]);
             (o3[i], o4[i], o5[i]) = (a[0], a[1], a[2]);
-            suspects = suspects + F::count(!sum3(a).is_finite());
+            suspects = suspects | sum3(a).non_finite_bits();
         }
     }
     if suspects == none && bad_weights == none {
@@ -696,10 +771,11 @@ impl<M: ChunkKernel<P>, const P: usize> pulp::WithSimd for BatchOp<'_, '_, '_, '
 
     #[inline(always)]
     fn with_simd<S: pulp::Simd>(self, _simd: S) -> CompensationFlags {
+        let shape = self.comp.batch_loops.resolve::<S>();
         // Inside the dispatched function: `FusedOps` compiles to FMA instructions here.
         match self.comp.arithmetic {
-            Arithmetic::Separate => self.blocks::<SeparateOps>(),
-            Arithmetic::Fused => self.blocks::<FusedOps>(),
+            Arithmetic::Separate => self.blocks::<SeparateOps>(shape),
+            Arithmetic::Fused => self.blocks::<FusedOps>(shape),
         }
     }
 }
@@ -708,13 +784,13 @@ impl<M: ChunkKernel<P>, const P: usize> BatchOp<'_, '_, '_, '_, '_, '_, M, P> {
     /// The batch in the arithmetic `O`: fused runs where they apply, otherwise one block at a
     /// time in chunks, each fused if one polynomial covers it or by the general path.
     #[inline(always)]
-    fn blocks<O: Ops>(mut self) -> CompensationFlags {
+    fn blocks<O: Ops>(mut self, shape: BatchLoops) -> CompensationFlags {
         let mut all = CompensationFlags::empty();
         let mut block = 0;
         while block < self.n {
             let (done, flags) =
                 self.comp
-                    .try_fused_run::<O>(self.input, self.output, block, self.n - block);
+                    .try_fused_run::<O>(self.input, self.output, block, self.n - block, shape);
             all |= flags;
             if done > 0 {
                 block += done;
@@ -724,19 +800,20 @@ impl<M: ChunkKernel<P>, const P: usize> BatchOp<'_, '_, '_, '_, '_, '_, M, P> {
             let mut start = block;
             while start < block + block_len {
                 let len = CHUNK.min(block + block_len - start);
-                all |= match self
-                    .comp
-                    .try_fused_exact::<O>(self.input, self.output, start, len)
-                {
-                    Some(flags) => flags,
-                    None => self.comp.chunk::<O>(
-                        self.scratch.get(),
-                        self.input,
-                        self.output,
-                        start,
-                        len,
-                    ),
-                };
+                all |=
+                    match self
+                        .comp
+                        .try_fused_exact::<O>(self.input, self.output, start, len, shape)
+                    {
+                        Some(flags) => flags,
+                        None => self.comp.chunk::<O>(
+                            self.scratch.get(),
+                            self.input,
+                            self.output,
+                            start,
+                            len,
+                        ),
+                    };
                 start += len;
             }
             block += block_len;

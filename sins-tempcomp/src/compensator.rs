@@ -8,8 +8,8 @@
 //! 3. `Δθ̂ = K_g⁻¹ (ΔN_g − G_b(T) Δt)` with `K_g⁻¹ = [S_g(I+E)]⁻¹` precomputed.
 //! 4. `Δv̂ = (I+M)⁻¹ diag(1/S_a(T)) (ΔN_a − A_b(T) Δt)` with `(I+M)⁻¹` precomputed.
 //!
-//! That is the fast path: 1 subtraction and 9 multiply-adds for the parameters, 45 flops and 3
-//! divisions for the compensation. With any other layout (tabulated misalignments or gyro scale
+//! That is the fast path: 1 subtraction and 9 multiply-adds for the parameters, 24 multiply-adds
+//! and 3 divisions for the compensation. With any other layout (tabulated misalignments or gyro scale
 //! factors) the general path rebuilds both `K` matrices and inverts them per sample.
 //!
 //! A sample carries one IMU temperature or one per sensor: with per-sensor temperatures each
@@ -23,6 +23,7 @@ use sins_model::{
 };
 
 use crate::arithmetic::{Arithmetic, FusedOps, Ops, SeparateOps};
+use crate::batch::BatchLoops;
 use crate::error::Result;
 use crate::model::TemperatureModel;
 use crate::params::{PAPER_LAYOUT, PARAM_SENSOR};
@@ -48,10 +49,10 @@ pub const MAX_INTERVAL_S: f64 = 3600.0;
 /// The fast-path compensation of one sample: `v = [G_b(3), A_b(3), S_a(3)]`, `w` the bias weight
 /// (`Δt` for increments, 1 for rates).
 ///
-/// The three divisions by `S_a,i` share one: `1/S_x = S_y S_z / (S_x S_y S_z)` and so on
-/// (a few ulps, like the divisions themselves; one division is a third of the latency). A scale
-/// factor that is not positive (a wild extrapolation) makes the accelerometer output NaN, which
-/// [`sample_flags`] reports as [`CompensationFlags::INVALID_PARAMETERS`].
+/// Each accelerometer component is divided by its own scale factor (one correctly rounded
+/// division each). A scale factor that is not positive (a wild extrapolation) makes the whole
+/// accelerometer output NaN, which [`sample_flags`] reports as
+/// [`CompensationFlags::INVALID_PARAMETERS`].
 #[inline(always)]
 pub(crate) fn fast_kernel<F: Real, O: Ops>(
     kg_inv: &M3<F>,
@@ -108,21 +109,29 @@ pub(crate) fn accel_kernel<F: Real, O: Ops>(
 }
 
 /// `diag(1/S_a) (ΔN_a − A_b w)`, the accelerometer input of the matrix product, with
-/// `v = [A_b(3), S_a(3)]`.
+/// `v = [A_b(3), S_a(3)]`: NaN unless every scale factor is positive.
 #[inline(always)]
 pub(crate) fn accel_scaled<F: Real, O: Ops>(v: [F; 6], accel: [F; 3], w: F) -> [F; 3] {
-    let (sx, sy, sz) = (v[3], v[4], v[5]);
-    let syz = sy * sz;
-    let positive = (sx > F::ZERO) & (sy > F::ZERO) & (sz > F::ZERO);
-    let r = if positive {
-        F::ONE / (sx * syz)
+    let positive = (v[3] > F::ZERO) & (v[4] > F::ZERO) & (v[5] > F::ZERO);
+    // A NaN scale factor makes every output NaN (selects on two values, not a branch).
+    let (sy, sz) = if positive {
+        (v[4], v[5])
     } else {
-        F::NAN
+        (F::NAN, F::NAN)
     };
+    accel_scaled_positive::<F, O>([v[0], v[1], v[2], v[3], sy, sz], accel, w)
+}
+
+/// [`accel_scaled`] for scale factors known to be positive (the fused batch loop proves it for
+/// a whole run: [`crate::LocalPolynomial::positive_scale`]): the same bits without the test.
+#[inline(always)]
+pub(crate) fn accel_scaled_positive<F: Real, O: Ops>(v: [F; 6], accel: [F; 3], w: F) -> [F; 3] {
+    let (sx, sy, sz) = (v[3], v[4], v[5]);
+    let r_xy = F::ONE / (sx * sy);
     [
-        less_bias::<F, O>(accel[0], v[0], w) * (syz * r),
-        less_bias::<F, O>(accel[1], v[1], w) * (sx * sz * r),
-        less_bias::<F, O>(accel[2], v[2], w) * (sx * sy * r),
+        less_bias::<F, O>(accel[0], v[0], w) * (sy * r_xy),
+        less_bias::<F, O>(accel[1], v[1], w) * (sx * r_xy),
+        less_bias::<F, O>(accel[2], v[2], w) / sz,
     ]
 }
 
@@ -238,6 +247,8 @@ pub struct ThermalCompensator<M: TemperatureModel<P>, const P: usize> {
     pub(crate) cursors: [M::Cursor; 7],
     /// The kernel's rounding, chosen once.
     pub(crate) arithmetic: Arithmetic,
+    /// The shape of the fused batch loops.
+    pub(crate) batch_loops: BatchLoops,
     /// The AVX2/FMA token under which the fused per-sample kernel runs (x86-64).
     #[cfg(target_arch = "x86_64")]
     v3: Option<pulp::x86::V3>,
@@ -279,6 +290,7 @@ impl<M: TemperatureModel<P>, const P: usize> ThermalCompensator<M, P> {
             m_inv,
             cursors: [M::Cursor::default(); 7],
             arithmetic: Arithmetic::Separate,
+            batch_loops: BatchLoops::Auto,
             #[cfg(target_arch = "x86_64")]
             v3: None,
         }
@@ -302,6 +314,18 @@ impl<M: TemperatureModel<P>, const P: usize> ThermalCompensator<M, P> {
     /// The kernel's arithmetic (see [`Arithmetic`]).
     pub fn arithmetic(&self) -> Arithmetic {
         self.arithmetic
+    }
+
+    /// The same compensator with the shape of the fused batch loops forced (for tests and
+    /// benchmarks; the results are the same bits, see [`BatchLoops`]).
+    pub fn with_batch_loops(mut self, loops: BatchLoops) -> Self {
+        self.batch_loops = loops;
+        self
+    }
+
+    /// The shape of the fused batch loops (see [`BatchLoops`]).
+    pub fn batch_loops(&self) -> BatchLoops {
+        self.batch_loops
     }
 
     /// The temperature model.

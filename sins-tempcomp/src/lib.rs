@@ -59,7 +59,7 @@
 //! | the models | [`PiecewiseLinear`], [`LinearFit`], [`PolynomialFit`], [`RbfNetwork`], [`Pchip`], [`AnyModel`], [`ModelSpec`], [`TemperatureModel`], [`ModelBasis`], [`ModelInfo`], [`LocalPolynomial`], [`UpperPiece`], [`MAX_DEGREE`], [`DEFAULT_RIDGE`] | §3.3, §3.4 |
 //! | segments and ranges | [`Breakpoints`], [`SegmentCursor`], [`OutOfRange`], [`RangeGuard`] | §3.3 |
 //! | the real-time compensator | [`ThermalCompensator`], [`MAX_INTERVAL_S`], [`Real`] (f64 or f32) | §3.5 |
-//! | the batch path | [`BatchInput`], [`BatchOutput`], [`BatchScratch`], [`BiasWeight`], [`ChunkKernel`], [`CHUNK`] | §3.5 |
+//! | the batch path | [`BatchInput`], [`BatchOutput`], [`BatchScratch`], [`BiasWeight`], [`BatchLoops`], [`ChunkKernel`], [`CHUNK`] | §3.5 |
 //! | the kernel's arithmetic (fused multiply-add where the CPU has it) | [`Arithmetic`], [`FUSED_DIFFERENCE_ULPS`] | §3.5.2 |
 //! | the model comparison (`std`) | [`comparison`] | §3.4 |
 //! | errors | [`Error`], [`Result`] | — |
@@ -95,7 +95,7 @@ mod table;
 
 pub use any::{AnyModel, ModelSpec};
 pub use arithmetic::{Arithmetic, FUSED_DIFFERENCE_ULPS};
-pub use batch::{BatchInput, BatchOutput, BatchScratch, BiasWeight};
+pub use batch::{BatchInput, BatchLoops, BatchOutput, BatchScratch, BiasWeight};
 pub use compensator::{MAX_INTERVAL_S, ThermalCompensator};
 pub use error::{Error, Result};
 pub use linear::LinearFit;

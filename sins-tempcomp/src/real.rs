@@ -1,7 +1,7 @@
 //! The floating-point types the models and the batch path run in: `f64` and `f32`.
 
 use core::fmt::Debug;
-use core::ops::{Add, Div, Mul, Neg, Sub};
+use core::ops::{Add, BitOr, Div, Mul, Neg, Sub};
 
 /// A floating-point scalar (`f64` or `f32`). Models are fitted in `f64` and can be cast to `f32`
 /// for the batch path.
@@ -44,11 +44,15 @@ pub trait Real:
     fn next_up(self) -> Self;
     /// An unsigned integer as wide as this type, for counts the compiler keeps in the lanes of
     /// this type's vectors (a count of `u32` over `f64` lanes costs a narrowing per vector).
-    type Count: Copy + Default + PartialEq + Add<Output = Self::Count>;
+    type Count: Copy + Default + PartialEq + Add<Output = Self::Count> + BitOr<Output = Self::Count>;
     /// 1 for `true`, 0 for `false`.
     fn count(b: bool) -> Self::Count;
     /// `n` as a count (slices here are far shorter than `u32::MAX`).
     fn count_of(n: usize) -> Self::Count;
+    /// The bits of `self − self`: zero when `self` is finite (`x − x = +0`), a NaN's bits (not
+    /// zero) when it is NaN or infinite. OR-ed over a loop, a test of finiteness that costs two
+    /// vector operations per vector of samples.
+    fn non_finite_bits(self) -> Self::Count;
 }
 
 impl Real for f64 {
@@ -100,6 +104,11 @@ impl Real for f64 {
     #[inline(always)]
     fn count_of(n: usize) -> u64 {
         n as u64
+    }
+    #[inline(always)]
+    #[allow(clippy::eq_op)] // `x − x` is the test: 0 for finite `x`, NaN otherwise
+    fn non_finite_bits(self) -> u64 {
+        (self - self).to_bits()
     }
 }
 
@@ -159,5 +168,10 @@ impl Real for f32 {
     #[inline(always)]
     fn count_of(n: usize) -> u32 {
         n as u32
+    }
+    #[inline(always)]
+    #[allow(clippy::eq_op)] // `x − x` is the test: 0 for finite `x`, NaN otherwise
+    fn non_finite_bits(self) -> u32 {
+        (self - self).to_bits()
     }
 }

@@ -14,8 +14,9 @@ use sins_model::{
     Celsius, CompensationFlags as F, Compensator, IncrementSample, SensorModel, SensorTemperature,
 };
 use sins_tempcomp::{
-    AnyModel, Arithmetic, BatchInput, BatchOutput, BiasWeight, FULL_LAYOUT, FUSED_DIFFERENCE_ULPS,
-    ModelSpec, OutOfRange, PAPER_LAYOUT, ParameterSet, Real, ThermalCompensator,
+    AnyModel, Arithmetic, BatchInput, BatchLoops, BatchOutput, BiasWeight, FULL_LAYOUT,
+    FUSED_DIFFERENCE_ULPS, ModelSpec, OutOfRange, PAPER_LAYOUT, ParameterSet, Real,
+    ThermalCompensator,
 };
 
 fn compensator(spec: ModelSpec) -> ThermalCompensator<AnyModel<9>, 9> {
@@ -231,6 +232,20 @@ fn workload(n: usize) -> Workload {
     w
 }
 
+/// Every model, both arithmetics, and both shapes of the fused loops forced (the automatic one
+/// is one of them on any machine).
+fn every_configuration() -> impl Iterator<Item = (ModelSpec, Arithmetic, BatchLoops)> {
+    ModelSpec::ALL.into_iter().flat_map(|s| {
+        [Arithmetic::Separate, Arithmetic::Fused]
+            .into_iter()
+            .flat_map(move |a| {
+                [BatchLoops::SplitTriad, BatchLoops::WholeTriad]
+                    .into_iter()
+                    .map(move |l| (s, a, l))
+            })
+    })
+}
+
 #[test]
 fn batch_f64_is_bit_identical_to_the_per_sample_path_for_every_model() {
     let n = 10_000;
@@ -240,11 +255,10 @@ fn batch_f64_is_bit_identical_to_the_per_sample_path_for_every_model() {
         compensator(ModelSpec::PiecewiseLinear).arithmetic(),
         Arithmetic::detect()
     );
-    for (spec, arithmetic) in ModelSpec::ALL
-        .into_iter()
-        .flat_map(|s| [(s, Arithmetic::Separate), (s, Arithmetic::Fused)])
-    {
-        let mut batch = compensator(spec).with_arithmetic(arithmetic);
+    for (spec, arithmetic, loops) in every_configuration() {
+        let mut batch = compensator(spec)
+            .with_arithmetic(arithmetic)
+            .with_batch_loops(loops);
         let mut single = compensator(spec).with_arithmetic(arithmetic);
         let mut out: [Vec<f64>; 6] = core::array::from_fn(|_| vec![0.0; n]);
         let mut flags = vec![F::empty(); n];
@@ -272,13 +286,13 @@ fn batch_f64_is_bit_identical_to_the_per_sample_path_for_every_model() {
                 assert_eq!(
                     r.sample.gyro[i].to_bits(),
                     out[i][k].to_bits(),
-                    "{} {arithmetic:?} sample {k} gyro {i}",
+                    "{} {arithmetic:?} {loops:?} sample {k} gyro {i}",
                     spec.name()
                 );
                 assert_eq!(
                     r.sample.accel[i].to_bits(),
                     out[3 + i][k].to_bits(),
-                    "{} {arithmetic:?} sample {k} accel {i}",
+                    "{} {arithmetic:?} {loops:?} sample {k} accel {i}",
                     spec.name()
                 );
             }
@@ -294,7 +308,12 @@ fn batch_f64_is_bit_identical_to_the_per_sample_path_for_every_model() {
 /// model and both arithmetics.
 #[test]
 fn bad_samples_inside_the_fused_path_are_flagged_as_on_the_per_sample_path() {
-    let n = 3_000;
+    // A run in cache (each shape of the loops) and one from memory (longer than 4096 samples).
+    bad_samples_inside_the_fused_path(3_000);
+    bad_samples_inside_the_fused_path(9_000);
+}
+
+fn bad_samples_inside_the_fused_path(n: usize) {
     let mut w = workload(n);
     for t in &mut w.t {
         *t = t.clamp(NODES_C[0], NODES_C[NODES_C.len() - 1]);
@@ -309,11 +328,10 @@ fn bad_samples_inside_the_fused_path_are_flagged_as_on_the_per_sample_path() {
     weights[2600] = f64::NAN;
     weights[2999] = 7200.0;
     let faulty = [100, 777, 1200, 1900, 1901, 2500, 2600, 2999];
-    for (spec, arithmetic) in ModelSpec::ALL
-        .into_iter()
-        .flat_map(|s| [(s, Arithmetic::Separate), (s, Arithmetic::Fused)])
-    {
-        let mut batch = compensator(spec).with_arithmetic(arithmetic);
+    for (spec, arithmetic, loops) in every_configuration() {
+        let mut batch = compensator(spec)
+            .with_arithmetic(arithmetic)
+            .with_batch_loops(loops);
         let mut single = compensator(spec).with_arithmetic(arithmetic);
         let mut out: [Vec<f64>; 6] = core::array::from_fn(|_| vec![0.0; n]);
         let mut flags = vec![F::from_bits(0xff); n];
@@ -327,7 +345,7 @@ fn bad_samples_inside_the_fused_path_are_flagged_as_on_the_per_sample_path() {
             &mut flags,
         )
         .unwrap();
-        let name = spec.name();
+        let name = format!("{} {loops:?} n={n}", spec.name());
         assert!(
             union.contains(F::NON_FINITE_INPUT | F::BAD_INTERVAL),
             "{name} {arithmetic:?}: {union:?}"
@@ -683,4 +701,183 @@ fn the_valid_interval_is_the_closed_node_range_within_the_half_open_piece() {
     // In f32 too.
     let top32 = valid_interval((-13.0f32, 52.0f32), 42.0, f32::INFINITY);
     assert!(52.0 >= top32.0 && 52.0 < top32.1 && 52.0f32.next_up() >= top32.1);
+}
+
+/// The proof that lets the fused loop divide by the accelerometer scale factors without a test
+/// per sample: positive with a margin of half the value on every piece, false otherwise.
+#[test]
+fn a_scale_factor_is_proven_positive_only_with_its_margin() {
+    use sins_tempcomp::{LocalPolynomial, MAX_DEGREE, UpperPiece};
+    // Parameter 0: `c₀ + c₁ (T − 20)` on [10, 30).
+    let poly = |c0: f64, c1: f64, valid: (f64, f64)| {
+        let mut coefficients = [[0.0; MAX_DEGREE + 1]; 1];
+        coefficients[0][0] = c0;
+        coefficients[0][1] = c1;
+        LocalPolynomial::<f64, 1> {
+            center: 20.0,
+            scale: 1.0,
+            degree: 1,
+            coefficients,
+            upper: None,
+            valid,
+        }
+    };
+    let valid = (10.0, 30.0);
+    // 1 ± 1e-4/°C: 0.999 to 1.001 over the interval, far above half of 1.
+    assert!(poly(1.0, 1e-4, valid).positive_on_valid(0));
+    // Exactly half at the far end passes; a little less does not.
+    assert!(poly(1.0, 0.05, valid).positive_on_valid(0));
+    assert!(!poly(1.0, 0.0500001, valid).positive_on_valid(0));
+    // A scale factor that crosses zero inside the interval, a negative one, a NaN, an interval
+    // that is not bounded, and a parameter that does not exist.
+    assert!(!poly(1.0, 0.2, valid).positive_on_valid(0));
+    assert!(!poly(-1.0, 0.0, valid).positive_on_valid(0));
+    assert!(!poly(f64::NAN, 0.0, valid).positive_on_valid(0));
+    assert!(!poly(1.0, f64::NAN, valid).positive_on_valid(0));
+    assert!(!poly(1.0, 0.0, (f64::NEG_INFINITY, 30.0)).positive_on_valid(0));
+    assert!(!poly(1.0, 0.0, (10.0, f64::NAN)).positive_on_valid(0));
+    assert!(!poly(1.0, 0.0, valid).positive_on_valid(1));
+    // The upper piece must pass too.
+    let mut two = poly(1.0, 1e-4, valid);
+    let mut upper = [[0.0; MAX_DEGREE + 1]; 1];
+    upper[0][0] = 1.0;
+    upper[0][1] = -0.2;
+    two.upper = Some(UpperPiece {
+        from: 25.0,
+        center: 25.0,
+        coefficients: upper,
+    });
+    assert!(!two.positive_on_valid(0));
+    upper[0][1] = 1e-4;
+    two.upper = Some(UpperPiece {
+        from: 25.0,
+        center: 25.0,
+        coefficients: upper,
+    });
+    assert!(two.positive_on_valid(0));
+    // Higher degrees: the bound adds |c_m| x̄^m (x̄ = 10 here).
+    let mut cubic = poly(1.0, 0.0, valid);
+    cubic.degree = 3;
+    cubic.coefficients[0][3] = 4e-4; // 0.4 at x̄ = 10: passes
+    assert!(cubic.positive_on_valid(0));
+    cubic.coefficients[0][3] = -6e-4; // 0.6: does not
+    assert!(!cubic.positive_on_valid(0));
+}
+
+/// A model whose accelerometer x scale factor `1 + 0.2 (T − 20)` crosses zero at 15 °C, inside
+/// the node range: not a sensor there. Every parameter is one polynomial over the nodes.
+#[derive(Clone, Copy, Debug)]
+struct Tilted {
+    basis: sins_tempcomp::ModelBasis<9>,
+}
+
+impl Tilted {
+    /// `(c₀, c₁)` of parameter `j` in `T − 20`.
+    fn coefficients(j: usize) -> (f64, f64) {
+        match j {
+            6 => (1.0, 0.2),
+            7 | 8 => (1.0, 1e-5),
+            _ => (1e-6, 1e-8),
+        }
+    }
+}
+
+impl sins_tempcomp::TemperatureModel<9> for Tilted {
+    type Scalar = f64;
+    type Cursor = ();
+
+    fn basis(&self) -> &sins_tempcomp::ModelBasis<9> {
+        &self.basis
+    }
+
+    fn evaluate(&self, cursor: &mut (), t_c: f64, out: &mut [f64; 9]) {
+        self.evaluate_with(cursor, t_c, out, Arithmetic::Separate);
+    }
+
+    fn evaluate_with(&self, _: &mut (), t_c: f64, out: &mut [f64; 9], arithmetic: Arithmetic) {
+        for (j, o) in out.iter_mut().enumerate() {
+            let (c0, c1) = Self::coefficients(j);
+            *o = arithmetic.mul_add(c1, t_c - 20.0, c0);
+        }
+    }
+}
+
+impl sins_tempcomp::ChunkKernel<9> for Tilted {
+    fn candidate_polynomial(
+        &self,
+        _: &mut (),
+        _: f64,
+        range_c: (f64, f64),
+    ) -> Option<sins_tempcomp::LocalPolynomial<f64, 9>> {
+        let mut coefficients = [[0.0; sins_tempcomp::MAX_DEGREE + 1]; 9];
+        for (j, c) in coefficients.iter_mut().enumerate() {
+            (c[0], c[1]) = Self::coefficients(j);
+        }
+        Some(sins_tempcomp::LocalPolynomial {
+            center: 20.0,
+            scale: 1.0,
+            degree: 1,
+            coefficients,
+            upper: None,
+            valid: sins_tempcomp::valid_interval(range_c, f64::NEG_INFINITY, f64::INFINITY),
+        })
+    }
+}
+
+/// The fused loop divides by the scale factors without a test per sample only where they are
+/// proven positive: with a scale factor that is negative inside the nodes, the batch still flags
+/// those samples and gives NaN, exactly as the per-sample path, never a finite wrong number.
+#[test]
+fn a_scale_factor_that_is_not_positive_inside_the_nodes_is_flagged_by_the_batch() {
+    let n = 2_000;
+    let mut w = workload(n);
+    // 10 °C to 30 °C: the scale factor is negative below 15 °C.
+    for (k, t) in w.t.iter_mut().enumerate() {
+        *t = 10.0 + 20.0 * k as f64 / n as f64;
+    }
+    let basis = sins_tempcomp::ModelBasis::new(&truth_table(), &PAPER_LAYOUT);
+    for arithmetic in [Arithmetic::Separate, Arithmetic::Fused] {
+        for loops in [BatchLoops::SplitTriad, BatchLoops::WholeTriad] {
+            let make = || {
+                ThermalCompensator::new(Tilted { basis }, OutOfRange::Clamp)
+                    .unwrap()
+                    .with_arithmetic(arithmetic)
+            };
+            let (mut batch, mut single) = (make().with_batch_loops(loops), make());
+            assert!(batch.is_fast_path());
+            let mut out: [Vec<f64>; 6] = core::array::from_fn(|_| vec![0.0; n]);
+            let mut flags = vec![F::empty(); n];
+            let union = run_batch(
+                &mut batch,
+                [&w.g[0], &w.g[1], &w.g[2]],
+                [&w.a[0], &w.a[1], &w.a[2]],
+                &w.t,
+                BiasWeight::Constant(0.01),
+                &mut out,
+                &mut flags,
+            )
+            .unwrap();
+            assert_eq!(union, F::INVALID_PARAMETERS, "{arithmetic:?} {loops:?}");
+            let mut invalid = 0;
+            for k in 0..n {
+                let r = single.compensate(&w.sample(k));
+                assert_eq!(r.flags, flags[k], "{arithmetic:?} {loops:?} sample {k}");
+                let negative = 1.0 + 0.2 * (w.t[k] - 20.0) <= 0.0;
+                assert_eq!(
+                    flags[k].contains(F::INVALID_PARAMETERS),
+                    negative,
+                    "sample {k} at {} °C",
+                    w.t[k]
+                );
+                invalid += negative as usize;
+                for i in 0..3 {
+                    let (a, b) = (r.sample.accel[i], out[3 + i][k]);
+                    assert!(a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()));
+                    assert_eq!(b.is_nan(), negative, "sample {k} accel {i}");
+                    assert_eq!(r.sample.gyro[i].to_bits(), out[i][k].to_bits());
+                }
+            }
+            assert!(invalid > 400, "{invalid} samples below 15 °C");
+        }
+    }
 }
