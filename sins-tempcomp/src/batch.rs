@@ -393,7 +393,7 @@ impl<M: ChunkKernel<P>, const P: usize> ThermalCompensator<M, P> {
     ) -> (usize, CompensationFlags) {
         // The accelerometer scale factors must be provably positive over the run, so that the
         // loop divides without a per-sample test (else the general path tests each sample).
-        if !poly.positive_on_valid_all(6..9) {
+        if !poly.positive_on_valid(6..9) {
             return (0, CompensationFlags::empty());
         }
         let range = start..start + len;
@@ -605,7 +605,7 @@ struct FusedCoefficients<F: Real, const D: usize> {
 /// for the accelerometer, scaled) input, written to the outputs, then the matrix product in
 /// place. The first loop also tests the temperatures against `valid`: one outside, and the
 /// block is left to the caller (`None`). The scale factors are divided by without a sign test:
-/// the caller has proven them positive ([`LocalPolynomial::positive_on_valid_all`]). Each
+/// the caller has proven them positive ([`LocalPolynomial::positive_on_valid`]). Each
 /// operation is the per-sample kernel's ([`fast_kernel`]), in its order, so the bits are the
 /// same.
 #[inline(always)]

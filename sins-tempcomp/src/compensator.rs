@@ -8,9 +8,10 @@
 //! 3. `Δθ̂ = K_g⁻¹ (ΔN_g − G_b(T) Δt)` with `K_g⁻¹ = [S_g(I+E)]⁻¹` precomputed.
 //! 4. `Δv̂ = (I+M)⁻¹ diag(1/S_a(T)) (ΔN_a − A_b(T) Δt)` with `(I+M)⁻¹` precomputed.
 //!
-//! That is the fast path: 1 subtraction and 9 multiply-adds for the parameters, 24 multiply-adds
-//! and 3 divisions for the compensation. With any other layout (tabulated misalignments or gyro scale
-//! factors) the general path rebuilds both `K` matrices and inverts them per sample.
+//! That is the fast path: 1 subtraction and 9 multiply-adds for the parameters, 29 multiplies
+//! and multiply-adds and 2 divisions for the compensation (`1/S_x`, `1/S_y` share one). With any
+//! other layout (tabulated misalignments or gyro scale factors) the general path rebuilds both
+//! `K` matrices and inverts them per sample.
 //!
 //! A sample carries one IMU temperature or one per sensor: with per-sensor temperatures each
 //! parameter is evaluated at its own sensor's temperature (a cursor per sensor). A NaN or missing
@@ -123,7 +124,7 @@ pub(crate) fn accel_scaled<F: Real, O: Ops>(v: [F; 6], accel: [F; 3], w: F) -> [
 }
 
 /// [`accel_scaled`] for scale factors known to be positive (the fused batch loop proves it for
-/// a whole run: [`crate::LocalPolynomial::positive_scale`]): the same bits without the test.
+/// a whole run: [`crate::LocalPolynomial::positive_on_valid`]): the same bits without the test.
 #[inline(always)]
 pub(crate) fn accel_scaled_positive<F: Real, O: Ops>(v: [F; 6], accel: [F; 3], w: F) -> [F; 3] {
     let (sx, sy, sz) = (v[3], v[4], v[5]);

@@ -53,35 +53,29 @@ pub struct UpperPiece<F: Real, const P: usize> {
 }
 
 impl<F: Real, const P: usize> LocalPolynomial<F, P> {
-    /// True when parameter `j` is provably positive at every temperature of [`Self::valid`], on
-    /// each piece: its constant term `c₀ > 0` and `c₀ − Σ_{m≥1} |c_m| x̄^m ≥ c₀/2`, with `x̄` the
+    /// True when every parameter of `params` is provably positive at every temperature of
+    /// [`Self::valid`], on each piece: its constant term `c₀ > 0` and `c₀ − Σ_{m≥1} |c_m| x̄^m ≥ c₀/2`, with `x̄` the
     /// largest `|(T − center)·scale|` over `valid` (docs/temperature.md §3.5.3). The margin of
     /// half the value is far above the few ulps by which Horner's rule can miss the exact
     /// polynomial, so the evaluated parameter is positive too. The fused batch loop divides by
     /// the accelerometer scale factors without a per-sample sign test when this holds for all
-    /// three. False for NaN coefficients or an unbounded interval.
-    pub fn positive_on_valid(&self, j: usize) -> bool {
-        self.positive_on_valid_all(j..j + 1)
-    }
-
-    /// [`Self::positive_on_valid`] for every parameter of `params`.
-    #[inline]
-    pub fn positive_on_valid_all(&self, params: core::ops::Range<usize>) -> bool {
+    /// three. False for NaN coefficients, an unbounded interval or a parameter past `P`.
+    pub fn positive_on_valid(&self, params: core::ops::Range<usize>) -> bool {
         let (lo, hi) = (self.valid.0.to_f64(), self.valid.1.to_f64());
         if !(lo.is_finite() && hi.is_finite() && params.end <= P) {
             return false;
         }
-        let scale = abs(self.scale.to_f64());
+        let scale = self.scale.to_f64().abs();
         let degree = self.degree.min(MAX_DEGREE);
         let bounded = |center: F, c: &[[F; MAX_DEGREE + 1]; P]| {
             let center = center.to_f64();
-            let x_max = abs(lo - center).max(abs(hi - center)) * scale;
+            let x_max = (lo - center).abs().max((hi - center).abs()) * scale;
             params.clone().all(|j| {
                 let c0 = c[j][0].to_f64();
                 let (mut spread, mut power) = (0.0, 1.0);
                 for m in 1..=degree {
                     power *= x_max;
-                    spread += abs(c[j][m].to_f64()) * power;
+                    spread += c[j][m].to_f64().abs() * power;
                 }
                 c0 > 0.0 && c0 - spread >= 0.5 * c0
             })
@@ -91,12 +85,6 @@ impl<F: Real, const P: usize> LocalPolynomial<F, P> {
                 .upper
                 .is_none_or(|u| bounded(u.center, &u.coefficients))
     }
-}
-
-/// `|x|` (`f64::abs` without `std`).
-#[inline(always)]
-fn abs(x: f64) -> f64 {
-    if x < 0.0 { -x } else { x }
 }
 
 /// What a model knows of the table it was fitted on: which parameters it evaluates (the layout,

@@ -724,19 +724,19 @@ fn a_scale_factor_is_proven_positive_only_with_its_margin() {
     };
     let valid = (10.0, 30.0);
     // 1 ± 1e-4/°C: 0.999 to 1.001 over the interval, far above half of 1.
-    assert!(poly(1.0, 1e-4, valid).positive_on_valid(0));
+    assert!(poly(1.0, 1e-4, valid).positive_on_valid(0..1));
     // Exactly half at the far end passes; a little less does not.
-    assert!(poly(1.0, 0.05, valid).positive_on_valid(0));
-    assert!(!poly(1.0, 0.0500001, valid).positive_on_valid(0));
+    assert!(poly(1.0, 0.05, valid).positive_on_valid(0..1));
+    assert!(!poly(1.0, 0.0500001, valid).positive_on_valid(0..1));
     // A scale factor that crosses zero inside the interval, a negative one, a NaN, an interval
     // that is not bounded, and a parameter that does not exist.
-    assert!(!poly(1.0, 0.2, valid).positive_on_valid(0));
-    assert!(!poly(-1.0, 0.0, valid).positive_on_valid(0));
-    assert!(!poly(f64::NAN, 0.0, valid).positive_on_valid(0));
-    assert!(!poly(1.0, f64::NAN, valid).positive_on_valid(0));
-    assert!(!poly(1.0, 0.0, (f64::NEG_INFINITY, 30.0)).positive_on_valid(0));
-    assert!(!poly(1.0, 0.0, (10.0, f64::NAN)).positive_on_valid(0));
-    assert!(!poly(1.0, 0.0, valid).positive_on_valid(1));
+    assert!(!poly(1.0, 0.2, valid).positive_on_valid(0..1));
+    assert!(!poly(-1.0, 0.0, valid).positive_on_valid(0..1));
+    assert!(!poly(f64::NAN, 0.0, valid).positive_on_valid(0..1));
+    assert!(!poly(1.0, f64::NAN, valid).positive_on_valid(0..1));
+    assert!(!poly(1.0, 0.0, (f64::NEG_INFINITY, 30.0)).positive_on_valid(0..1));
+    assert!(!poly(1.0, 0.0, (10.0, f64::NAN)).positive_on_valid(0..1));
+    assert!(!poly(1.0, 0.0, valid).positive_on_valid(1..2));
     // The upper piece must pass too.
     let mut two = poly(1.0, 1e-4, valid);
     let mut upper = [[0.0; MAX_DEGREE + 1]; 1];
@@ -747,21 +747,21 @@ fn a_scale_factor_is_proven_positive_only_with_its_margin() {
         center: 25.0,
         coefficients: upper,
     });
-    assert!(!two.positive_on_valid(0));
+    assert!(!two.positive_on_valid(0..1));
     upper[0][1] = 1e-4;
     two.upper = Some(UpperPiece {
         from: 25.0,
         center: 25.0,
         coefficients: upper,
     });
-    assert!(two.positive_on_valid(0));
+    assert!(two.positive_on_valid(0..1));
     // Higher degrees: the bound adds |c_m| x̄^m (x̄ = 10 here).
     let mut cubic = poly(1.0, 0.0, valid);
     cubic.degree = 3;
     cubic.coefficients[0][3] = 4e-4; // 0.4 at x̄ = 10: passes
-    assert!(cubic.positive_on_valid(0));
+    assert!(cubic.positive_on_valid(0..1));
     cubic.coefficients[0][3] = -6e-4; // 0.6: does not
-    assert!(!cubic.positive_on_valid(0));
+    assert!(!cubic.positive_on_valid(0..1));
 }
 
 /// A model whose accelerometer x scale factor `1 + 0.2 (T − 20)` crosses zero at 15 °C, inside
