@@ -4,10 +4,14 @@
 //!   (one sample per update, corrections from the previous sample) and `two_sample` (two samples
 //!   per update). Throughput in updates; inputs are 1000 samples of the docs/experiment.md §6.4 vehicle route at
 //!   100 Hz, replayed in a loop.
-//! * `nav/chain`: per raw sample, `compensate` (the PWL temperature compensator alone),
-//!   `navigate` (the two-sample mechanization alone, on compensated samples) and `chain`
-//!   ([`sins_nav::CompensatedNavigator`]: both in one push), so that the chain's overhead reads
-//!   as `chain / (compensate + navigate)`.
+//! * `nav/chain`: per raw sample, `compensate` (the PWL temperature compensator alone, sample
+//!   by sample), `compensate_block` (the same through `Compensator::compensate_block`, in
+//!   stages of `CHAIN_STAGE` samples: the batch path), `navigate` (the two-sample mechanization
+//!   alone, on compensated samples), `by_hand` (compensate then navigate in one loop), `chain`
+//!   ([`sins_nav::CompensatedNavigator::push`]: both in one push) and `chain_block`
+//!   ([`sins_nav::CompensatedNavigator::push_block`] over the 1000 samples), so that the chain's
+//!   overhead reads as `chain / (compensate + navigate)` and
+//!   `chain_block / (compensate_block + navigate)`.
 
 use std::hint::black_box;
 use std::time::Duration;
@@ -17,12 +21,12 @@ use sins_benches::baseline::NaiveStrapdown;
 use sins_model::frames::Rfu;
 use sins_model::reference::ThermalTruth;
 use sins_model::{
-    BodySample, Celsius, Compensator, EnuRfu, IncrementSample, Mechanization, SensorModel,
-    SensorTemperature,
+    BodySample, Celsius, Compensated, Compensator, EnuRfu, IncrementSample, Mechanization,
+    SensorModel, SensorTemperature,
 };
 use sins_nav::{
-    Algorithm, CompensatedNavigator, Config, Earth, MotionProfile, NavState, Navigator, Strapdown,
-    TrajectoryGenerator, VerticalChannel,
+    Algorithm, CHAIN_STAGE, ChainStep, CompensatedNavigator, Config, Earth, MotionProfile,
+    NavState, Navigator, Strapdown, TrajectoryGenerator, VerticalChannel,
 };
 use sins_tempcomp::{CloseNodes, ModelSpec, NodeTable, OutOfRange, ParameterSet};
 
@@ -157,6 +161,16 @@ fn chain(c: &mut Criterion) {
             BatchSize::SmallInput,
         )
     });
+    group.bench_function("compensate_block", |b| {
+        let mut comp = compensator.clone();
+        let mut out = vec![Compensated::default(); CHAIN_STAGE];
+        b.iter(|| {
+            for raw in raw.chunks(CHAIN_STAGE) {
+                comp.compensate_block(black_box(raw), &mut out[..raw.len()]);
+                black_box(&out);
+            }
+        })
+    });
     group.bench_function("chain", |b| {
         b.iter_batched_ref(
             || {
@@ -169,6 +183,23 @@ fn chain(c: &mut Criterion) {
                 for s in &raw {
                     black_box(chain.push(black_box(s)));
                 }
+                black_box(chain.state());
+            },
+            BatchSize::SmallInput,
+        )
+    });
+    group.bench_function("chain_block", |b| {
+        let mut steps = vec![ChainStep::default(); n];
+        b.iter_batched_ref(
+            || {
+                CompensatedNavigator::new(
+                    compensator.clone(),
+                    Navigator::<EnuRfu>::new(strapdown(start, Algorithm::TwoSample)),
+                )
+            },
+            |chain| {
+                chain.push_block(black_box(&raw), &mut steps).unwrap();
+                black_box(&steps);
                 black_box(chain.state());
             },
             BatchSize::SmallInput,

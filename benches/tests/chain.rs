@@ -279,3 +279,130 @@ fn a_sensor_in_rfu_navigated_in_ned() {
     let frd: BodySample<Frd> = BodySample::<Rfu>::new(raw[5]).to_frd();
     assert_eq!(frd.to_rfu().into_inner(), raw[5]);
 }
+
+/// A raw stream with every kind of fault the chain handles: missing and NaN temperatures (held,
+/// then too old to hold), per-sensor temperatures, one out of the nodes' range, a NaN
+/// sample, a zero interval, dropped samples and a time stamp going backwards.
+fn faulty_stream(raw: &[IncrementSample]) -> Vec<BodySample<Rfu>> {
+    let mut out = Vec::with_capacity(raw.len());
+    for (k, s) in raw.iter().enumerate().skip(1) {
+        let s = match k {
+            1200..=1210 | 8100..=8110 => {
+                s.with_temperature(SensorTemperature::Imu(Celsius(f64::NAN)))
+            }
+            1000..=1099 | 2000..=8200 => s.with_temperature(SensorTemperature::Unknown),
+            1300..=1400 => {
+                let c = Celsius(24.0 + 1e-3 * k as f64);
+                s.with_temperature(SensorTemperature::PerSensor {
+                    gyro: [c; 3],
+                    accel: [c; 3],
+                })
+            }
+            1500 => s.with_temperature(SensorTemperature::Imu(Celsius(75.0))),
+            1600 => s.with_values(s.gyro * f64::NAN, s.accel),
+            1700 => IncrementSample::new(s.time_ns, 0, s.gyro, s.accel, s.temperature),
+            1800..=1802 => continue,
+            _ => *s,
+        };
+        out.push(BodySample::new(s));
+        if k == 1900 {
+            // A repeated time stamp: rejected.
+            out.push(BodySample::new(s));
+        }
+    }
+    out
+}
+
+/// `push_block` is `push` sample by sample, bit for bit, over blocks of every awkward length
+/// (one sample, a stage less one, a stage, a stage and one, many stages), with every fault of
+/// [`faulty_stream`], in a chain whose sensor frame differs from its navigation frame.
+#[test]
+fn a_block_push_is_the_per_sample_push_bit_for_bit() {
+    let truth = ThermalTruth::new(2.0);
+    let table = table(&truth);
+    let (generated, raw) = drive(&truth, 120.0);
+    let raw = faulty_stream(&raw);
+    let start = generated[0].truth;
+    let chain = || -> CompensatedNavigator<_, NedFrd, Strapdown, Rfu> {
+        CompensatedNavigator::in_sensor_frame(
+            ModelSpec::PiecewiseLinear
+                .compensator(&table, OutOfRange::default())
+                .unwrap(),
+            Navigator::<NedFrd>::new(Strapdown::new(nav_config(), start).unwrap()),
+        )
+    };
+    let (mut one, mut block) = (chain(), chain());
+    let stage = sins_nav::CHAIN_STAGE;
+    let lengths = [1, stage - 1, stage, stage + 1, 7 * stage + 3, 1, 2];
+    let mut steps = vec![sins_nav::ChainStep::default(); raw.len()];
+    let (mut at, mut i) = (0, 0);
+    let mut seen = CompensationFlags::empty();
+    let mut uses = [false; 3];
+    while at < raw.len() {
+        let n = lengths[i % lengths.len()].min(raw.len() - at);
+        i += 1;
+        let (raw, steps) = (&raw[at..at + n], &mut steps[at..at + n]);
+        block.push_block(raw, steps).unwrap();
+        for (s, step) in raw.iter().zip(steps.iter()) {
+            let expected = one.push(s);
+            assert_eq!(*step, expected, "sample at {} ns", s.sample().time_ns);
+            seen |= step.compensation;
+            uses[match step.temperature {
+                TemperatureUse::Measured => 0,
+                TemperatureUse::Held { .. } => 1,
+                TemperatureUse::Missing => 2,
+            }] = true;
+        }
+        assert_eq!(
+            format!("{:?}", block.state()),
+            format!("{:?}", one.state()),
+            "after {} samples",
+            at + n
+        );
+        at += n;
+    }
+    // The faults were there to be matched.
+    for flag in [
+        CompensationFlags::MISSING_TEMPERATURE,
+        CompensationFlags::NON_FINITE_TEMPERATURE,
+        CompensationFlags::TEMPERATURE_OUT_OF_RANGE,
+        CompensationFlags::NON_FINITE_INPUT,
+        CompensationFlags::BAD_INTERVAL,
+    ] {
+        assert!(seen.contains(flag), "{flag:?} not in {seen:?}");
+    }
+    assert_eq!(uses, [true; 3], "measured, held and missing temperatures");
+    assert!(steps.iter().any(|s| s.nav.flags.is_rejected()));
+    assert!(
+        steps
+            .iter()
+            .any(|s| s.nav.flags.contains(NavFlags::GAP_BRIDGED))
+    );
+    assert_eq!(block.state(), one.state(), "finite at the end, and equal");
+}
+
+#[test]
+fn a_block_push_refuses_a_steps_slice_of_another_length() {
+    let truth = ThermalTruth::new(2.0);
+    let table = table(&truth);
+    let (generated, raw) = drive(&truth, 1.0);
+    let mut chain = CompensatedNavigator::new(
+        ModelSpec::PiecewiseLinear
+            .compensator(&table, OutOfRange::default())
+            .unwrap(),
+        Navigator::<EnuRfu>::new(Strapdown::new(nav_config(), generated[0].truth).unwrap()),
+    );
+    let raw: Vec<BodySample<Rfu>> = raw[1..].iter().map(|s| BodySample::new(*s)).collect();
+    let before = *chain.state();
+    let mut steps = vec![sins_nav::ChainStep::default(); raw.len() - 1];
+    let err = chain.push_block(&raw, &mut steps).unwrap_err();
+    assert!(
+        matches!(err, sins_nav::Error::LengthMismatch { found, expected, .. } if found + 1 == expected),
+        "{err}"
+    );
+    assert_eq!(*chain.state(), before, "nothing pushed");
+    let mut steps = vec![sins_nav::ChainStep::default(); raw.len()];
+    chain.push_block(&raw, &mut steps).unwrap();
+    assert!(steps.iter().all(|s| s.is_clean()));
+    assert!(chain.state().time_ns() > before.time_ns());
+}

@@ -1,5 +1,5 @@
 //! The real-time chain allocates nothing: compensate (piecewise-linear table) + navigate
-//! (two-sample and one-sample) over 1e5 raw samples, with gaps, NaN samples and missing
+//! (two-sample and one-sample) over 1e5 raw samples, pushed one by one and in blocks, with gaps, NaN samples and missing
 //! temperatures on the way, under a counting global allocator; and the streaming aligner too.
 //!
 //! Own `main` (`harness = false`): the allocator counts the whole process, and libtest's threads
@@ -78,6 +78,9 @@ fn main() {
         .unwrap(),
     )
     .unwrap();
+    // The same chains again, fed in blocks.
+    let mut block_chains = chains.clone();
+    let mut steps = vec![sins_nav::ChainStep::default(); raw.len()];
     let mut advanced = 0usize;
     let mut flagged = 0usize;
 
@@ -89,6 +92,13 @@ fn main() {
             flagged += !step.is_clean() as usize;
         }
     }
+    for chain in block_chains.iter_mut() {
+        for (raw, steps) in raw.chunks(1_000).zip(steps.chunks_mut(1_000)) {
+            chain.push_block(raw, steps).ok();
+        }
+        advanced += steps.iter().filter(|s| s.advanced()).count();
+        flagged += steps.iter().filter(|s| !s.is_clean()).count();
+    }
     for s in raw.iter().take(6_200) {
         aligner.push(s).ok();
     }
@@ -96,14 +106,17 @@ fn main() {
     let change = region.change();
 
     assert!(alignment.is_ok(), "{alignment:?}");
-    assert!(advanced > 140_000 && flagged > 50, "{advanced} {flagged}");
+    assert!(advanced > 280_000 && flagged > 100, "{advanced} {flagged}");
+    for (one, block) in chains.iter().zip(&block_chains) {
+        assert_eq!(one.state(), block.state());
+    }
     assert_eq!(
         change.allocations, 0,
         "allocations on the real-time chain: {change:?}"
     );
     assert_eq!(change.reallocations, 0);
     println!(
-        "chain_no_alloc: zero allocations over 2 × {} raw samples (compensate + navigate, {flagged} flagged) and a streaming alignment",
+        "chain_no_alloc: zero allocations over 2 × 2 × {} raw samples (compensate + navigate, sample by sample and in blocks, {flagged} flagged) and a streaming alignment",
         raw.len()
     );
 }

@@ -58,6 +58,12 @@ impl<B: BodyFrame, K: SampleKind> Default for BodySample<B, K> {
         Self::new(ImuSample::default())
     }
 }
+impl<B: BodyFrame, K: SampleKind> AsRef<ImuSample<K>> for BodySample<B, K> {
+    #[inline]
+    fn as_ref(&self) -> &ImuSample<K> {
+        &self.sample
+    }
+}
 impl<B: BodyFrame, K: SampleKind> fmt::Debug for BodySample<B, K> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "BodySample<{}>({:?})", B::NAME, self.sample)
@@ -90,6 +96,18 @@ impl<B: BodyFrame, K: SampleKind> BodySample<B, K> {
     #[inline]
     pub fn map(&self, f: impl FnOnce(&ImuSample<K>) -> ImuSample<K>) -> Self {
         Self::new(f(&self.sample))
+    }
+
+    /// The same sample resolved in body frame `B2`, by value: [`Self::to_frame`], except that a
+    /// sample whose frame has the same axes as `B2` is moved as it is, not rebuilt field by
+    /// field (a copy less on the real-time path).
+    #[inline]
+    pub fn into_frame<B2: BodyFrame>(self) -> BodySample<B2, K> {
+        if same_axes::<B, B2>() {
+            BodySample::new(self.sample)
+        } else {
+            self.to_frame()
+        }
     }
 
     /// The same sample resolved in body frame `B2` (exact; per-sensor temperatures follow their
@@ -132,6 +150,13 @@ impl<K: SampleKind> BodySample<Frd, K> {
 
 /// Per-axis values of frame `A` reordered to the axes of frame `B` (signs do not apply: these are
 /// per-sensor quantities such as temperatures).
+/// True when frames `A` and `B` have the same axes (a constant the compiler folds).
+#[inline(always)]
+fn same_axes<A: BodyFrame, B: BodyFrame>() -> bool {
+    let (a, b) = (A::RFU_AXES, B::RFU_AXES);
+    (0..3).all(|i| a[i].0 == b[i].0 && a[i].1.to_bits() == b[i].1.to_bits())
+}
+
 fn permute_axes<A: BodyFrame, B: BodyFrame, T: Copy>(values: [T; 3]) -> [T; 3] {
     // Axis i of A is RFU axis A::RFU_AXES[i].0; axis k of B is RFU axis B::RFU_AXES[k].0.
     core::array::from_fn(|k| {

@@ -87,6 +87,21 @@ impl<C: Compensator> Compensator for Corrected<C> {
             flags: out.flags,
         }
     }
+
+    /// The inner compensator's block (its batch path, when it has one), then the correction
+    /// sample by sample: the same as [`Self::compensate`] on each.
+    #[inline]
+    fn compensate_block<K: SampleKind, R: AsRef<ImuSample<K>>>(
+        &mut self,
+        raw: &[R],
+        out: &mut [Compensated<K>],
+    ) -> usize {
+        let n = self.inner.compensate_block(raw, out);
+        for out in &mut out[..n] {
+            out.sample = self.correction.inverse(&out.sample);
+        }
+        n
+    }
 }
 
 /// Any [`SensorModel`] used as a real-time compensator through its inverse (a known truth model

@@ -175,6 +175,14 @@ pub type IncrementSample = ImuSample<Increments>;
 /// A sample of mean angular rate and mean specific force.
 pub type RateSample = ImuSample<Rates>;
 
+/// So that a slice of samples is a block for [`crate::Compensator::compensate_block`].
+impl<K: SampleKind> AsRef<ImuSample<K>> for ImuSample<K> {
+    #[inline]
+    fn as_ref(&self) -> &ImuSample<K> {
+        self
+    }
+}
+
 impl<K: SampleKind> Default for ImuSample<K> {
     fn default() -> Self {
         Self::new(

@@ -6,7 +6,8 @@
 //! * [`Compensator`]: the real-time step, raw sample with its temperature -> compensated sample
 //!   plus [`CompensationFlags`]. Implementations never allocate and never panic; a condition such
 //!   as a NaN temperature is a flag, and the output is then not finite, never a finite wrong
-//!   number.
+//!   number. A block of samples goes through [`Compensator::compensate_block`], with the same
+//!   result as sample by sample (faster where the implementation has a batch path).
 //!
 //! * [`Mechanization`]: the navigation step, compensated increments in its body frame ->
 //!   navigation state, with a [`NavStep`] saying what happened. A mechanization never stops on a
@@ -31,8 +32,9 @@ pub trait SensorModel {
     fn inverse<K: SampleKind>(&self, measured: &ImuSample<K>) -> ImuSample<K>;
 }
 
-/// A compensated sample and what the compensator noticed.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// A compensated sample and what the compensator noticed (the default: a default sample,
+/// no flag).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Compensated<K: SampleKind> {
     /// The compensated sample (time and temperature carried over from the raw one).
     pub sample: ImuSample<K>,
@@ -46,6 +48,24 @@ pub struct Compensated<K: SampleKind> {
 pub trait Compensator {
     /// Compensates one raw sample.
     fn compensate<K: SampleKind>(&mut self, raw: &ImuSample<K>) -> Compensated<K>;
+
+    /// Compensates a block of raw samples: `out[i]` is exactly what [`Self::compensate`] gives
+    /// for `raw[i]` (the same bits, the same flags), for the first `min(raw.len(), out.len())`
+    /// samples; returns that count. Sample by sample unless the implementation has a faster
+    /// way with the same result (a batch path: `sins_tempcomp::ThermalCompensator`). `raw` is
+    /// any slice of samples or of [`BodySample`]s.
+    #[inline]
+    fn compensate_block<K: SampleKind, R: AsRef<ImuSample<K>>>(
+        &mut self,
+        raw: &[R],
+        out: &mut [Compensated<K>],
+    ) -> usize {
+        let n = raw.len().min(out.len());
+        for (raw, out) in raw.iter().zip(out.iter_mut()) {
+            *out = self.compensate(raw.as_ref());
+        }
+        n
+    }
 }
 
 /// What a [`Mechanization`] did with one sample.

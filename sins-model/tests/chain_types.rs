@@ -30,6 +30,15 @@ proptest! {
         prop_assert_eq!(frd.sample().accel, Vector3::new(a.y, a.x, -a.z));
         prop_assert_eq!(frd.to_rfu(), rfu);
         prop_assert_eq!(rfu.to_frame::<Rfu>(), rfu);
+        // By value: moved as it is into the same axes, rebuilt into others.
+        prop_assert_eq!(rfu.into_frame::<Rfu>(), rfu);
+        prop_assert_eq!(rfu.into_frame::<Frd>(), frd);
+        prop_assert_eq!(frd.into_frame::<Rfu>(), rfu);
+        let per_sensor = rfu.map(|s| s.with_temperature(SensorTemperature::PerSensor {
+            gyro: [Celsius(1.0), Celsius(2.0), Celsius(3.0)],
+            accel: [Celsius(4.0), Celsius(5.0), Celsius(6.0)],
+        }));
+        prop_assert_eq!(per_sensor.into_frame::<Frd>(), per_sensor.to_frame::<Frd>());
     }
 
     #[test]
@@ -110,4 +119,47 @@ fn a_correction_applies_after_the_compensator() {
             .flags
             .contains(sins_model::CompensationFlags::NON_FINITE_INPUT)
     );
+}
+
+proptest! {
+    /// A block is the samples one by one: the default (sample by sample) for a constant model and
+    /// the corrected compensator's own (the inner block, then the correction), bit for bit,
+    /// through body-frame samples; and only the shorter slice's worth is written.
+    #[test]
+    fn a_block_is_compensated_as_its_samples_one_by_one(
+        inner in triad_model(1e-5),
+        residual in triad_model(1e-6),
+        gyro in proptest::collection::vec(vector3(1e-3), 1..40),
+        accel in vector3(0.2),
+        nan_at in 0usize..40,
+    ) {
+        let mut raw: Vec<BodySample<Rfu>> = gyro
+            .iter()
+            .map(|g| BodySample::new(sample(*g, accel)))
+            .collect();
+        if let Some(s) = raw.get_mut(nan_at) {
+            *s = BodySample::new(sample(Vector3::repeat(f64::NAN), accel));
+        }
+        let model = ImuModel::new(inner, inner);
+        let mut plain = model;
+        let mut corrected = Corrected::new(model, ImuModel::new(residual, TriadModel::ideal()));
+        let mut out = vec![sins_model::Compensated::default(); raw.len() + 1];
+        let bits = |c: &sins_model::Compensated<sins_model::Increments>| {
+            let (g, a) = (c.sample.gyro, c.sample.accel);
+            // A NaN's sign and payload are not specified by the language: NaN is one value here.
+            let bits = |v: f64| if v.is_nan() { None } else { Some(v.to_bits()) };
+            ([g.x, g.y, g.z, a.x, a.y, a.z].map(bits), c.flags)
+        };
+        prop_assert_eq!(plain.compensate_block(&raw, &mut out), raw.len());
+        for (s, o) in raw.iter().zip(&out) {
+            prop_assert_eq!(bits(o), bits(&plain.compensate(s.sample())));
+        }
+        prop_assert_eq!(out[raw.len()], sins_model::Compensated::default());
+        prop_assert_eq!(corrected.compensate_block(&raw, &mut out[..1]), 1);
+        prop_assert_eq!(bits(&out[0]), bits(&corrected.compensate(raw[0].sample())));
+        prop_assert_eq!(corrected.compensate_block(&raw, &mut out), raw.len());
+        for (s, o) in raw.iter().zip(&out) {
+            prop_assert_eq!(bits(o), bits(&corrected.compensate(s.sample())));
+        }
+    }
 }

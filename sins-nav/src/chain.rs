@@ -7,6 +7,11 @@
 //! flagged, whether a held temperature was used, and the mechanization's [`NavStep`] (advanced,
 //! bridged, replaced, rejected).
 //!
+//! [`CompensatedNavigator::push_block`] does the same for a slice of raw samples, bit for bit,
+//! with the compensation staged through the compensator's block path (for a
+//! `sins_tempcomp::ThermalCompensator`, its batch): 30% faster on the benchmark
+//! (docs/navigation.md §4.10).
+//!
 //! **Streaming contract**: the raw samples follow [`sins_model::ImuSample`]'s: `interval_ns` the
 //! time the increments cover, time stamps increasing, and the first sample pushed the first that
 //! ends after the navigator's start (a start at a log row's time has consumed that row; pushed
@@ -44,8 +49,8 @@ use alloc::vec::Vec;
 
 use sins_model::frames::{BodyFrame, Rfu, Rotation, Vector};
 use sins_model::{
-    BodySample, CompensationFlags, Compensator, Corrected, IncrementSample, LocalLevel,
-    Mechanization, NavStep, SensorTemperature,
+    BodySample, Compensated, CompensationFlags, Compensator, Corrected, IncrementSample,
+    Increments, LocalLevel, Mechanization, NavStep, SensorTemperature,
 };
 
 use crate::alignment::{Alignment, Position};
@@ -57,6 +62,15 @@ use crate::filter::{
 use crate::mechanization::Strapdown;
 use crate::navigator::Navigator;
 use crate::state::NavState;
+
+/// Raw samples compensated at a time by [`CompensatedNavigator::push_block`].
+pub const CHAIN_STAGE: usize = 64;
+
+/// The compensator's flags of a sample whose temperature could not be used.
+const UNUSABLE_TEMPERATURE: CompensationFlags = CompensationFlags::from_bits(
+    CompensationFlags::MISSING_TEMPERATURE.bits()
+        | CompensationFlags::NON_FINITE_TEMPERATURE.bits(),
+);
 
 /// What to do with a sample whose temperature reading is missing or not finite.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -195,34 +209,148 @@ impl<Comp: Compensator, C: LocalLevel, M: Mechanization, S: BodyFrame>
     #[inline]
     pub fn push(&mut self, raw: &BodySample<S>) -> ChainStep {
         let s = raw.sample();
-        let mut out = self.compensator.compensate(s);
-        let mut temperature = TemperatureUse::Measured;
-        let unusable =
-            CompensationFlags::MISSING_TEMPERATURE | CompensationFlags::NON_FINITE_TEMPERATURE;
-        if out.flags.intersects(unusable) {
-            temperature = TemperatureUse::Missing;
-            if let (TemperatureFallback::HoldLast { max_age_ns }, Some((t_ns, reading))) =
-                (self.fallback, self.last_temperature)
-            {
-                let age_ns = s.time_ns.saturating_sub(t_ns);
-                if (0..=max_age_ns).contains(&age_ns) {
-                    out = self.compensator.compensate(&s.with_temperature(reading));
-                    temperature = TemperatureUse::Held { age_ns };
-                }
-            }
-        } else if !matches!(s.temperature, SensorTemperature::Unknown) {
-            // The compensator found this reading usable (or needed none).
-            self.last_temperature = Some((s.time_ns, s.temperature));
+        let out = self.compensator.compensate(s);
+        if out.flags.intersects(UNUSABLE_TEMPERATURE) {
+            return self.push_without_temperature(s, &out);
         }
-        let compensated = BodySample::<S>::new(out.sample).to_frame::<C::Body>();
+        self.note_temperature(s);
+        // What `prepare` does, written out: the compensator's output goes by value into the
+        // sample the navigator reads (faster here than through `prepare`'s out parameters, which
+        // suit the block path, docs/navigation.md §4.10).
+        let compensated = BodySample::<S>::new(out.sample).into_frame::<C::Body>();
         if let Some(recorded) = &mut self.recorded {
             recorded.push(*compensated.to_frame::<Rfu>().sample());
         }
         ChainStep {
             compensation: out.flags,
-            temperature,
+            temperature: TemperatureUse::Measured,
             nav: self.navigator.push(&compensated),
         }
+    }
+
+    /// [`Self::push`] for a sample whose temperature was not usable.
+    #[cold]
+    #[inline(never)]
+    fn push_without_temperature(
+        &mut self,
+        s: &IncrementSample,
+        out: &Compensated<Increments>,
+    ) -> ChainStep {
+        let mut sample = BodySample::default();
+        let mut step = ChainStep::default();
+        self.prepare_without_temperature(s, out, &mut sample, &mut step);
+        step.nav = self.navigator.inner_mut().push(&sample);
+        step
+    }
+
+    /// Compensates and integrates a block of raw samples: `steps[i]` is what [`Self::push`]
+    /// returns for `raw[i]`, and the state after the block is the state after pushing them one
+    /// by one, bit for bit. [`CHAIN_STAGE`] samples at a time are compensated through the
+    /// compensator's block path ([`Compensator::compensate_block`]: a `ThermalCompensator`'s
+    /// batch), made ready for the mechanization (temperature fallback, frames, recording) and
+    /// integrated in order (docs/navigation.md §4.10). The stages take 16 KiB of stack, besides
+    /// the compensator's own (7 KiB for a `ThermalCompensator`). Fails, with nothing pushed,
+    /// when `steps` is not as long as `raw`; otherwise never fails, and never allocates unless
+    /// smoothing records.
+    pub fn push_block(&mut self, raw: &[BodySample<S>], steps: &mut [ChainStep]) -> Result<()> {
+        if steps.len() != raw.len() {
+            return Err(Error::LengthMismatch {
+                what: "chain steps",
+                found: steps.len(),
+                expected: raw.len(),
+            });
+        }
+        let mut staged = [Compensated::<Increments>::default(); CHAIN_STAGE];
+        let mut ready = [BodySample::<M::Body>::default(); CHAIN_STAGE];
+        for (raw, steps) in raw.chunks(CHAIN_STAGE).zip(steps.chunks_mut(CHAIN_STAGE)) {
+            let (staged, ready) = (&mut staged[..raw.len()], &mut ready[..raw.len()]);
+            self.compensator.compensate_block(raw, staged);
+            for (((raw, out), sample), step) in
+                raw.iter().zip(&*staged).zip(&mut *ready).zip(&mut *steps)
+            {
+                self.prepare(raw.sample(), out, sample, step);
+            }
+            // The mechanization reads samples written a stage ago, not a moment ago.
+            for (sample, step) in ready.iter().zip(steps) {
+                step.nav = self.navigator.inner_mut().push(sample);
+            }
+        }
+        Ok(())
+    }
+
+    /// The chain between the compensator and the mechanization for the raw sample `s`,
+    /// compensated as `out`: the temperature fallback, the frames, the recording. Writes the
+    /// sample for the mechanization and the step so far (all but its `nav` part). Out
+    /// parameters, so that each value is written once where it is read from.
+    #[inline(always)]
+    fn prepare(
+        &mut self,
+        s: &IncrementSample,
+        out: &Compensated<Increments>,
+        sample: &mut BodySample<M::Body>,
+        step: &mut ChainStep,
+    ) {
+        if out.flags.intersects(UNUSABLE_TEMPERATURE) {
+            return self.prepare_without_temperature(s, out, sample, step);
+        }
+        self.note_temperature(s);
+        self.ready_for_mechanization(out, sample);
+        step.compensation = out.flags;
+        step.temperature = TemperatureUse::Measured;
+    }
+
+    /// Keeps the reading of a sample whose temperature the compensator found usable (or did
+    /// not need), for the fallback.
+    #[inline(always)]
+    fn note_temperature(&mut self, s: &IncrementSample) {
+        if !matches!(s.temperature, SensorTemperature::Unknown) {
+            self.last_temperature = Some((s.time_ns, s.temperature));
+        }
+    }
+
+    /// [`Self::prepare`] for a sample whose temperature was not usable (`out`, its
+    /// compensation, is flagged so): compensated again with the last good reading when that is
+    /// recent enough, else passed on as it came out (not finite: the mechanization replaces
+    /// it).
+    #[cold]
+    #[inline(never)]
+    fn prepare_without_temperature(
+        &mut self,
+        s: &IncrementSample,
+        out: &Compensated<Increments>,
+        sample: &mut BodySample<M::Body>,
+        step: &mut ChainStep,
+    ) {
+        if let (TemperatureFallback::HoldLast { max_age_ns }, Some((t_ns, reading))) =
+            (self.fallback, self.last_temperature)
+        {
+            let age_ns = s.time_ns.saturating_sub(t_ns);
+            if (0..=max_age_ns).contains(&age_ns) {
+                let held = self.compensator.compensate(&s.with_temperature(reading));
+                self.ready_for_mechanization(&held, sample);
+                step.compensation = held.flags;
+                step.temperature = TemperatureUse::Held { age_ns };
+                return;
+            }
+        }
+        self.ready_for_mechanization(out, sample);
+        step.compensation = out.flags;
+        step.temperature = TemperatureUse::Missing;
+    }
+
+    /// A compensated sample in the mechanization's body frame (through `C`'s, as
+    /// [`Navigator::push`] does), recorded when smoothing.
+    #[inline(always)]
+    fn ready_for_mechanization(
+        &mut self,
+        out: &Compensated<Increments>,
+        sample: &mut BodySample<M::Body>,
+    ) {
+        let compensated = BodySample::<S>::new(out.sample).into_frame::<C::Body>();
+        if let Some(recorded) = &mut self.recorded {
+            recorded.push(*compensated.to_frame::<Rfu>().sample());
+        }
+        *sample = compensated.into_frame::<M::Body>();
     }
 
     /// The navigation state.

@@ -23,6 +23,16 @@ pub enum Error {
         /// The nominal interval.
         nominal_ns: i64,
     },
+    /// Two slices that must be as long as each other are not (nothing was done).
+    #[error("{what}: {found} entries for {expected} samples")]
+    LengthMismatch {
+        /// Which slice.
+        what: &'static str,
+        /// Its length.
+        found: usize,
+        /// The length it must have.
+        expected: usize,
+    },
     /// A NaN or infinite increment (an aligner refuses it).
     #[error("non-finite increment at {time_ns} ns")]
     NonFiniteIncrement {

@@ -67,7 +67,7 @@
 //! |---|---|---|
 //! | the mechanization | [`Strapdown`], [`Config`], [`Algorithm`], [`VerticalChannel`], [`GapPolicy`], [`SampleLimits`], [`NavState`], [`Navigator`] | navigation.md §4.3–§4.4 |
 //! | the Earth | [`Earth`], [`EarthQuantities`], [`GravityModel`](sins_model::earth::GravityModel) (in `sins_model::earth`), [`MAX_LATITUDE_RAD`], [`wrap_longitude`] | §4.2 |
-//! | the real-time chain | [`CompensatedNavigator`], [`ChainStep`], [`TemperatureFallback`], [`TemperatureUse`] | §4.10 |
+//! | the real-time chain | [`CompensatedNavigator`], [`ChainStep`], [`TemperatureFallback`], [`TemperatureUse`], [`CHAIN_STAGE`] | §4.10 |
 //! | alignment | [`StaticAligner`], [`StaticAlignerConfig`], [`AlignmentTiming`], [`coarse_analytic`], [`coarse_inertial`], [`fine_alignment`], [`AnalyticAligner`], [`InertialAligner`], [`FineAligner`], [`FineAlignmentConfig`], [`Alignment`], [`AlignmentMethod`], [`MotionLimits`], [`MotionStatistics`], [`Position`], [`double_vector`], [`MAX_STEP_NS`] | §4.6 |
 //! | GNSS/INS filter and smoother | [`filter`]: `GnssIns`, `FilterConfig`, `GnssEpoch`, `Observation`, `Measurement`, `SmoothedTrajectory`, `FilterSnapshot`, … | filter.md §8 |
 //! | rest detection | [`stationary`] | §8.16 |
@@ -109,7 +109,9 @@ pub use alignment::{
     InertialAligner, MAX_STEP_NS, MotionLimits, MotionStatistics, Position, StaticAligner,
     StaticAlignerConfig, coarse_analytic, coarse_inertial, double_vector, fine_alignment,
 };
-pub use chain::{ChainStep, CompensatedNavigator, TemperatureFallback, TemperatureUse};
+pub use chain::{
+    CHAIN_STAGE, ChainStep, CompensatedNavigator, TemperatureFallback, TemperatureUse,
+};
 pub use config::{Algorithm, Config, GapPolicy, SampleLimits, VerticalChannel};
 pub use earth::{Earth, EarthQuantities};
 pub use error::{Error, Result};

@@ -57,7 +57,7 @@ impl<C: LocalLevel, M: Mechanization> Navigator<C, M> {
     /// never fails; the step says what was done).
     #[inline]
     pub fn push(&mut self, sample: &BodySample<C::Body>) -> NavStep {
-        self.inner.push(&sample.to_frame::<M::Body>())
+        self.inner.push(&sample.into_frame::<M::Body>())
     }
 
     /// The state of the mechanization.

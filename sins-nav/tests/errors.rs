@@ -173,3 +173,23 @@ fn model_errors_pass_through() {
     assert!(matches!(err, Error::Model(_)));
     assert!(err.to_string().contains("not finite"));
 }
+
+#[test]
+fn length_mismatch() {
+    use sins_model::{BodySample, ImuModel, frames::Rfu};
+    use sins_nav::{ChainStep, CompensatedNavigator, Navigator};
+    let nav = Navigator::<EnuRfu>::new(Strapdown::new(Config::at_rate(100.0), state()).unwrap());
+    let mut chain = CompensatedNavigator::new(ImuModel::ideal(), nav);
+    let raw = [BodySample::<Rfu>::default(); 3];
+    let mut steps = [ChainStep::default(); 2];
+    let err = chain.push_block(&raw, &mut steps).unwrap_err();
+    assert!(matches!(
+        err,
+        Error::LengthMismatch {
+            what: "chain steps",
+            found: 2,
+            expected: 3
+        }
+    ));
+    assert!(err.to_string().contains("2 entries for 3 samples"), "{err}");
+}

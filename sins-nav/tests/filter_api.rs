@@ -815,3 +815,54 @@ fn post_processing_through_the_chain_smooths_what_the_chain_fed() {
     );
     assert!(matches!(not_enabled.smooth(), Err(Error::Smoother { .. })));
 }
+
+/// The GNSS/INS chain fed in blocks between fixes (`push_block` up to the sample that reaches
+/// the next fix, then the fix) is the chain fed sample by sample: the same filter state and the
+/// same smoothed trajectory, bit for bit, through an outage.
+#[test]
+fn the_gnss_ins_chain_fed_in_blocks_is_the_chain_fed_sample_by_sample() {
+    let scenario = Scenario::route(30.0, 120.0, 100.0);
+    let (samples, fixes) = data(&scenario, 29, Some((60.0, 90.0)));
+    let config = matched_config();
+    let mut one = chain(&scenario, config);
+    one.enable_smoothing(200, samples.len()).unwrap();
+    drive(&mut one, &samples, &fixes, f64::INFINITY, |_| {});
+    let mut block = chain(&scenario, config);
+    block.enable_smoothing(200, samples.len()).unwrap();
+    let raw: Vec<BodySample<Rfu>> = samples.iter().map(|s| BodySample::new(*s)).collect();
+    let mut steps = vec![sins_nav::ChainStep::default(); raw.len()];
+    let (mut at, mut next, mut blocks) = (0, 0, 0);
+    while at < raw.len() {
+        // Up to and including the sample at or after the next fix (the rest at the end).
+        let end = fixes.get(next).map_or(raw.len(), |f| {
+            at + raw[at..]
+                .iter()
+                .position(|s| s.sample().time_ns >= f.time_ns)
+                .map_or(raw.len() - at, |i| i + 1)
+        });
+        block
+            .push_block(&raw[at..end], &mut steps[at..end])
+            .unwrap();
+        blocks += 1;
+        at = end;
+        let now = block.state().time_ns();
+        while next < fixes.len() && fixes[next].time_ns <= now {
+            block.push_gnss(&fixes[next]).unwrap();
+            next += 1;
+        }
+    }
+    assert!(blocks > 100, "{blocks} blocks");
+    assert_eq!(block.state(), one.state());
+    assert_eq!(
+        block.filter().sensor_errors().gyro_bias_rfu_rad_s,
+        one.filter().sensor_errors().gyro_bias_rfu_rad_s
+    );
+    let t = block.state().time_ns() - 500_000_000;
+    assert_eq!(
+        format!("{:?}", block.state_at(t).unwrap()),
+        format!("{:?}", one.state_at(t).unwrap())
+    );
+    let (a, b) = (block.smooth().unwrap(), one.smooth().unwrap());
+    assert_eq!(a.rows().len(), b.rows().len());
+    assert_eq!(format!("{:?}", a.rows()), format!("{:?}", b.rows()));
+}

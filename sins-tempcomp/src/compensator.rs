@@ -26,7 +26,7 @@ use sins_model::{
 use crate::arithmetic::{Arithmetic, FusedOps, Ops, SeparateOps};
 use crate::batch::BatchLoops;
 use crate::error::Result;
-use crate::model::TemperatureModel;
+use crate::model::{ChunkKernel, TemperatureModel};
 use crate::params::{PAPER_LAYOUT, PARAM_SENSOR};
 use crate::range::{OutOfRange, RangeGuard};
 use crate::real::Real;
@@ -180,6 +180,12 @@ pub(crate) fn sample_flags<F: Real>(
 #[inline(always)]
 pub(crate) fn sum3<F: Real>(v: [F; 3]) -> F {
     v[0] + v[1] + v[2]
+}
+
+/// True when a sample's interval is in `(0, MAX_INTERVAL_S]`.
+#[inline(always)]
+pub(crate) fn interval_ok(interval_ns: i64) -> bool {
+    interval_ns > 0 && (interval_ns as f64) * 1e-9 <= MAX_INTERVAL_S
 }
 
 /// True when a bias weight is in `(0, MAX_INTERVAL_S]`.
@@ -436,9 +442,18 @@ impl<M: TemperatureModel<P>, const P: usize> ThermalCompensator<M, P> {
     }
 }
 
-impl<M: TemperatureModel<P, Scalar = f64>, const P: usize> Compensator
-    for ThermalCompensator<M, P>
-{
+impl<M: ChunkKernel<P, Scalar = f64>, const P: usize> Compensator for ThermalCompensator<M, P> {
+    /// Through the batch path, bit-identical to [`Self::compensate`] on each sample
+    /// (`crate::block`, docs/temperature.md §3.5.4).
+    #[inline]
+    fn compensate_block<K: SampleKind, R: AsRef<ImuSample<K>>>(
+        &mut self,
+        raw: &[R],
+        out: &mut [Compensated<K>],
+    ) -> usize {
+        self.compensate_staged(raw, out)
+    }
+
     #[inline]
     fn compensate<K: SampleKind>(&mut self, raw: &ImuSample<K>) -> Compensated<K> {
         match self.arithmetic {
@@ -478,8 +493,10 @@ impl<M: TemperatureModel<P, Scalar = f64>, const P: usize> ThermalCompensator<M,
     fn compensate_with<K: SampleKind, O: Ops>(&mut self, raw: &ImuSample<K>) -> Compensated<K> {
         let w = K::bias_weight(raw.interval_s());
         let (v, mut range_flags) = self.parameters_for(&raw.temperature, O::ARITHMETIC);
-        let interval_ok = raw.interval_ns > 0 && (raw.interval_ns as f64) * 1e-9 <= MAX_INTERVAL_S;
-        range_flags.set_if(CompensationFlags::BAD_INTERVAL, !interval_ok);
+        range_flags.set_if(
+            CompensationFlags::BAD_INTERVAL,
+            !interval_ok(raw.interval_ns),
+        );
         let gyro = [raw.gyro.x, raw.gyro.y, raw.gyro.z];
         let accel = [raw.accel.x, raw.accel.y, raw.accel.z];
         let (g, a) = if self.fast {

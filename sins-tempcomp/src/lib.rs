@@ -25,7 +25,9 @@
 //! [`ThermalCompensator`] implements [`sins_model::Compensator`]: `&mut self` (the cached table
 //! segment), no allocation, no panic, no `dyn`; flags for an out-of-range, NaN or missing
 //! temperature and for non-finite input, whose output is then NaN. A batch entry point over
-//! structure-of-arrays slices runs in `f64` (bit-identical to the per-sample path) and `f32`.
+//! structure-of-arrays slices runs in `f64` (bit-identical to the per-sample path) and `f32`;
+//! [`sins_model::Compensator::compensate_block`] runs a slice of samples as they come through
+//! it, bit-identical too (docs/temperature.md §3.5.4).
 //!
 //! ```
 //! use sins_model::reference::ThermalTruth;
@@ -60,6 +62,7 @@
 //! | segments and ranges | [`Breakpoints`], [`SegmentCursor`], [`OutOfRange`], [`RangeGuard`] | §3.3 |
 //! | the real-time compensator | [`ThermalCompensator`], [`MAX_INTERVAL_S`], [`Real`] (f64 or f32) | §3.5 |
 //! | the batch path | [`BatchInput`], [`BatchOutput`], [`BatchScratch`], [`BiasWeight`], [`BatchLoops`], [`ChunkKernel`], [`CHUNK`] | §3.5 |
+//! | blocks of samples as they come | [`sins_model::Compensator::compensate_block`] through the batch, [`BLOCK_STAGE`] | §3.5.4 |
 //! | the kernel's arithmetic (fused multiply-add where the CPU has it) | [`Arithmetic`], [`FUSED_DIFFERENCE_ULPS`] | §3.5.2 |
 //! | the model comparison (`std`) | [`comparison`] | §3.4 |
 //! | errors | [`Error`], [`Result`] | — |
@@ -77,6 +80,7 @@ extern crate alloc;
 mod any;
 mod arithmetic;
 mod batch;
+mod block;
 #[cfg(feature = "std")]
 pub mod comparison;
 mod compensator;
@@ -96,6 +100,7 @@ mod table;
 pub use any::{AnyModel, ModelSpec};
 pub use arithmetic::{Arithmetic, FUSED_DIFFERENCE_ULPS};
 pub use batch::{BatchInput, BatchLoops, BatchOutput, BatchScratch, BiasWeight};
+pub use block::BLOCK_STAGE;
 pub use compensator::{MAX_INTERVAL_S, ThermalCompensator};
 pub use error::{Error, Result};
 pub use linear::LinearFit;

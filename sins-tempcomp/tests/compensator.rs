@@ -881,3 +881,143 @@ fn a_scale_factor_that_is_not_positive_inside_the_nodes_is_flagged_by_the_batch(
         }
     }
 }
+
+/// The workload's samples as a caller's block (array of structures), of kind `K`, with faults the
+/// batch does not take or takes differently: missing and per-sensor temperatures (alone and for a
+/// whole stage), NaN temperatures, NaN and overflowing inputs, and intervals that are zero,
+/// negative or longer than an hour (for rates the bias weight is 1, so only the interval says
+/// so).
+fn faulty_block<K: sins_model::SampleKind>(w: &Workload) -> Vec<sins_model::ImuSample<K>> {
+    let stage = sins_tempcomp::BLOCK_STAGE;
+    (0..w.t.len())
+        .map(|k| {
+            let s = w.sample(k);
+            let mut s = sins_model::ImuSample::<K>::new(
+                s.time_ns,
+                s.interval_ns,
+                s.gyro,
+                s.accel,
+                s.temperature,
+            );
+            match k % 500 {
+                7 => s.temperature = SensorTemperature::Unknown,
+                11 => s.temperature = SensorTemperature::Imu(Celsius(f64::NAN)),
+                13 => {
+                    let c = Celsius(w.t[k]);
+                    s.temperature = SensorTemperature::PerSensor {
+                        gyro: [c, Celsius(w.t[k] + 1.0), c],
+                        accel: [c; 3],
+                    }
+                }
+                17 => s.gyro.y = f64::NAN,
+                19 => s.accel = Vector3::new(f64::MAX, f64::MAX, 0.0),
+                23 => s.interval_ns = 0,
+                29 => s.interval_ns = -10_000_000,
+                31 => s.interval_ns = 3_600_000_000_001,
+                _ => {}
+            }
+            // A whole stage without an IMU temperature.
+            if (3 * stage..4 * stage).contains(&k) {
+                s.temperature = SensorTemperature::Unknown;
+            }
+            s
+        })
+        .collect()
+}
+
+/// `Compensator::compensate_block` through the batch is `compensate` sample by sample: every
+/// bit of every output and every flag, for every model, arithmetic and loop shape, for
+/// increments and rates, over blocks of awkward lengths.
+#[test]
+fn compensate_block_is_compensate_sample_by_sample_for_every_configuration() {
+    let w = workload(3_000);
+    for (spec, arithmetic, loops) in every_configuration() {
+        block_matches::<sins_model::Increments>(&w, spec, arithmetic, loops);
+        block_matches::<sins_model::Rates>(&w, spec, arithmetic, loops);
+    }
+}
+
+fn block_matches<K: sins_model::SampleKind>(
+    w: &Workload,
+    spec: ModelSpec,
+    arithmetic: Arithmetic,
+    loops: BatchLoops,
+) {
+    let raw = faulty_block::<K>(w);
+    let mut block = compensator(spec)
+        .with_arithmetic(arithmetic)
+        .with_batch_loops(loops);
+    let mut single = compensator(spec).with_arithmetic(arithmetic);
+    let mut out = vec![sins_model::Compensated::<K>::default(); raw.len()];
+    let mut at = 0;
+    for n in [1, 63, 64, 65, 700].into_iter().cycle() {
+        let n = n.min(raw.len() - at);
+        assert_eq!(
+            block.compensate_block(&raw[at..at + n], &mut out[at..at + n]),
+            n
+        );
+        at += n;
+        if at == raw.len() {
+            break;
+        }
+    }
+    let mut seen = F::empty();
+    for (k, (s, o)) in raw.iter().zip(&out).enumerate() {
+        let r = single.compensate(s);
+        let bits = |c: &sins_model::Compensated<K>| {
+            let (g, a) = (c.sample.gyro, c.sample.accel);
+            // A NaN's sign and payload are not specified by the language: NaN is one value here.
+            [g.x, g.y, g.z, a.x, a.y, a.z]
+                .map(|v| if v.is_nan() { None } else { Some(v.to_bits()) })
+        };
+        let context = || format!("{} {arithmetic:?} {loops:?} sample {k}", spec.name());
+        assert_eq!(bits(o), bits(&r), "{}", context());
+        assert_eq!(o.flags, r.flags, "{}", context());
+        assert_eq!(
+            (o.sample.time_ns, o.sample.interval_ns),
+            (s.time_ns, s.interval_ns),
+            "{}",
+            context()
+        );
+        // Debug, so that a NaN reading compares equal to itself.
+        assert_eq!(
+            format!("{:?}", o.sample.temperature),
+            format!("{:?}", s.temperature),
+            "{}",
+            context()
+        );
+        seen |= o.flags;
+    }
+    assert_eq!(
+        seen,
+        F::TEMPERATURE_OUT_OF_RANGE
+            | F::EXTRAPOLATION_LIMIT_REACHED
+            | F::NON_FINITE_TEMPERATURE
+            | F::MISSING_TEMPERATURE
+            | F::NON_FINITE_INPUT
+            | F::BAD_INTERVAL,
+        "the faults were there to be matched"
+    );
+}
+
+/// A block and its output of different lengths: the shorter one's worth is compensated, the
+/// rest of the output is left as it was, and the count says so.
+#[test]
+fn compensate_block_does_the_shorter_of_its_two_slices() {
+    let w = workload(200);
+    let raw = faulty_block::<sins_model::Increments>(&w);
+    let mut comp = compensator(ModelSpec::PiecewiseLinear);
+    let mut out = vec![sins_model::Compensated::default(); 150];
+    // Debug, so that NaN outputs compare equal to themselves.
+    let same = |a: &sins_model::Compensated<sins_model::Increments>,
+                b: &sins_model::Compensated<sins_model::Increments>| {
+        format!("{a:?}") == format!("{b:?}")
+    };
+    assert_eq!(comp.compensate_block(&raw, &mut out), 150);
+    assert!(same(&out[149], &comp.compensate(&raw[149])));
+    let mut out = vec![sins_model::Compensated::default(); 250];
+    assert_eq!(comp.compensate_block(&raw, &mut out), 200);
+    assert!(same(&out[199], &comp.compensate(&raw[199])));
+    assert!(same(&out[100], &comp.compensate(&raw[100])));
+    assert_eq!(out[200], sins_model::Compensated::default());
+}
