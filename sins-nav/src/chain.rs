@@ -9,7 +9,7 @@
 //!
 //! [`CompensatedNavigator::push_block`] does the same for a slice of raw samples, bit for bit,
 //! with the compensation staged through the compensator's block path (for a
-//! `sins_tempcomp::ThermalCompensator`, its batch): 30% faster on the benchmark
+//! `sins_tempcomp::ThermalCompensator`, its batch): 16% faster on the benchmark
 //! (docs/navigation.md §4.10).
 //!
 //! **Streaming contract**: the raw samples follow [`sins_model::ImuSample`]'s: `interval_ns` the

@@ -5,7 +5,9 @@ use crate::arithmetic::Arithmetic;
 use crate::compensator::ThermalCompensator;
 use crate::error::Result;
 use crate::linear::LinearFit;
-use crate::model::{CHUNK, ChunkKernel, LocalPolynomial, ModelBasis, ModelInfo, TemperatureModel};
+use crate::model::{
+    CHUNK, ChunkKernel, LocalPolynomial, ModelBasis, ModelInfo, ModelVisitor, TemperatureModel,
+};
 use crate::params::PAPER_LAYOUT;
 use crate::pchip::Pchip;
 use crate::poly::PolynomialFit;
@@ -153,6 +155,18 @@ impl<const P: usize, F: Real> TemperatureModel<P> for AnyModel<P, F> {
             AnyModel::Poly(m) => m.evaluate_with(&mut (), t, out, arithmetic),
             AnyModel::Rbf(m) => m.evaluate_with(&mut (), t, out, arithmetic),
             AnyModel::Pchip(m) => m.evaluate_with(cursor, t, out, arithmetic),
+        }
+    }
+
+    /// The variant's model: one choice per visit, not one per evaluation.
+    #[inline(always)]
+    fn visit<V: ModelVisitor<P, F>>(&self, cursor: &mut SegmentCursor<F>, visitor: V) -> V::Output {
+        match self {
+            AnyModel::Linear(m) => visitor.visit(m, &mut ()),
+            AnyModel::Pwl(m) => visitor.visit(m, cursor),
+            AnyModel::Poly(m) => visitor.visit(m, &mut ()),
+            AnyModel::Rbf(m) => visitor.visit(m, &mut ()),
+            AnyModel::Pchip(m) => visitor.visit(m, cursor),
         }
     }
 }

@@ -18,6 +18,8 @@
 //! temperature, or a non-finite input, is flagged and gives a NaN output, never a finite wrong
 //! number. Nothing here allocates or panics.
 
+use core::marker::PhantomData;
+
 use sins_model::{
     Celsius, Compensated, CompensationFlags, Compensator, ImuSample, SampleKind, SensorTemperature,
     TriadModel,
@@ -26,7 +28,7 @@ use sins_model::{
 use crate::arithmetic::{Arithmetic, FusedOps, Ops, SeparateOps};
 use crate::batch::BatchLoops;
 use crate::error::Result;
-use crate::model::{ChunkKernel, TemperatureModel};
+use crate::model::{ChunkKernel, ModelVisitor, TemperatureModel};
 use crate::params::{PAPER_LAYOUT, PARAM_SENSOR};
 use crate::range::{OutOfRange, RangeGuard};
 use crate::real::Real;
@@ -491,6 +493,20 @@ impl<M: TemperatureModel<P, Scalar = f64>, const P: usize> ThermalCompensator<M,
     /// The per-sample path in the arithmetic `O`.
     #[inline(always)]
     fn compensate_with<K: SampleKind, O: Ops>(&mut self, raw: &ImuSample<K>) -> Compensated<K> {
+        if let (true, SensorTemperature::Imu(Celsius(t))) = (self.fast, raw.temperature) {
+            // The common case, compiled for each concrete model (`TemperatureModel::visit`):
+            // an `AnyModel`'s choice of model made once, around the whole computation.
+            let (t, range_flags) = self.guard.apply(t);
+            let sample = FastSample::<K, O> {
+                raw,
+                t,
+                range_flags,
+                kg_inv: &self.kg_inv,
+                m_inv: &self.m_inv,
+                arithmetic: PhantomData,
+            };
+            return self.model.visit(&mut self.cursors[0], sample);
+        }
         let w = K::bias_weight(raw.interval_s());
         let (v, mut range_flags) = self.parameters_for(&raw.temperature, O::ARITHMETIC);
         range_flags.set_if(
@@ -507,6 +523,47 @@ impl<M: TemperatureModel<P, Scalar = f64>, const P: usize> ThermalCompensator<M,
                 .unwrap_or(([f64::NAN; 3], [f64::NAN; 3]))
         };
         // For rates the weight is 1: the interval test above covers them.
+        let flags = sample_flags(range_flags, gyro, accel, w, g, a);
+        let sample = raw.with_values(nalgebra::Vector3::from(g), nalgebra::Vector3::from(a));
+        Compensated { sample, flags }
+    }
+}
+
+/// The fast path of one sample at one IMU temperature `t` (after the out-of-range policy, which
+/// raised `range_flags`), as a visit of the concrete model: the same operations as the general
+/// form of [`ThermalCompensator::compensate_with`], in the same order (docs/temperature.md
+/// §3.5.1).
+struct FastSample<'a, K: SampleKind, O: Ops> {
+    raw: &'a ImuSample<K>,
+    t: f64,
+    range_flags: CompensationFlags,
+    kg_inv: &'a M3<f64>,
+    m_inv: &'a M3<f64>,
+    arithmetic: PhantomData<O>,
+}
+
+impl<const P: usize, K: SampleKind, O: Ops> ModelVisitor<P, f64> for FastSample<'_, K, O> {
+    type Output = Compensated<K>;
+
+    #[inline(always)]
+    fn visit<M: TemperatureModel<P, Scalar = f64>>(
+        self,
+        model: &M,
+        cursor: &mut M::Cursor,
+    ) -> Compensated<K> {
+        let raw = self.raw;
+        let w = K::bias_weight(raw.interval_s());
+        let mut v = [0.0; P];
+        model.evaluate_with(cursor, self.t, &mut v, O::ARITHMETIC);
+        let mut range_flags = self.range_flags;
+        range_flags.set_if(
+            CompensationFlags::BAD_INTERVAL,
+            !interval_ok(raw.interval_ns),
+        );
+        let gyro = [raw.gyro.x, raw.gyro.y, raw.gyro.z];
+        let accel = [raw.accel.x, raw.accel.y, raw.accel.z];
+        let v9: [f64; 9] = core::array::from_fn(|j| v[j % P]);
+        let (g, a) = fast_kernel::<f64, O>(self.kg_inv, self.m_inv, v9, gyro, accel, w);
         let flags = sample_flags(range_flags, gyro, accel, w, g, a);
         let sample = raw.with_values(nalgebra::Vector3::from(g), nalgebra::Vector3::from(a));
         Compensated { sample, flags }

@@ -58,7 +58,7 @@
 //! | part | items | docs |
 //! |---|---|---|
 //! | the node table | [`NodeTable`], [`CloseNodes`], [`ParameterSet`], [`MAX_NODES`], [`MIN_NODE_SPACING_C`], [`PARAM_NAMES`], [`PARAM_SENSOR`], [`PAPER_LAYOUT`], [`FULL_LAYOUT`] | temperature.md §3.1, §3.2 |
-//! | the models | [`PiecewiseLinear`], [`LinearFit`], [`PolynomialFit`], [`RbfNetwork`], [`Pchip`], [`AnyModel`], [`ModelSpec`], [`TemperatureModel`], [`ModelBasis`], [`ModelInfo`], [`LocalPolynomial`], [`UpperPiece`], [`MAX_DEGREE`], [`DEFAULT_RIDGE`] | §3.3, §3.4 |
+//! | the models | [`PiecewiseLinear`], [`LinearFit`], [`PolynomialFit`], [`RbfNetwork`], [`Pchip`], [`AnyModel`], [`ModelSpec`], [`TemperatureModel`], [`ModelVisitor`], [`ModelBasis`], [`ModelInfo`], [`LocalPolynomial`], [`UpperPiece`], [`MAX_DEGREE`], [`DEFAULT_RIDGE`] | §3.3, §3.4 |
 //! | segments and ranges | [`Breakpoints`], [`SegmentCursor`], [`OutOfRange`], [`RangeGuard`] | §3.3 |
 //! | the real-time compensator | [`ThermalCompensator`], [`MAX_INTERVAL_S`], [`Real`] (f64 or f32) | §3.5 |
 //! | the batch path | [`BatchInput`], [`BatchOutput`], [`BatchScratch`], [`BiasWeight`], [`BatchLoops`], [`ChunkKernel`], [`CHUNK`] | §3.5 |
@@ -105,8 +105,8 @@ pub use compensator::{MAX_INTERVAL_S, ThermalCompensator};
 pub use error::{Error, Result};
 pub use linear::LinearFit;
 pub use model::{
-    CHUNK, ChunkKernel, LocalPolynomial, MAX_DEGREE, ModelBasis, ModelInfo, TemperatureModel,
-    UpperPiece, valid_interval,
+    CHUNK, ChunkKernel, LocalPolynomial, MAX_DEGREE, ModelBasis, ModelInfo, ModelVisitor,
+    TemperatureModel, UpperPiece, valid_interval,
 };
 pub use params::{FULL_LAYOUT, PAPER_LAYOUT, PARAM_NAMES, PARAM_SENSOR, ParameterSet};
 pub use pchip::Pchip;

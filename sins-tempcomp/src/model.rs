@@ -152,6 +152,34 @@ pub trait TemperatureModel<const P: usize> {
         let _ = arithmetic;
         self.evaluate(cursor, t_c, out);
     }
+
+    /// Runs `visitor` on the concrete model behind this one, with its cursor: the model itself,
+    /// or for an [`crate::AnyModel`] its variant. A computation visited once per sample is
+    /// compiled for each concrete model, with no choice between models inside it (the
+    /// per-sample path: docs/temperature.md §3.5.1).
+    #[inline(always)]
+    fn visit<V: ModelVisitor<P, Self::Scalar>>(
+        &self,
+        cursor: &mut Self::Cursor,
+        visitor: V,
+    ) -> V::Output
+    where
+        Self: Sized,
+    {
+        visitor.visit(self, cursor)
+    }
+}
+
+/// A computation over a concrete [`TemperatureModel`] ([`TemperatureModel::visit`]).
+pub trait ModelVisitor<const P: usize, F: Real> {
+    /// What the computation gives.
+    type Output;
+    /// The computation with `model` and its `cursor`.
+    fn visit<M: TemperatureModel<P, Scalar = F>>(
+        self,
+        model: &M,
+        cursor: &mut M::Cursor,
+    ) -> Self::Output;
 }
 
 /// The batch path's hooks. The defaults are correct for any model; models override them with
