@@ -507,31 +507,62 @@ impl<M: TemperatureModel<P, Scalar = f64>, const P: usize> ThermalCompensator<M,
             };
             return self.model.visit(&mut self.cursors[0], sample);
         }
+        let (v, range_flags) = self.parameters_for(&raw.temperature, O::ARITHMETIC);
+        if self.fast {
+            return fast_sample::<K, O, P>(raw, &v, range_flags, &self.kg_inv, &self.m_inv);
+        }
         let w = K::bias_weight(raw.interval_s());
-        let (v, mut range_flags) = self.parameters_for(&raw.temperature, O::ARITHMETIC);
-        range_flags.set_if(
-            CompensationFlags::BAD_INTERVAL,
-            !interval_ok(raw.interval_ns),
-        );
         let gyro = [raw.gyro.x, raw.gyro.y, raw.gyro.z];
         let accel = [raw.accel.x, raw.accel.y, raw.accel.z];
-        let (g, a) = if self.fast {
-            let v9: [f64; 9] = core::array::from_fn(|j| v[j % P]);
-            fast_kernel::<f64, O>(&self.kg_inv, &self.m_inv, v9, gyro, accel, w)
-        } else {
-            self.general_kernel(&v, gyro, accel, w)
-                .unwrap_or(([f64::NAN; 3], [f64::NAN; 3]))
-        };
-        // For rates the weight is 1: the interval test above covers them.
-        let flags = sample_flags(range_flags, gyro, accel, w, g, a);
-        let sample = raw.with_values(nalgebra::Vector3::from(g), nalgebra::Vector3::from(a));
-        Compensated { sample, flags }
+        let (g, a) = self
+            .general_kernel(&v, gyro, accel, w)
+            .unwrap_or(([f64::NAN; 3], [f64::NAN; 3]));
+        output(raw, range_flags, w, g, a)
     }
 }
 
+/// The fast kernel on one sample with its parameters `v` (`range_flags` from the out-of-range
+/// policy).
+#[inline(always)]
+fn fast_sample<K: SampleKind, O: Ops, const P: usize>(
+    raw: &ImuSample<K>,
+    v: &[f64; P],
+    range_flags: CompensationFlags,
+    kg_inv: &M3<f64>,
+    m_inv: &M3<f64>,
+) -> Compensated<K> {
+    let w = K::bias_weight(raw.interval_s());
+    let gyro = [raw.gyro.x, raw.gyro.y, raw.gyro.z];
+    let accel = [raw.accel.x, raw.accel.y, raw.accel.z];
+    let v9: [f64; 9] = core::array::from_fn(|j| v[j % P]);
+    let (g, a) = fast_kernel::<f64, O>(kg_inv, m_inv, v9, gyro, accel, w);
+    output(raw, range_flags, w, g, a)
+}
+
+/// The compensated sample `(g, a)` of `raw` with its flags: the range's, the interval's (for
+/// rates the weight `w` is 1, so the interval is tested on its own) and [`sample_flags`].
+#[inline(always)]
+fn output<K: SampleKind>(
+    raw: &ImuSample<K>,
+    mut range_flags: CompensationFlags,
+    w: f64,
+    g: [f64; 3],
+    a: [f64; 3],
+) -> Compensated<K> {
+    range_flags.set_if(
+        CompensationFlags::BAD_INTERVAL,
+        !interval_ok(raw.interval_ns),
+    );
+    let gyro = [raw.gyro.x, raw.gyro.y, raw.gyro.z];
+    let accel = [raw.accel.x, raw.accel.y, raw.accel.z];
+    let flags = sample_flags(range_flags, gyro, accel, w, g, a);
+    let sample = raw.with_values(nalgebra::Vector3::from(g), nalgebra::Vector3::from(a));
+    Compensated { sample, flags }
+}
+
 /// The fast path of one sample at one IMU temperature `t` (after the out-of-range policy, which
-/// raised `range_flags`), as a visit of the concrete model: the same operations as the general
-/// form of [`ThermalCompensator::compensate_with`], in the same order (docs/temperature.md
+/// raised `range_flags`), as a visit of the concrete model: the evaluation and [`fast_sample`],
+/// as in the general form of [`ThermalCompensator::compensate_with`] (docs/temperature.md
 /// §3.5.1).
 struct FastSample<'a, K: SampleKind, O: Ops> {
     raw: &'a ImuSample<K>,
@@ -551,21 +582,8 @@ impl<const P: usize, K: SampleKind, O: Ops> ModelVisitor<P, f64> for FastSample<
         model: &M,
         cursor: &mut M::Cursor,
     ) -> Compensated<K> {
-        let raw = self.raw;
-        let w = K::bias_weight(raw.interval_s());
         let mut v = [0.0; P];
         model.evaluate_with(cursor, self.t, &mut v, O::ARITHMETIC);
-        let mut range_flags = self.range_flags;
-        range_flags.set_if(
-            CompensationFlags::BAD_INTERVAL,
-            !interval_ok(raw.interval_ns),
-        );
-        let gyro = [raw.gyro.x, raw.gyro.y, raw.gyro.z];
-        let accel = [raw.accel.x, raw.accel.y, raw.accel.z];
-        let v9: [f64; 9] = core::array::from_fn(|j| v[j % P]);
-        let (g, a) = fast_kernel::<f64, O>(self.kg_inv, self.m_inv, v9, gyro, accel, w);
-        let flags = sample_flags(range_flags, gyro, accel, w, g, a);
-        let sample = raw.with_values(nalgebra::Vector3::from(g), nalgebra::Vector3::from(a));
-        Compensated { sample, flags }
+        fast_sample::<K, O, P>(self.raw, &v, self.range_flags, self.kg_inv, self.m_inv)
     }
 }
