@@ -50,8 +50,9 @@ pub trait Compensator {
     fn compensate<K: SampleKind>(&mut self, raw: &ImuSample<K>) -> Compensated<K>;
 
     /// Compensates a block of raw samples: `out[i]` is exactly what [`Self::compensate`] gives
-    /// for `raw[i]` (the same bits, the same flags), for the first `min(raw.len(), out.len())`
-    /// samples; returns that count. Sample by sample unless the implementation has a faster
+    /// for `raw[i]` (the same bits, the same flags; a NaN output is NaN on both, its sign and
+    /// payload being unspecified in Rust), for the first `min(raw.len(), out.len())` samples;
+    /// returns that count. Sample by sample unless the implementation has a faster
     /// way with the same result (a batch path: `sins_tempcomp::ThermalCompensator`). `raw` is
     /// any slice of samples or of [`BodySample`]s.
     #[inline]

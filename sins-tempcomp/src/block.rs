@@ -9,8 +9,9 @@
 //! through the per-sample path in its place; the interval test of the per-sample path is
 //! applied to every sample (for rates the batch's bias weight is 1, so the batch alone would
 //! not see a bad interval). The result is therefore, sample for sample, what
-//! [`sins_model::Compensator::compensate`] gives: the same bits, the same flags
-//! (docs/temperature.md §3.5.4).
+//! [`sins_model::Compensator::compensate`] gives: the same bits, the same flags (a NaN output is
+//! NaN on both paths; Rust leaves a NaN's sign and payload unspecified, docs/temperature.md
+//! §3.5.4).
 
 use nalgebra::Vector3;
 use sins_model::{
