@@ -26,6 +26,9 @@ use crate::model::ChunkKernel;
 /// the batch's set-up per call is spread over this many samples.
 pub const BLOCK_STAGE: usize = 64;
 
+// A stage's samples are marked in the bits of a `u64`.
+const _: () = assert!(BLOCK_STAGE <= 64);
+
 impl<M: ChunkKernel<P, Scalar = f64>, const P: usize> ThermalCompensator<M, P> {
     /// [`sins_model::Compensator::compensate_block`] through the batch path (see the module
     /// docs).
