@@ -171,14 +171,15 @@ fn chain(c: &mut Criterion) {
             }
         })
     });
+    let new_chain = || {
+        CompensatedNavigator::new(
+            compensator.clone(),
+            Navigator::<EnuRfu>::new(strapdown(start, Algorithm::TwoSample)),
+        )
+    };
     group.bench_function("chain", |b| {
         b.iter_batched_ref(
-            || {
-                CompensatedNavigator::new(
-                    compensator.clone(),
-                    Navigator::<EnuRfu>::new(strapdown(start, Algorithm::TwoSample)),
-                )
-            },
+            new_chain,
             |chain| {
                 for s in &raw {
                     black_box(chain.push(black_box(s)));
@@ -191,12 +192,7 @@ fn chain(c: &mut Criterion) {
     group.bench_function("chain_block", |b| {
         let mut steps = vec![ChainStep::default(); n];
         b.iter_batched_ref(
-            || {
-                CompensatedNavigator::new(
-                    compensator.clone(),
-                    Navigator::<EnuRfu>::new(strapdown(start, Algorithm::TwoSample)),
-                )
-            },
+            new_chain,
             |chain| {
                 chain.push_block(black_box(&raw), &mut steps).unwrap();
                 black_box(&steps);

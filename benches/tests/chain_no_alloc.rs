@@ -94,7 +94,7 @@ fn main() {
     }
     for chain in block_chains.iter_mut() {
         for (raw, steps) in raw.chunks(1_000).zip(steps.chunks_mut(1_000)) {
-            chain.push_block(raw, steps).ok();
+            chain.push_block(raw, steps).expect("one step per sample");
         }
         advanced += steps.iter().filter(|s| s.advanced()).count();
         flagged += steps.iter().filter(|s| !s.is_clean()).count();
